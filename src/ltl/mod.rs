@@ -1,0 +1,13 @@
+//! Formulas (`tl/` in Spot's terms): the hash-consed store, the parser and
+//! printer, negation normal form, simplification, and evaluation on lassos.
+//! Nothing here knows about automata.
+
+pub mod formula;
+pub mod lasso;
+pub mod nnf;
+pub mod parse;
+pub mod print;
+
+pub use formula::{ContentHash, F, FALSE, Node, Store, TRUE};
+pub use lasso::{Lasso, evaluate};
+pub use parse::{ParseError, parse};
