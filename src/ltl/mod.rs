@@ -2,6 +2,7 @@
 //! printer, negation normal form, simplification, and evaluation on lassos.
 //! Nothing here knows about automata.
 
+pub mod families;
 pub mod formula;
 pub mod lasso;
 pub mod nnf;
