@@ -1,1 +1,8 @@
-fn main() {}
+//! The `btltl` binary: a thin shell over [`btltl::cli`].
+
+use clap::Parser;
+
+fn main() {
+    let cli = btltl::cli::Cli::parse();
+    std::process::exit(btltl::cli::run(cli));
+}

@@ -23,7 +23,7 @@ impl Default for Limits {
         Limits {
             timeout: None,
             max_states: 5_000_000,
-            max_bdd_nodes: 40_000_000,
+            max_bdd_nodes: 10_000_000,
         }
     }
 }

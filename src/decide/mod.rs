@@ -207,7 +207,7 @@ pub fn propositional_model(
     budget: &Budget,
 ) -> Result<Option<Vec<u32>>, DecideError> {
     let mut mgr = Manager::new(budget.max_bdd_nodes);
-    let aps = store.aps_of(f);
+    let aps = aps_in_order(store, f);
     let var_of: FxHashMap<u32, u32> = aps
         .iter()
         .enumerate()
@@ -223,6 +223,20 @@ pub fn propositional_model(
         letter.sort_unstable();
         letter
     }))
+}
+
+/// The atomic propositions of `f` in order of first occurrence (left to right):
+/// a variable order that keeps related propositions together.
+pub fn aps_in_order(store: &Store, f: F) -> Vec<u32> {
+    let mut seen = rustc_hash::FxHashSet::default();
+    store
+        .subformulas(f)
+        .into_iter()
+        .filter_map(|g| match store.node(g) {
+            Node::Ap(p) if seen.insert(*p) => Some(*p),
+            _ => None,
+        })
+        .collect()
 }
 
 /// The BDD of a propositional formula, with atomic proposition `p` as variable
@@ -241,17 +255,20 @@ pub fn propositional_bdd(
             Node::False => Bdd::FALSE,
             Node::Ap(p) => mgr.var(var_of[p])?,
             Node::Not(a) => mgr.not(kid(&memo, a))?,
+            // Operands are combined last first: with variables numbered in order
+            // of first occurrence, each new operand then sits above the
+            // accumulated diagram, and wide formulas build in linear time.
             Node::And(xs) => {
                 let mut acc = Bdd::TRUE;
-                for x in xs.iter() {
-                    acc = mgr.and(acc, kid(&memo, x))?;
+                for x in xs.iter().rev() {
+                    acc = mgr.and(kid(&memo, x), acc)?;
                 }
                 acc
             }
             Node::Or(xs) => {
                 let mut acc = Bdd::FALSE;
-                for x in xs.iter() {
-                    acc = mgr.or(acc, kid(&memo, x))?;
+                for x in xs.iter().rev() {
+                    acc = mgr.or(kid(&memo, x), acc)?;
                 }
                 acc
             }

@@ -1,0 +1,131 @@
+//! The `btltl` command line (INTERFACE.md): argument parsing, dispatch, exit codes.
+
+mod sat;
+
+use crate::decide::Limits;
+use crate::report::exit;
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+use std::time::Duration;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "btltl",
+    version,
+    about = "Verify behavior trees against LTL specifications, compositionally"
+)]
+pub struct Cli {
+    #[command(flatten)]
+    pub global: Global,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    Text,
+    Json,
+    Sarif,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Color {
+    Auto,
+    Always,
+    Never,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct Global {
+    /// Output format.
+    #[arg(long, global = true, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+    /// Parallel jobs (default: all cores).
+    #[arg(long, global = true)]
+    pub jobs: Option<usize>,
+    /// Print only what matters (verdicts and errors).
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
+    #[arg(long, global = true, value_enum, default_value_t = Color::Auto)]
+    pub color: Color,
+    /// Wall-clock limit per obligation, in seconds; hitting it is exit 3.
+    #[arg(long, global = true, value_name = "SECONDS")]
+    pub timeout: Option<f64>,
+    /// Most automaton states one decision may create (a memory ceiling).
+    #[arg(long, global = true, value_name = "N")]
+    pub max_states: Option<usize>,
+    /// Most BDD nodes one decision may allocate (a memory ceiling).
+    #[arg(long, global = true, value_name = "N")]
+    pub max_bdd_nodes: Option<usize>,
+}
+
+impl Global {
+    /// The resource limits the flags ask for.
+    pub fn limits(&self) -> Result<Limits, String> {
+        let mut limits = Limits::default();
+        if let Some(t) = self.timeout {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(format!(
+                    "--timeout must be a positive number of seconds, not {t}"
+                ));
+            }
+            limits.timeout = Some(Duration::from_secs_f64(t));
+        }
+        if let Some(n) = self.max_states {
+            limits.max_states = n;
+        }
+        if let Some(n) = self.max_bdd_nodes {
+            limits.max_bdd_nodes = n;
+        }
+        Ok(limits)
+    }
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// LTL satisfiability of one formula, or of each line of FILE.
+    Sat {
+        /// The formula (Spot syntax).
+        formula: Option<String>,
+        /// Read one formula per line from FILE ('-' for standard input); one
+        /// JSON object per line out with --format json.
+        #[arg(
+            short = 'F',
+            long = "file",
+            value_name = "FILE",
+            conflicts_with = "formula"
+        )]
+        file: Option<PathBuf>,
+    },
+    /// Does every word of LHS satisfy RHS? A counterexample word when not.
+    Entails {
+        lhs: Option<String>,
+        rhs: Option<String>,
+        /// Read `LHS<TAB>RHS` per line from FILE ('-' for standard input).
+        #[arg(short = 'F', long = "file", value_name = "FILE", conflicts_with_all = ["lhs", "rhs"])]
+        file: Option<PathBuf>,
+    },
+}
+
+/// Run the command line; returns the process exit code.
+pub fn run(cli: Cli) -> i32 {
+    let limits = match cli.global.limits() {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return exit::BAD_INPUT;
+        }
+    };
+    if let Some(jobs) = cli.global.jobs {
+        // Ignore the error when a pool already exists (tests call `run` twice).
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs.max(1))
+            .build_global();
+    }
+    match &cli.command {
+        Command::Sat { formula, file } => sat::run_sat(&cli.global, &limits, formula, file),
+        Command::Entails { lhs, rhs, file } => {
+            sat::run_entails(&cli.global, &limits, lhs, rhs, file)
+        }
+    }
+}

@@ -1,0 +1,75 @@
+//! Rendering results for people (text) and for scripts (JSON, as INTERFACE.md
+//! specifies). Nothing here decides anything.
+
+use crate::ltl::{Lasso, Store};
+use serde_json::{Map, Value, json};
+
+/// Exit codes of INTERFACE.md.
+pub mod exit {
+    /// Everything checked holds.
+    pub const HOLDS: i32 = 0;
+    /// Something checked does not hold.
+    pub const FAILS: i32 = 1;
+    /// Bad input or usage.
+    pub const BAD_INPUT: i32 = 2;
+    /// A resource limit was hit or an internal error occurred: no verdict.
+    pub const NO_VERDICT: i32 = 3;
+}
+
+/// One step of a witness as a JSON object: every proposition of `aps` (store
+/// indices) with its value.
+fn step_json(store: &Store, aps: &[u32], letter: &[u32]) -> Value {
+    let mut m = Map::new();
+    for &p in aps {
+        m.insert(
+            store.ap_name(p).to_string(),
+            Value::Bool(letter.binary_search(&p).is_ok()),
+        );
+    }
+    Value::Object(m)
+}
+
+/// `{"prefix": [...], "cycle": [...]}` over the propositions `aps`.
+pub fn lasso_json(store: &Store, aps: &[u32], lasso: &Lasso) -> Value {
+    let steps =
+        |v: &[Vec<u32>]| -> Vec<Value> { v.iter().map(|l| step_json(store, aps, l)).collect() };
+    json!({"prefix": steps(&lasso.prefix), "cycle": steps(&lasso.cycle)})
+}
+
+/// A lasso as a table: one row per step, one column per proposition, the cycle
+/// marked.
+pub fn lasso_table(store: &Store, aps: &[u32], lasso: &Lasso) -> String {
+    let names: Vec<&str> = aps.iter().map(|&p| store.ap_name(p)).collect();
+    let width: Vec<usize> = names.iter().map(|n| n.chars().count().max(1)).collect();
+    let mut out = String::new();
+    out.push_str("  step  ");
+    for (n, w) in names.iter().zip(&width) {
+        out.push_str(&format!(" {n:>w$}"));
+    }
+    out.push('\n');
+    let row = |out: &mut String, label: String, letter: &[u32]| {
+        out.push_str(&format!("  {label:<6}"));
+        for (&p, w) in aps.iter().zip(&width) {
+            let v = if letter.binary_search(&p).is_ok() {
+                "1"
+            } else {
+                "."
+            };
+            out.push_str(&format!(" {v:>w$}"));
+        }
+        out.push('\n');
+    };
+    for (i, l) in lasso.prefix.iter().enumerate() {
+        row(&mut out, format!("{i}"), l);
+    }
+    for (i, l) in lasso.cycle.iter().enumerate() {
+        let label = if i == 0 {
+            format!("{}*", lasso.prefix.len() + i)
+        } else {
+            format!("{}", lasso.prefix.len() + i)
+        };
+        row(&mut out, label, l);
+    }
+    out.push_str("  (* the cycle starts here and repeats forever; 1 = true, . = false)\n");
+    out
+}
