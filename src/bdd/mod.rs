@@ -71,11 +71,56 @@ enum Op {
     AndExists(u32),
 }
 
+impl Op {
+    fn code(self) -> u64 {
+        match self {
+            Op::And => 1,
+            Op::Or => 2,
+            Op::Xor => 3,
+            Op::Exists => 4,
+            Op::AndExists(v) => 5 + u64::from(v),
+        }
+    }
+}
+
+/// A lossy, direct-mapped memo of operation results: a slot is overwritten on
+/// collision, which only costs a recomputation.
+struct Cache {
+    slots: Vec<(u64, u32, u32, u32)>,
+}
+
+impl Cache {
+    fn new(bits: u32) -> Self {
+        Cache {
+            slots: vec![(0, 0, 0, 0); 1 << bits],
+        }
+    }
+
+    fn slot(&self, op: u64, a: Bdd, b: Bdd) -> usize {
+        let h = (op.wrapping_mul(0x9E37_79B9_7F4A_7C15))
+            ^ (u64::from(a.0).wrapping_mul(0xC2B2_AE3D_27D4_EB4F))
+            ^ (u64::from(b.0).wrapping_mul(0x1656_67B1_9E37_79F9));
+        (h >> 20) as usize & (self.slots.len() - 1)
+    }
+
+    fn get(&self, op: Op, a: Bdd, b: Bdd) -> Option<Bdd> {
+        let code = op.code();
+        let e = self.slots[self.slot(code, a, b)];
+        (e.0 == code && e.1 == a.0 && e.2 == b.0).then_some(Bdd(e.3))
+    }
+
+    fn put(&mut self, op: Op, a: Bdd, b: Bdd, r: Bdd) {
+        let code = op.code();
+        let i = self.slot(code, a, b);
+        self.slots[i] = (code, a.0, b.0, r.0);
+    }
+}
+
 /// Owner of all nodes. Functions from different managers must not be mixed.
 pub struct Manager {
     nodes: Vec<Node>,
     unique: FxHashMap<(Var, Bdd, Bdd), Bdd>,
-    cache: FxHashMap<(Op, Bdd, Bdd), Bdd>,
+    cache: Cache,
     limit: usize,
 }
 
@@ -85,9 +130,11 @@ impl Default for Manager {
     }
 }
 
-/// Operation caches are dropped when they grow past this many entries; they are
-/// only caches, so this bounds memory without changing any result.
-const CACHE_CAP: usize = 1 << 22;
+/// The operation cache starts with 2^12 slots and doubles, up to 2^22, as the
+/// node table grows: small problems stay cheap to set up, large ones get a
+/// cache in proportion.
+const CACHE_MIN_BITS: u32 = 12;
+const CACHE_MAX_BITS: u32 = 22;
 
 impl Manager {
     /// A manager that refuses to hold more than `limit` nodes.
@@ -100,7 +147,7 @@ impl Manager {
         Manager {
             nodes: vec![terminal(Bdd::FALSE), terminal(Bdd::TRUE)],
             unique: FxHashMap::default(),
-            cache: FxHashMap::default(),
+            cache: Cache::new(CACHE_MIN_BITS),
             limit: limit.max(2),
         }
     }
@@ -147,14 +194,20 @@ impl Manager {
         let b = Bdd(u32::try_from(self.nodes.len()).map_err(|_| NodeLimit)?);
         self.nodes.push(Node { var, lo, hi });
         self.unique.insert((var, lo, hi), b);
+        let slots = self.cache.slots.len();
+        if self.nodes.len() > 2 * slots && slots < 1 << CACHE_MAX_BITS {
+            // Results stay valid as the table grows: keep nothing, rehash nothing.
+            self.cache = Cache::new(slots.trailing_zeros() + 1);
+        }
         Ok(b)
     }
 
     fn cache_put(&mut self, key: (Op, Bdd, Bdd), value: Bdd) {
-        if self.cache.len() >= CACHE_CAP {
-            self.cache.clear();
-        }
-        self.cache.insert(key, value);
+        self.cache.put(key.0, key.1, key.2, value);
+    }
+
+    fn cache_get(&self, key: (Op, Bdd, Bdd)) -> Option<Bdd> {
+        self.cache.get(key.0, key.1, key.2)
     }
 
     /// The function that is true exactly when `v` is.
@@ -220,7 +273,7 @@ impl Manager {
         }
         // Commutative: normalise the cache key.
         let (a, b) = if a <= b { (a, b) } else { (b, a) };
-        if let Some(&r) = self.cache.get(&(op, a, b)) {
+        if let Some(r) = self.cache_get((op, a, b)) {
             return Ok(r);
         }
         let v = self.level(a).min(self.level(b));
@@ -310,7 +363,7 @@ impl Manager {
         if vars.is_true() {
             return Ok(f);
         }
-        if let Some(&r) = self.cache.get(&(Op::Exists, f, vars)) {
+        if let Some(r) = self.cache_get((Op::Exists, f, vars)) {
             return Ok(r);
         }
         let n = self.nodes[f.index()];
@@ -360,7 +413,7 @@ impl Manager {
             return self.and(a, b);
         }
         let key = (Op::AndExists(vars.0), a, b);
-        if let Some(&r) = self.cache.get(&key) {
+        if let Some(r) = self.cache_get(key) {
             return Ok(r);
         }
         let (a0, a1) = self.cofactors(a, top);

@@ -10,13 +10,20 @@ use super::DecideError;
 
 pub type StateId = u32;
 
-/// A set of acceptance marks, one bit per mark.
+/// A set of acceptance marks, one bit per mark. The first 128 marks are stored
+/// inline, so the common case never allocates.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, Default)]
-pub struct Marks(Vec<u64>);
+pub struct Marks {
+    low: u128,
+    high: Vec<u64>,
+}
 
 impl Marks {
     pub fn empty(count: usize) -> Self {
-        Marks(vec![0; count.div_ceil(64)])
+        Marks {
+            low: 0,
+            high: vec![0; count.saturating_sub(128).div_ceil(64)],
+        }
     }
 
     pub fn all(count: usize) -> Self {
@@ -28,25 +35,39 @@ impl Marks {
     }
 
     pub fn insert(&mut self, mark: usize) {
-        self.0[mark / 64] |= 1 << (mark % 64);
+        if mark < 128 {
+            self.low |= 1 << mark;
+        } else {
+            self.high[(mark - 128) / 64] |= 1 << ((mark - 128) % 64);
+        }
     }
 
     pub fn remove(&mut self, mark: usize) {
-        self.0[mark / 64] &= !(1 << (mark % 64));
+        if mark < 128 {
+            self.low &= !(1 << mark);
+        } else {
+            self.high[(mark - 128) / 64] &= !(1 << ((mark - 128) % 64));
+        }
     }
 
     pub fn contains(&self, mark: usize) -> bool {
-        self.0[mark / 64] >> (mark % 64) & 1 == 1
+        if mark < 128 {
+            self.low >> mark & 1 == 1
+        } else {
+            self.high[(mark - 128) / 64] >> ((mark - 128) % 64) & 1 == 1
+        }
     }
 
     pub fn union_with(&mut self, other: &Marks) {
-        for (a, b) in self.0.iter_mut().zip(&other.0) {
+        self.low |= other.low;
+        for (a, b) in self.high.iter_mut().zip(&other.high) {
             *a |= *b;
         }
     }
 
     pub fn is_superset(&self, other: &Marks) -> bool {
-        self.0.iter().zip(&other.0).all(|(a, b)| a & b == *b)
+        self.low & other.low == other.low
+            && self.high.iter().zip(&other.high).all(|(a, b)| a & b == *b)
     }
 }
 

@@ -29,7 +29,7 @@ use super::automaton::{Edge, Marks, OnTheFly, StateId};
 use super::limits::Budget;
 use crate::bdd::{Bdd, Manager, Var};
 use crate::ltl::{F, Node, Store, TRUE};
-use rustc_hash::{FxHashMap, FxHashSet};
+use rustc_hash::FxHashMap;
 use std::rc::Rc;
 
 /// What a BDD variable stands for.
@@ -56,6 +56,8 @@ pub struct Tableau<'a> {
     mark_index: FxHashMap<Marks, u32>,
     minimal_memo: FxHashMap<Bdd, Rc<Vec<Box<[Var]>>>>,
     bottom_memo: FxHashMap<Bdd, Rc<Vec<EdgeInfo>>>,
+    visited: Vec<u32>,
+    visit_generation: u32,
     budget: &'a Budget,
     edges_seen: usize,
 }
@@ -78,6 +80,8 @@ impl<'a> Tableau<'a> {
             mark_index: FxHashMap::default(),
             minimal_memo: FxHashMap::default(),
             bottom_memo: FxHashMap::default(),
+            visited: Vec::new(),
+            visit_generation: 0,
             budget,
             edges_seen: 0,
             store,
@@ -302,14 +306,20 @@ impl<'a> Tableau<'a> {
     }
 
     /// The bottom nodes of `t`: the first nodes below the propositional top.
-    fn frontier(&self, t: Bdd) -> Vec<Bdd> {
-        let mut seen = FxHashSet::default();
+    fn frontier(&mut self, t: Bdd) -> Vec<Bdd> {
+        // Visited marks by generation, so no per-state set is built.
+        self.visit_generation += 1;
+        let generation = self.visit_generation;
+        if self.visited.len() < self.mgr.node_count() {
+            self.visited.resize(self.mgr.node_count(), 0);
+        }
         let mut out = Vec::new();
         let mut stack = vec![t];
         while let Some(b) = stack.pop() {
-            if b.is_false() || !seen.insert(b) {
+            if b.is_false() || self.visited[b.index()] == generation {
                 continue;
             }
+            self.visited[b.index()] = generation;
             if self.is_prop_var(b) {
                 stack.push(self.mgr.high(b));
                 stack.push(self.mgr.low(b));
@@ -377,7 +387,7 @@ impl<'a> Tableau<'a> {
             out.push(EdgeInfo {
                 target,
                 marks,
-                vars: vars.clone(),
+                vars: Rc::from(&vars[..]),
             });
         }
         let out = Rc::new(out);
@@ -391,7 +401,7 @@ impl<'a> Tableau<'a> {
 struct EdgeInfo {
     target: StateId,
     marks: u32,
-    vars: Box<[Var]>,
+    vars: Rc<[Var]>,
 }
 
 impl Tableau<'_> {
@@ -403,15 +413,14 @@ impl Tableau<'_> {
         if let [only] = bottoms[..] {
             return Ok(self.bottom_edges(only)?.as_ref().clone());
         }
-        let mut seen: FxHashSet<(StateId, u32)> = FxHashSet::default();
         let mut out = Vec::new();
         for r in bottoms {
-            for e in self.bottom_edges(r)?.iter() {
-                if seen.insert((e.target, e.marks)) {
-                    out.push(e.clone());
-                }
-            }
+            out.extend(self.bottom_edges(r)?.iter().cloned());
         }
+        // Deterministic order and no duplicates: the same edge can stand under
+        // several letter classes.
+        out.sort_unstable_by_key(|e| (e.target, e.marks));
+        out.dedup_by_key(|e| (e.target, e.marks));
         Ok(out)
     }
 }
