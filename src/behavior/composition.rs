@@ -1,0 +1,233 @@
+//! A composition: the operator tree a behavior was built from, with the behavior
+//! of every part kept.
+//!
+//! The lowering of a behavior tree produces one of these (one part per tree
+//! node), so that later passes can ask about any subtree: its own behavior, its
+//! precondition ([`super::pre`]), and what it returns at each step of a word (the
+//! simulator). Parts are added bottom-up; children always come before parents.
+
+use super::{
+    Behavior, choose, fallback_all, force_failure, force_success, keep_running_until_failure,
+    negation, parallel_fallback_all, parallel_m_of_n, parallel_sequence_all, sequence_all,
+};
+use crate::ltl::{F, Store};
+use std::fmt;
+
+/// An operator of the algebra, as applied to the ordered children of a part.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+pub enum Operator {
+    /// `~B` (Inverter); one child.
+    Negation,
+    /// `C1 -> ... -> Cn`, folded left; at least one child.
+    Sequence,
+    /// `C1 ? ... ? Cn`, folded left; at least one child.
+    Fallback,
+    /// `C1 => ... => Cn`, folded left; at least one child.
+    ParallelSequence,
+    /// `C1 ?? ... ?? Cn`, folded left; at least one child.
+    ParallelFallback,
+    /// A Parallel node with success threshold `m` (Lemma 4.17); `1 <= m <= n`.
+    ParallelMOfN { m: usize },
+    /// ForceSuccess; one child.
+    ForceSuccess,
+    /// ForceFailure; one child.
+    ForceFailure,
+    /// KeepRunningUntilFailure; one child.
+    KeepRunningUntilFailure,
+    /// `choose(guard, A, B)`: A when `guard` holds, B otherwise; two children.
+    Choose { guard: F },
+    /// The child unchanged (for example an inlined SubTree); one child.
+    Identity,
+}
+
+impl Operator {
+    /// The behavior of this operator applied to `children`, or `None` when the
+    /// number of children does not fit the operator.
+    pub fn apply(&self, store: &mut Store, children: &[Behavior]) -> Option<Behavior> {
+        let one = || match children {
+            [b] => Some(*b),
+            _ => None,
+        };
+        match *self {
+            Operator::Negation => one().map(negation),
+            Operator::Identity => one(),
+            Operator::ForceSuccess => one().map(|b| force_success(store, b)),
+            Operator::ForceFailure => one().map(|b| force_failure(store, b)),
+            Operator::KeepRunningUntilFailure => {
+                one().map(|b| keep_running_until_failure(store, b))
+            }
+            Operator::Sequence => sequence_all(store, children),
+            Operator::Fallback => fallback_all(store, children),
+            Operator::ParallelSequence => parallel_sequence_all(store, children),
+            Operator::ParallelFallback => parallel_fallback_all(store, children),
+            Operator::ParallelMOfN { m } => parallel_m_of_n(store, children, m),
+            Operator::Choose { guard } => match children {
+                [a, b] => Some(choose(store, guard, *a, *b)),
+                _ => None,
+            },
+        }
+    }
+
+    /// A short name: `sequence`, `fallback`, `negation`, ...
+    pub fn name(&self) -> &'static str {
+        match self {
+            Operator::Negation => "negation",
+            Operator::Sequence => "sequence",
+            Operator::Fallback => "fallback",
+            Operator::ParallelSequence => "parallel sequence",
+            Operator::ParallelFallback => "parallel fallback",
+            Operator::ParallelMOfN { .. } => "parallel M-of-N",
+            Operator::ForceSuccess => "force success",
+            Operator::ForceFailure => "force failure",
+            Operator::KeepRunningUntilFailure => "keep running until failure",
+            Operator::Choose { .. } => "choose",
+            Operator::Identity => "identity",
+        }
+    }
+}
+
+/// The index of a part in its [`Composition`].
+pub type PartId = usize;
+
+/// What a part is: a leaf with a given behavior, or an operator over children.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum PartKind {
+    Leaf,
+    Op(Operator),
+}
+
+/// One node of the operator tree.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Part {
+    pub kind: PartKind,
+    /// Children in order (empty for leaves).
+    pub children: Vec<PartId>,
+    /// The part this one is a child of; `None` for the root (and for parts not
+    /// yet given a parent).
+    pub parent: Option<PartId>,
+    /// The behavior of this part: given for a leaf, composed for an operator.
+    pub behavior: Behavior,
+}
+
+/// An operator whose children do not fit it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ArityError {
+    pub operator: Operator,
+    pub children: usize,
+}
+
+impl fmt::Display for ArityError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} cannot take {} child{}",
+            self.operator.name(),
+            self.children,
+            if self.children == 1 { "" } else { "ren" }
+        )
+    }
+}
+
+impl std::error::Error for ArityError {}
+
+/// An operator tree over behaviors, built bottom-up. The root is the last part
+/// added (see [`Composition::root`]).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Composition {
+    parts: Vec<Part>,
+}
+
+impl Composition {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Add a leaf with behavior `b`.
+    pub fn leaf(&mut self, b: Behavior) -> PartId {
+        self.parts.push(Part {
+            kind: PartKind::Leaf,
+            children: Vec::new(),
+            parent: None,
+            behavior: b,
+        });
+        self.parts.len() - 1
+    }
+
+    /// Add `op` over `children` (parts already added, each without a parent),
+    /// computing its behavior in `store`.
+    pub fn apply(
+        &mut self,
+        store: &mut Store,
+        op: Operator,
+        children: Vec<PartId>,
+    ) -> Result<PartId, ArityError> {
+        for &c in &children {
+            assert!(c < self.parts.len(), "child part {c} does not exist");
+            assert!(
+                self.parts[c].parent.is_none(),
+                "part {c} already has a parent"
+            );
+        }
+        let kids: Vec<Behavior> = children.iter().map(|&c| self.parts[c].behavior).collect();
+        let behavior = op.apply(store, &kids).ok_or(ArityError {
+            operator: op,
+            children: children.len(),
+        })?;
+        let id = self.parts.len();
+        for &c in &children {
+            self.parts[c].parent = Some(id);
+        }
+        self.parts.push(Part {
+            kind: PartKind::Op(op),
+            children,
+            parent: None,
+            behavior,
+        });
+        Ok(id)
+    }
+
+    pub fn len(&self) -> usize {
+        self.parts.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.parts.is_empty()
+    }
+
+    pub fn part(&self, id: PartId) -> &Part {
+        &self.parts[id]
+    }
+
+    pub fn parts(&self) -> &[Part] {
+        &self.parts
+    }
+
+    /// The root: the last part added. Panics on an empty composition.
+    pub fn root(&self) -> PartId {
+        assert!(!self.parts.is_empty(), "an empty composition has no root");
+        self.parts.len() - 1
+    }
+
+    /// The behavior of the whole composition.
+    pub fn behavior(&self) -> Behavior {
+        self.parts[self.root()].behavior
+    }
+
+    /// The leaves, in increasing id order (left to right for a tree built by a
+    /// left-to-right post-order walk).
+    pub fn leaves(&self) -> impl Iterator<Item = PartId> + '_ {
+        (0..self.parts.len()).filter(|&i| self.parts[i].kind == PartKind::Leaf)
+    }
+
+    /// The parts from the root down to `id`, both included.
+    pub fn route(&self, id: PartId) -> Vec<PartId> {
+        let mut route = vec![id];
+        let mut at = id;
+        while let Some(p) = self.parts[at].parent {
+            route.push(p);
+            at = p;
+        }
+        route.reverse();
+        route
+    }
+}

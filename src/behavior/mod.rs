@@ -1,0 +1,257 @@
+//! Behaviors and the operators that compose them (SEMANTICS.md, "Operators").
+//!
+//! A [`Behavior`] is the triple `(success, failure, guarantee)` of Biggar &
+//! Zamani's Definition 4.4: `success` and `failure` are propositional, mutually
+//! exclusive formulas (the tree returns SUCCESS, resp. FAILURE, exactly when they
+//! hold); `guarantee` is an LTL formula that holds from every instant at which the
+//! tree is ticked and returns RUNNING. Control-flow nodes are operators on
+//! behaviors; every function here builds the composed formulas in the caller's
+//! [`Store`] and is exactly the row of SEMANTICS.md's table it is named after.
+//!
+//! The binary operators are associative, so n-ary nodes fold left
+//! ([`sequence_all`] and friends): `A -> B -> C` is `(A -> B) -> C`.
+//!
+//! Submodules: [`composition`] records *how* a behavior was composed (an operator
+//! tree), and [`pre`] computes preconditions of subtrees on that record.
+
+pub mod composition;
+pub mod pre;
+
+use crate::ltl::{F, FALSE, Store, TRUE};
+
+/// `(success, failure, guarantee)`: what a (sub)tree returns and what it
+/// guarantees while RUNNING. The formulas live in a caller-supplied [`Store`].
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Behavior {
+    /// Propositional: the tree returns SUCCESS exactly when this holds.
+    pub success: F,
+    /// Propositional: the tree returns FAILURE exactly when this holds. Must be
+    /// inconsistent with `success`.
+    pub failure: F,
+    /// LTL: holds from every instant at which the tree returns RUNNING.
+    pub guarantee: F,
+}
+
+impl Behavior {
+    pub fn new(success: F, failure: F, guarantee: F) -> Self {
+        Behavior {
+            success,
+            failure,
+            guarantee,
+        }
+    }
+
+    /// The formula of its logical runs, `G(s | f | g)` (Definition 4.6).
+    pub fn logical_runs(&self, store: &mut Store) -> F {
+        let any = store.or([self.success, self.failure, self.guarantee]);
+        store.globally(any)
+    }
+
+    /// `!s & !f`: the tree returns RUNNING when ticked.
+    pub fn running(&self, store: &mut Store) -> F {
+        let ns = store.not(self.success);
+        let nf = store.not(self.failure);
+        store.and([ns, nf])
+    }
+
+    /// Whether success and failure are both propositional (a well-formed
+    /// behavior; their disjointness needs a solver and is checked elsewhere).
+    pub fn is_propositional(&self, store: &Store) -> bool {
+        store.is_propositional(self.success) && store.is_propositional(self.failure)
+    }
+
+    /// The three formulas in Spot syntax, for reports and tests.
+    pub fn to_text(&self, store: &Store) -> [String; 3] {
+        [
+            store.to_text(self.success),
+            store.to_text(self.failure),
+            store.to_text(self.guarantee),
+        ]
+    }
+}
+
+/// The condition over `p`: `(p, !p, true)`. `p` should be propositional.
+pub fn condition(store: &mut Store, p: F) -> Behavior {
+    let np = store.not(p);
+    Behavior::new(p, np, TRUE)
+}
+
+/// Negation `~B` (Inverter): `(f, s, g)`, success and failure swapped, the
+/// guarantee unchanged. (The authors' prototype negated both instead; that is
+/// right only for conditions.)
+pub fn negation(b: Behavior) -> Behavior {
+    Behavior::new(b.failure, b.success, b.guarantee)
+}
+
+/// Sequence `A -> B`: `s = As & Bs`, `f = Af | (As & Bf)`,
+/// `g = (!Af & !As & Ag) | (As & !Bf & !Bs & Bg)`.
+pub fn sequence(store: &mut Store, a: Behavior, b: Behavior) -> Behavior {
+    let success = store.and([a.success, b.success]);
+    let as_bf = store.and([a.success, b.failure]);
+    let failure = store.or([a.failure, as_bf]);
+    let a_running = a.running(store);
+    let a_runs = store.and([a_running, a.guarantee]);
+    let b_running = b.running(store);
+    let b_runs = store.and([a.success, b_running, b.guarantee]);
+    let guarantee = store.or([a_runs, b_runs]);
+    Behavior::new(success, failure, guarantee)
+}
+
+/// Fallback `A ? B`, which is `~(~A -> ~B)`: `s = As | (Af & Bs)`,
+/// `f = Af & Bf`, `g = (!As & !Af & Ag) | (Af & !Bs & !Bf & Bg)`.
+///
+/// Built from its expansion (not through [`negation`] and [`sequence`]) so that
+/// the duality tests compare two independent constructions.
+pub fn fallback(store: &mut Store, a: Behavior, b: Behavior) -> Behavior {
+    let af_bs = store.and([a.failure, b.success]);
+    let success = store.or([a.success, af_bs]);
+    let failure = store.and([a.failure, b.failure]);
+    let a_running = a.running(store);
+    let a_runs = store.and([a_running, a.guarantee]);
+    let b_running = b.running(store);
+    let b_runs = store.and([a.failure, b_running, b.guarantee]);
+    let guarantee = store.or([a_runs, b_runs]);
+    Behavior::new(success, failure, guarantee)
+}
+
+/// Parallel sequence `A => B` (both ticked; succeeds when both succeed, fails
+/// when either fails): `s = As & Bs`, `f = Af | Bf`,
+/// `g = (!As & Bs & Ag) | (As & !Bs & Bg) | (!As & !Bs & Ag & Bg)`.
+pub fn parallel_sequence(store: &mut Store, a: Behavior, b: Behavior) -> Behavior {
+    let success = store.and([a.success, b.success]);
+    let failure = store.or([a.failure, b.failure]);
+    let nas = store.not(a.success);
+    let nbs = store.not(b.success);
+    let only_a = store.and([nas, b.success, a.guarantee]);
+    let only_b = store.and([a.success, nbs, b.guarantee]);
+    let both = store.and([nas, nbs, a.guarantee, b.guarantee]);
+    let guarantee = store.or([only_a, only_b, both]);
+    Behavior::new(success, failure, guarantee)
+}
+
+/// Parallel fallback `A ?? B`, which is `~(~A => ~B)`: `s = As | Bs`,
+/// `f = Af & Bf`, `g = (!Af & Bf & Ag) | (Af & !Bf & Bg) | (!Af & !Bf & Ag & Bg)`.
+///
+/// Built from its expansion, like [`fallback`].
+pub fn parallel_fallback(store: &mut Store, a: Behavior, b: Behavior) -> Behavior {
+    let success = store.or([a.success, b.success]);
+    let failure = store.and([a.failure, b.failure]);
+    let naf = store.not(a.failure);
+    let nbf = store.not(b.failure);
+    let only_a = store.and([naf, b.failure, a.guarantee]);
+    let only_b = store.and([a.failure, nbf, b.guarantee]);
+    let both = store.and([naf, nbf, a.guarantee, b.guarantee]);
+    let guarantee = store.or([only_a, only_b, both]);
+    Behavior::new(success, failure, guarantee)
+}
+
+fn fold_left(
+    store: &mut Store,
+    children: &[Behavior],
+    op: fn(&mut Store, Behavior, Behavior) -> Behavior,
+) -> Option<Behavior> {
+    let (&first, rest) = children.split_first()?;
+    Some(rest.iter().fold(first, |acc, &b| op(store, acc, b)))
+}
+
+/// `C1 -> C2 -> ... -> Cn`, folded left; `None` for no children.
+pub fn sequence_all(store: &mut Store, children: &[Behavior]) -> Option<Behavior> {
+    fold_left(store, children, sequence)
+}
+
+/// `C1 ? C2 ? ... ? Cn`, folded left; `None` for no children.
+pub fn fallback_all(store: &mut Store, children: &[Behavior]) -> Option<Behavior> {
+    fold_left(store, children, fallback)
+}
+
+/// `C1 => C2 => ... => Cn`, folded left; `None` for no children.
+pub fn parallel_sequence_all(store: &mut Store, children: &[Behavior]) -> Option<Behavior> {
+    fold_left(store, children, parallel_sequence)
+}
+
+/// `C1 ?? C2 ?? ... ?? Cn`, folded left; `None` for no children.
+pub fn parallel_fallback_all(store: &mut Store, children: &[Behavior]) -> Option<Behavior> {
+    fold_left(store, children, parallel_fallback)
+}
+
+/// A Parallel node with N = `children.len()` children and success threshold `m`
+/// (SUCCESS when at least `m` children succeed, FAILURE when at least `N - m + 1`
+/// fail), by Lemma 4.17: the `??`-composition, over every `m`-element subset of
+/// the children (in lexicographic order of indices), of the `=>`-composition of
+/// that subset, all folded left. `None` unless `1 <= m <= N`.
+///
+/// The formula grows with the binomial coefficient `C(N, m)`.
+pub fn parallel_m_of_n(store: &mut Store, children: &[Behavior], m: usize) -> Option<Behavior> {
+    let n = children.len();
+    if m == 0 || m > n {
+        return None;
+    }
+    let mut acc: Option<Behavior> = None;
+    // Indices of the current subset, advanced in lexicographic order.
+    let mut idx: Vec<usize> = (0..m).collect();
+    loop {
+        let subset: Vec<Behavior> = idx.iter().map(|&i| children[i]).collect();
+        let conj = parallel_sequence_all(store, &subset).expect("m >= 1");
+        acc = Some(match acc {
+            None => conj,
+            Some(prev) => parallel_fallback(store, prev, conj),
+        });
+        // Next combination: the rightmost index that can still move.
+        let Some(k) = (0..m).rev().find(|&k| idx[k] < n - m + k) else {
+            break;
+        };
+        idx[k] += 1;
+        for j in k + 1..m {
+            idx[j] = idx[j - 1] + 1;
+        }
+    }
+    acc
+}
+
+/// ForceSuccess: `(Bs | Bf, false, Bg)`.
+pub fn force_success(store: &mut Store, b: Behavior) -> Behavior {
+    let done = store.or([b.success, b.failure]);
+    Behavior::new(done, FALSE, b.guarantee)
+}
+
+/// ForceFailure: `(false, Bs | Bf, Bg)`.
+pub fn force_failure(store: &mut Store, b: Behavior) -> Behavior {
+    let done = store.or([b.success, b.failure]);
+    Behavior::new(FALSE, done, b.guarantee)
+}
+
+/// The AlwaysSuccess leaf: `(true, false, true)`.
+pub fn always_success() -> Behavior {
+    Behavior::new(TRUE, FALSE, TRUE)
+}
+
+/// The AlwaysFailure leaf: `(false, true, true)`.
+pub fn always_failure() -> Behavior {
+    Behavior::new(FALSE, TRUE, TRUE)
+}
+
+/// KeepRunningUntilFailure: `(false, Bf, Bs | Bg)` (a child's SUCCESS becomes
+/// RUNNING).
+pub fn keep_running_until_failure(store: &mut Store, b: Behavior) -> Behavior {
+    let g = store.or([b.success, b.guarantee]);
+    Behavior::new(FALSE, b.failure, g)
+}
+
+/// Guarded choice on the proposition `m` (which the caller makes fresh): "A or B,
+/// depending on memory we do not track":
+/// `((m & As) | (!m & Bs), (m & Af) | (!m & Bf), (m & Ag) | (!m & Bg))`.
+pub fn choose(store: &mut Store, m: F, a: Behavior, b: Behavior) -> Behavior {
+    let nm = store.not(m);
+    let mut pick = |x: F, y: F| {
+        let l = store.and([m, x]);
+        let r = store.and([nm, y]);
+        store.or([l, r])
+    };
+    let success = pick(a.success, b.success);
+    let failure = pick(a.failure, b.failure);
+    let guarantee = pick(a.guarantee, b.guarantee);
+    Behavior::new(success, failure, guarantee)
+}
+
+#[cfg(test)]
+mod tests;

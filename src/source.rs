@@ -1,0 +1,129 @@
+//! Positions in input files, and the error that points at one.
+//!
+//! Every reader (XML trees, the TOML manifest) and the lowering report bad input as
+//! an [`InputError`]: a message plus, where there is one, the file, line and column
+//! it is about. The command line prints it as `file:line:column: message` and
+//! exits with code 2.
+
+use std::fmt;
+use std::sync::Arc;
+
+/// A place in an input file: 1-based line and column (the column counts
+/// characters, not bytes).
+#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct SourcePos {
+    /// The file as it was named to the reader (not canonicalised).
+    pub file: Arc<str>,
+    pub line: usize,
+    pub column: usize,
+}
+
+impl SourcePos {
+    pub fn new(file: &Arc<str>, line: usize, column: usize) -> Self {
+        SourcePos {
+            file: Arc::clone(file),
+            line,
+            column,
+        }
+    }
+
+    /// The position of byte offset `offset` of `text`, the contents of `file`.
+    pub fn at_offset(file: &Arc<str>, text: &str, offset: usize) -> Self {
+        let (line, column) = crate::ltl::parse::line_column(text, offset);
+        SourcePos::new(file, line, column)
+    }
+}
+
+impl fmt::Display for SourcePos {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}:{}", self.file, self.line, self.column)
+    }
+}
+
+/// Bad input: what is wrong, and where when that is known.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct InputError {
+    pub pos: Option<SourcePos>,
+    pub message: String,
+}
+
+impl InputError {
+    pub fn at(pos: SourcePos, message: impl Into<String>) -> Self {
+        InputError {
+            pos: Some(pos),
+            message: message.into(),
+        }
+    }
+
+    /// An error about a file as a whole (it cannot be read, it does not exist).
+    pub fn in_file(file: &Arc<str>, message: impl Into<String>) -> Self {
+        InputError {
+            pos: Some(SourcePos::new(file, 1, 1)),
+            message: message.into(),
+        }
+    }
+
+    /// An error with no position (for example about a missing tree ID given on
+    /// the command line).
+    pub fn general(message: impl Into<String>) -> Self {
+        InputError {
+            pos: None,
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for InputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match &self.pos {
+            Some(pos) => write!(f, "{pos}: {}", self.message),
+            None => f.write_str(&self.message),
+        }
+    }
+}
+
+impl std::error::Error for InputError {}
+
+/// Several input errors, reported together (a manifest is checked as a whole so
+/// that one run shows every mistake).
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub struct InputErrors(pub Vec<InputError>);
+
+impl InputErrors {
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    pub fn push(&mut self, e: InputError) {
+        self.0.push(e);
+    }
+
+    /// `Ok(value)` when no error was collected.
+    pub fn into_result<T>(self, value: T) -> Result<T, InputErrors> {
+        if self.0.is_empty() {
+            Ok(value)
+        } else {
+            Err(self)
+        }
+    }
+}
+
+impl From<InputError> for InputErrors {
+    fn from(e: InputError) -> Self {
+        InputErrors(vec![e])
+    }
+}
+
+impl fmt::Display for InputErrors {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, e) in self.0.iter().enumerate() {
+            if i > 0 {
+                writeln!(f)?;
+            }
+            write!(f, "{e}")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for InputErrors {}
