@@ -11,7 +11,9 @@ pub mod bdd;
 pub mod behavior;
 pub mod decide;
 pub mod ltl;
+pub mod read;
 pub mod source;
+pub mod tree;
 
 #[cfg(test)]
 mod testing;

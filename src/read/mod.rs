@@ -1,0 +1,3 @@
+//! Readers of the project's input files: BehaviorTree.CPP XML ([`xml`]).
+
+pub mod xml;

@@ -1,0 +1,385 @@
+//! Reader for BehaviorTree.CPP XML (format 3 and 4) into the [`crate::tree`]
+//! model.
+//!
+//! Accepted: `<root BTCPP_format=".." main_tree_to_execute="..">` holding any
+//! number of `<BehaviorTree ID="..">` (each with exactly one root node),
+//! `<TreeNodesModel>` (recorded as node models, never read as a tree) and
+//! `<include path="..">` (recorded, not followed). Nodes are written by tag
+//! (`<GetData/>`, `<ReactiveSequence>`), in Groot form (`<Action ID="GetData"/>`,
+//! `<Condition ID=..>`, `<Control ID=..>`, `<Decorator ID=..>`), or as
+//! `<SubTree ID="..">` / v3's `<SubTreePlus ID="..">`.
+//!
+//! How an element becomes a [`Kind`]: SubTree forms first; then the built-in
+//! names the model distinguishes (`ReactiveSequence`, `Sequence`, `Parallel`,
+//! `Inverter`, ...); then other built-in controls and decorators known by name
+//! (`SequenceWithMemory`, `RetryUntilSuccessful`, `Repeat`, Nav2's
+//! `PipelineSequence`, ...); then what the Groot form or this file's
+//! `<TreeNodesModel>` declares; failing all that, an element without child
+//! elements is a leaf, one with one child a decorator, one with more a control.
+//!
+//! Every node records its line and column. Malformed XML, a `<BehaviorTree>`
+//! without an ID or without exactly one root node, a `<SubTree>` without an ID,
+//! a leaf with children, an unexpected element under `<root>`, or nesting deeper
+//! than [`MAX_DEPTH`] is an [`InputError`] at the offending position.
+
+use crate::source::{InputError, SourcePos};
+use crate::tree::{
+    Attribute, Category, Document, Include, Kind, LeafRole, NodeModel, Port, TreeBuilder,
+};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::Arc;
+
+/// Trees nested deeper than this are refused: later passes recurse on depth.
+pub const MAX_DEPTH: usize = 500;
+
+/// Built-in (or widespread) control nodes that keep state between ticks or
+/// otherwise differ from the paper's reactive operators.
+const CONTROLS: &[&str] = &[
+    "SequenceWithMemory",
+    "SequenceStar",
+    "ParallelAll",
+    "IfThenElse",
+    "WhileDoElse",
+    "Switch2",
+    "Switch3",
+    "Switch4",
+    "Switch5",
+    "Switch6",
+    "ManualSelector",
+    "AsyncSequence",
+    "AsyncFallback",
+    "PipelineSequence",
+    "RoundRobin",
+    "RecoveryNode",
+];
+
+/// Built-in (or widespread) decorators other than the exact combinational ones.
+const DECORATORS: &[&str] = &[
+    "RetryUntilSuccessful",
+    "RetryUntilSuccesful",
+    "Repeat",
+    "Timeout",
+    "Delay",
+    "RunOnce",
+    "Precondition",
+    "SkipUnlessUpdated",
+    "WaitValueUpdate",
+    "LoopInt",
+    "LoopDouble",
+    "LoopString",
+    "LoopBool",
+    "ConsumeQueue",
+    "BlackboardCheckInt",
+    "BlackboardCheckDouble",
+    "BlackboardCheckString",
+    "BlackboardCheckBool",
+    "RateController",
+    "DistanceController",
+    "SpeedController",
+    "GoalUpdater",
+    "SingleTrigger",
+    "PathLongerOnApproach",
+];
+
+/// Read and parse the file at `path` (named in positions as given).
+pub fn read_file(path: &Path) -> Result<Document, InputError> {
+    let file: Arc<str> = Arc::from(path.to_string_lossy().as_ref());
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| InputError::in_file(&file, format!("cannot read file: {e}")))?;
+    parse_document(&text, &file)
+}
+
+/// Parse `text`, the contents of `file`.
+pub fn parse_document(text: &str, file: &Arc<str>) -> Result<Document, InputError> {
+    let options = roxmltree::ParsingOptions {
+        allow_dtd: true,
+        ..roxmltree::ParsingOptions::default()
+    };
+    let xml = roxmltree::Document::parse_with_options(text, options).map_err(|e| {
+        let p = e.pos();
+        let mut message = e.to_string();
+        if let Some(stripped) = message.strip_suffix(&format!(" at {p}")) {
+            message = stripped.to_string();
+        }
+        InputError::at(
+            SourcePos::new(file, p.row as usize, p.col as usize),
+            format!("malformed XML: {message}"),
+        )
+    })?;
+    Reader { xml: &xml, file }.document()
+}
+
+struct Reader<'a, 'input> {
+    xml: &'a roxmltree::Document<'input>,
+    file: &'a Arc<str>,
+}
+
+fn elements<'a, 'input>(
+    node: roxmltree::Node<'a, 'input>,
+) -> impl Iterator<Item = roxmltree::Node<'a, 'input>> {
+    node.children().filter(|c| c.is_element())
+}
+
+fn tag<'a>(node: roxmltree::Node<'a, '_>) -> &'a str {
+    node.tag_name().name()
+}
+
+fn attributes(node: roxmltree::Node) -> Vec<Attribute> {
+    node.attributes()
+        .map(|a| Attribute {
+            name: a.name().to_string(),
+            value: a.value().to_string(),
+        })
+        .collect()
+}
+
+fn integer(node: roxmltree::Node, names: &[&str]) -> Option<i64> {
+    names
+        .iter()
+        .find_map(|n| node.attribute(*n))
+        .and_then(|v| v.trim().parse().ok())
+}
+
+impl Reader<'_, '_> {
+    fn pos(&self, node: roxmltree::Node) -> SourcePos {
+        let p = self.xml.text_pos_at(node.range().start);
+        SourcePos::new(self.file, p.row as usize, p.col as usize)
+    }
+
+    fn error(&self, node: roxmltree::Node, message: impl Into<String>) -> InputError {
+        InputError::at(self.pos(node), message)
+    }
+
+    fn document(&self) -> Result<Document, InputError> {
+        let root = self.xml.root_element();
+        if tag(root) != "root" {
+            return Err(self.error(
+                root,
+                format!(
+                    "expected a <root> element (BehaviorTree.CPP XML), found <{}>",
+                    tag(root)
+                ),
+            ));
+        }
+        let mut doc = Document {
+            file: Arc::clone(self.file),
+            format: root.attribute("BTCPP_format").map(str::to_string),
+            main_tree: root.attribute("main_tree_to_execute").map(str::to_string),
+            trees: Vec::new(),
+            models: BTreeMap::new(),
+            includes: Vec::new(),
+        };
+        // Models first: the trees of this file are classified with them.
+        for child in elements(root).filter(|c| tag(*c) == "TreeNodesModel") {
+            self.models(child, &mut doc.models)?;
+        }
+        for child in elements(root) {
+            match tag(child) {
+                "TreeNodesModel" => {}
+                "include" => {
+                    let Some(path) = child.attribute("path") else {
+                        return Err(self.error(child, "<include> without a path attribute"));
+                    };
+                    doc.includes.push(Include {
+                        path: path.to_string(),
+                        pos: self.pos(child),
+                    });
+                }
+                "BehaviorTree" => {
+                    let tree = self.tree(child, &doc.models)?;
+                    if let Some(first) = doc.tree(&tree.id) {
+                        return Err(self.error(
+                            child,
+                            format!(
+                                "BehaviorTree ID \"{}\" is already defined at {}",
+                                tree.id, first.pos
+                            ),
+                        ));
+                    }
+                    doc.trees.push(tree);
+                }
+                other => {
+                    return Err(self.error(
+                        child,
+                        format!(
+                            "unexpected element <{other}> in <root> (expected <BehaviorTree>, \
+                             <TreeNodesModel> or <include>)"
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(doc)
+    }
+
+    fn models(
+        &self,
+        model: roxmltree::Node,
+        out: &mut BTreeMap<String, NodeModel>,
+    ) -> Result<(), InputError> {
+        for entry in elements(model) {
+            let category = match tag(entry) {
+                "Action" => Category::Action,
+                "Condition" => Category::Condition,
+                "Control" => Category::Control,
+                "Decorator" => Category::Decorator,
+                "SubTree" => Category::SubTree,
+                other => {
+                    return Err(self.error(
+                        entry,
+                        format!("unexpected element <{other}> in <TreeNodesModel>"),
+                    ));
+                }
+            };
+            let Some(id) = entry.attribute("ID") else {
+                return Err(self.error(
+                    entry,
+                    format!("<{}> in <TreeNodesModel> without an ID", tag(entry)),
+                ));
+            };
+            let ports = elements(entry)
+                .filter(|p| tag(*p).ends_with("_port"))
+                .map(|p| Port {
+                    direction: tag(p).to_string(),
+                    name: p.attribute("name").unwrap_or_default().to_string(),
+                    default: p.attribute("default").map(str::to_string),
+                })
+                .collect();
+            out.entry(id.to_string()).or_insert(NodeModel {
+                id: id.to_string(),
+                category,
+                ports,
+                pos: self.pos(entry),
+            });
+        }
+        Ok(())
+    }
+
+    fn tree(
+        &self,
+        element: roxmltree::Node,
+        models: &BTreeMap<String, NodeModel>,
+    ) -> Result<crate::tree::Tree, InputError> {
+        let Some(id) = element.attribute("ID") else {
+            return Err(self.error(element, "<BehaviorTree> without an ID attribute"));
+        };
+        let roots: Vec<_> = elements(element).collect();
+        let root = match roots.as_slice() {
+            [one] => *one,
+            [] => {
+                return Err(self.error(element, format!("BehaviorTree \"{id}\" has no root node")));
+            }
+            many => {
+                return Err(self.error(
+                    many[1],
+                    format!(
+                        "BehaviorTree \"{id}\" has {} root nodes; it must have exactly one",
+                        many.len()
+                    ),
+                ));
+            }
+        };
+        let mut builder = TreeBuilder::new(id, self.pos(element));
+        // Pre-order with an explicit stack: (element, parent, depth).
+        let mut stack = vec![(root, None, 1usize)];
+        while let Some((node, parent, depth)) = stack.pop() {
+            if depth > MAX_DEPTH {
+                return Err(self.error(node, format!("tree nested deeper than {MAX_DEPTH} levels")));
+            }
+            let kind = self.kind(node, models)?;
+            let takes_children = !matches!(kind, Kind::SubTree { .. });
+            if kind.is_leaf() && elements(node).next().is_some() {
+                return Err(self.error(
+                    node,
+                    format!(
+                        "<{}> is a leaf (action or condition \"{}\") but has child elements",
+                        tag(node),
+                        kind.id()
+                    ),
+                ));
+            }
+            let id = builder.add(parent, kind, tag(node), attributes(node), self.pos(node));
+            if takes_children {
+                let kids: Vec<_> = elements(node).collect();
+                for k in kids.into_iter().rev() {
+                    stack.push((k, Some(id), depth + 1));
+                }
+            }
+        }
+        Ok(builder.finish())
+    }
+
+    fn kind(
+        &self,
+        node: roxmltree::Node,
+        models: &BTreeMap<String, NodeModel>,
+    ) -> Result<Kind, InputError> {
+        let t = tag(node);
+        if t == "SubTree" || t == "SubTreePlus" {
+            return match node.attribute("ID") {
+                Some(id) => Ok(Kind::SubTree { id: id.to_string() }),
+                None => Err(self.error(node, format!("<{t}> without an ID attribute"))),
+            };
+        }
+        let groot = match t {
+            "Action" => Some(Category::Action),
+            "Condition" => Some(Category::Condition),
+            "Control" => Some(Category::Control),
+            "Decorator" => Some(Category::Decorator),
+            _ => None,
+        };
+        let name = match groot {
+            Some(_) => match node.attribute("ID") {
+                Some(id) => id,
+                None => return Err(self.error(node, format!("<{t}> without an ID attribute"))),
+            },
+            None => t,
+        };
+        let kind = match name {
+            "ReactiveSequence" => Kind::ReactiveSequence,
+            "ReactiveFallback" => Kind::ReactiveFallback,
+            "Sequence" => Kind::Sequence,
+            "Fallback" => Kind::Fallback,
+            "Parallel" => Kind::Parallel {
+                success: integer(node, &["success_count", "success_threshold", "threshold"]),
+                failure: integer(node, &["failure_count", "failure_threshold"]),
+            },
+            "Inverter" => Kind::Inverter,
+            "ForceSuccess" => Kind::ForceSuccess,
+            "ForceFailure" => Kind::ForceFailure,
+            "KeepRunningUntilFailure" => Kind::KeepRunningUntilFailure,
+            _ if CONTROLS.contains(&name) => Kind::Control { id: name.into() },
+            _ if DECORATORS.contains(&name) => Kind::Decorator { id: name.into() },
+            _ => {
+                let declared = groot.or_else(|| models.get(name).map(|m| m.category));
+                let id = name.to_string();
+                match declared {
+                    Some(Category::Action) => Kind::Leaf {
+                        id,
+                        role: LeafRole::Action,
+                    },
+                    Some(Category::Condition) => Kind::Leaf {
+                        id,
+                        role: LeafRole::Condition,
+                    },
+                    Some(Category::Control) => Kind::Control { id },
+                    Some(Category::Decorator) => Kind::Decorator { id },
+                    Some(Category::SubTree) => Kind::SubTree { id },
+                    None => match elements(node).count() {
+                        0 => Kind::Leaf {
+                            id,
+                            role: LeafRole::Unknown,
+                        },
+                        1 => Kind::Decorator { id },
+                        _ => Kind::Control { id },
+                    },
+                }
+            }
+        };
+        Ok(kind)
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,525 @@
+//! The behavior-tree model: what a BehaviorTree.CPP file says, kept faithfully.
+//!
+//! A [`Document`] is one XML file: its `<BehaviorTree>`s, the node models of its
+//! `<TreeNodesModel>`, its `<include>`s. A [`Tree`] is one `<BehaviorTree ID>`:
+//! an arena of [`Node`]s, each with its [`Kind`], the XML tag, all attributes
+//! (ports are data, nothing is interpreted beyond the kind), its source position
+//! and a [path](#paths). A [`Forest`] gathers the documents of a project and
+//! resolves tree IDs across files.
+//!
+//! Nothing here knows about behaviors: the model records, and `lower` decides
+//! what can be given a semantics.
+//!
+//! # Paths
+//!
+//! Every node has a path, unique within its tree and stable under edits that
+//! do not touch its ancestors or its same-named siblings:
+//! - the first segment is the tree ID; then one segment per node from the
+//!   tree's root node down;
+//! - a node's segment is its *ID*: the tag for built-in and tag-form nodes
+//!   (`ReactiveSequence`, `GetData`), the `ID` attribute for the Groot forms
+//!   `<Action ID="X">`/`<Condition ID="X">`/`<Control ID="X">`/`<Decorator
+//!   ID="X">`, and the *target tree's ID* for `<SubTree ID="X">`. The instance
+//!   `name` attribute is not used (it is free text and often repeated);
+//! - when two or more siblings have the same segment, each gets `[i]`, its
+//!   0-based index among those siblings (`ReactiveSequence[1]`); a segment
+//!   unique among its siblings gets no index;
+//! - the characters `%`, `/`, `[` and `]` in an ID are written `%25`, `%2F`,
+//!   `%5B` and `%5D`, so that a path splits unambiguously on `/`.
+//!
+//! Example: `MarsRover/ReactiveFallback/ReactiveSequence[1]/Hibernate`.
+//! When `lower` inlines a SubTree, the nodes of the target tree get the
+//! SubTree node's path followed by their path in the target tree without its
+//! first segment (`.../G/ReactiveFallback/...` for `<SubTree ID="G"/>`).
+
+use crate::source::{InputError, InputErrors, SourcePos};
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+/// The index of a node in its [`Tree`].
+pub type NodeId = usize;
+
+/// What the XML (tag form, Groot form or `<TreeNodesModel>`) says a leaf is.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+pub enum LeafRole {
+    Action,
+    Condition,
+    /// Nothing says which (a tag-form leaf without a model entry).
+    Unknown,
+}
+
+/// The kind of a node. Built-in BehaviorTree.CPP nodes that the algebra can
+/// model exactly, or that must be recognised to be refused, get their own
+/// variant; every other node keeps its ID.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub enum Kind {
+    /// Reactive: ticks its children from the first on every tick.
+    ReactiveSequence,
+    /// Reactive: ticks its children from the first on every tick.
+    ReactiveFallback,
+    /// Stateful (remembers the running child): not the paper's sequence.
+    Sequence,
+    /// Stateful (remembers the running child): not the paper's fallback.
+    Fallback,
+    /// BehaviorTree.CPP's Parallel (stateful: it remembers finished children),
+    /// with its thresholds when they are given as integer literals (v4
+    /// `success_count`/`failure_count`, v3 `success_threshold`/
+    /// `failure_threshold`, older v3 `threshold`).
+    Parallel {
+        success: Option<i64>,
+        failure: Option<i64>,
+    },
+    Inverter,
+    ForceSuccess,
+    ForceFailure,
+    KeepRunningUntilFailure,
+    /// `<SubTree ID="X">` (also v3's `SubTreePlus`): the tree `X`.
+    SubTree {
+        id: String,
+    },
+    /// An action or condition, by its registration ID.
+    Leaf {
+        id: String,
+        role: LeafRole,
+    },
+    /// Any other control node (known by name, declared in a model, in Groot
+    /// form, or an unknown element with two or more children).
+    Control {
+        id: String,
+    },
+    /// Any other decorator (known by name, declared, in Groot form, or an
+    /// unknown element with exactly one child).
+    Decorator {
+        id: String,
+    },
+}
+
+impl Kind {
+    /// The node's ID: what its path segment is made of and what contracts are
+    /// keyed by (for leaves). For a SubTree, the target tree's ID.
+    pub fn id(&self) -> &str {
+        match self {
+            Kind::ReactiveSequence => "ReactiveSequence",
+            Kind::ReactiveFallback => "ReactiveFallback",
+            Kind::Sequence => "Sequence",
+            Kind::Fallback => "Fallback",
+            Kind::Parallel { .. } => "Parallel",
+            Kind::Inverter => "Inverter",
+            Kind::ForceSuccess => "ForceSuccess",
+            Kind::ForceFailure => "ForceFailure",
+            Kind::KeepRunningUntilFailure => "KeepRunningUntilFailure",
+            Kind::SubTree { id }
+            | Kind::Leaf { id, .. }
+            | Kind::Control { id }
+            | Kind::Decorator { id } => id,
+        }
+    }
+
+    pub fn is_leaf(&self) -> bool {
+        matches!(self, Kind::Leaf { .. })
+    }
+}
+
+/// One XML attribute, as written (entities decoded).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Attribute {
+    pub name: String,
+    pub value: String,
+}
+
+/// One node of a tree.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Node {
+    pub kind: Kind,
+    /// The XML element name as written (`Action` for `<Action ID="X">`).
+    pub tag: String,
+    /// Every attribute, in document order (ports included).
+    pub attributes: Vec<Attribute>,
+    /// Where the element starts (its `<`).
+    pub pos: SourcePos,
+    pub children: Vec<NodeId>,
+    pub parent: Option<NodeId>,
+    /// See [the module documentation](self#paths).
+    pub path: String,
+}
+
+impl Node {
+    /// The value of attribute `name`, if present.
+    pub fn attribute(&self, name: &str) -> Option<&str> {
+        self.attributes
+            .iter()
+            .find(|a| a.name == name)
+            .map(|a| a.value.as_str())
+    }
+
+    /// The instance name (the `name` attribute), if any.
+    pub fn instance_name(&self) -> Option<&str> {
+        self.attribute("name")
+    }
+}
+
+/// One `<BehaviorTree ID>`: its nodes in document order (the root node first).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Tree {
+    pub id: String,
+    /// Where the `<BehaviorTree>` element starts.
+    pub pos: SourcePos,
+    nodes: Vec<Node>,
+    by_path: BTreeMap<String, NodeId>,
+}
+
+impl Tree {
+    /// The root node (the `<BehaviorTree>`'s one child).
+    pub fn root(&self) -> NodeId {
+        0
+    }
+
+    pub fn node(&self, id: NodeId) -> &Node {
+        &self.nodes[id]
+    }
+
+    /// All nodes in document order (pre-order).
+    pub fn nodes(&self) -> &[Node] {
+        &self.nodes
+    }
+
+    /// The node with path `path`, if any.
+    pub fn find(&self, path: &str) -> Option<NodeId> {
+        self.by_path.get(path).copied()
+    }
+}
+
+/// Builds a [`Tree`] top-down; paths are assigned by [`TreeBuilder::finish`].
+#[derive(Debug)]
+pub struct TreeBuilder {
+    id: String,
+    pos: SourcePos,
+    nodes: Vec<Node>,
+}
+
+impl TreeBuilder {
+    pub fn new(id: &str, pos: SourcePos) -> Self {
+        TreeBuilder {
+            id: id.to_string(),
+            pos,
+            nodes: Vec::new(),
+        }
+    }
+
+    /// Add a node under `parent` (the first node added, with `parent = None`,
+    /// is the root; every later node needs a parent added before it).
+    pub fn add(
+        &mut self,
+        parent: Option<NodeId>,
+        kind: Kind,
+        tag: &str,
+        attributes: Vec<Attribute>,
+        pos: SourcePos,
+    ) -> NodeId {
+        assert_eq!(
+            parent.is_none(),
+            self.nodes.is_empty(),
+            "exactly the first node is the root"
+        );
+        let id = self.nodes.len();
+        if let Some(p) = parent {
+            self.nodes[p].children.push(id);
+        }
+        self.nodes.push(Node {
+            kind,
+            tag: tag.to_string(),
+            attributes,
+            pos,
+            children: Vec::new(),
+            parent,
+            path: String::new(),
+        });
+        id
+    }
+
+    /// Assign paths and return the tree. Panics if no node was added.
+    pub fn finish(mut self) -> Tree {
+        assert!(!self.nodes.is_empty(), "a tree has a root node");
+        let root_segment = escape_segment(self.nodes[0].kind.id());
+        self.nodes[0].path = format!("{}/{}", escape_segment(&self.id), root_segment);
+        for parent in 0..self.nodes.len() {
+            let children = self.nodes[parent].children.clone();
+            let segments = sibling_segments(children.iter().map(|&c| self.nodes[c].kind.id()));
+            for (&c, seg) in children.iter().zip(segments) {
+                self.nodes[c].path = format!("{}/{}", self.nodes[parent].path, seg);
+            }
+        }
+        let by_path = self
+            .nodes
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.path.clone(), i))
+            .collect::<BTreeMap<_, _>>();
+        debug_assert_eq!(by_path.len(), self.nodes.len(), "paths are unique");
+        Tree {
+            id: self.id,
+            pos: self.pos,
+            nodes: self.nodes,
+            by_path,
+        }
+    }
+}
+
+/// A path segment for an ID: `%`, `/`, `[`, `]` percent-escaped.
+pub fn escape_segment(id: &str) -> String {
+    let mut out = String::with_capacity(id.len());
+    for c in id.chars() {
+        match c {
+            '%' => out.push_str("%25"),
+            '/' => out.push_str("%2F"),
+            '[' => out.push_str("%5B"),
+            ']' => out.push_str("%5D"),
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
+/// The segments of siblings with the given IDs, in order: the escaped ID,
+/// followed by `[i]` (0-based among the siblings with that ID) when more than
+/// one sibling has it.
+pub fn sibling_segments<'a>(ids: impl Iterator<Item = &'a str>) -> Vec<String> {
+    let ids: Vec<String> = ids.map(escape_segment).collect();
+    let mut total: BTreeMap<&str, usize> = BTreeMap::new();
+    for id in &ids {
+        *total.entry(id.as_str()).or_default() += 1;
+    }
+    let mut seen: BTreeMap<&str, usize> = BTreeMap::new();
+    ids.iter()
+        .map(|id| {
+            if total[id.as_str()] > 1 {
+                let k = seen.entry(id.as_str()).or_default();
+                let seg = format!("{id}[{k}]");
+                *k += 1;
+                seg
+            } else {
+                id.clone()
+            }
+        })
+        .collect()
+}
+
+/// What a `<TreeNodesModel>` entry declares a node ID to be.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+pub enum Category {
+    Action,
+    Condition,
+    Control,
+    Decorator,
+    SubTree,
+}
+
+/// A declared port of a node model.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Port {
+    /// `input_port`, `output_port` or `inout_port`.
+    pub direction: String,
+    pub name: String,
+    pub default: Option<String>,
+}
+
+/// One entry of a `<TreeNodesModel>`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct NodeModel {
+    pub id: String,
+    pub category: Category,
+    pub ports: Vec<Port>,
+    pub pos: SourcePos,
+}
+
+/// One `<include path="...">` of a document.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Include {
+    pub path: String,
+    pub pos: SourcePos,
+}
+
+/// One BehaviorTree.CPP XML file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Document {
+    pub file: Arc<str>,
+    /// The `BTCPP_format` attribute of `<root>` (`"4"`; absent in v3 files).
+    pub format: Option<String>,
+    /// The `main_tree_to_execute` attribute of `<root>`.
+    pub main_tree: Option<String>,
+    pub trees: Vec<Tree>,
+    /// The `<TreeNodesModel>` entries by ID.
+    pub models: BTreeMap<String, NodeModel>,
+    /// `<include>`s, recorded but not followed (a manifest lists every file).
+    pub includes: Vec<Include>,
+}
+
+impl Document {
+    pub fn tree(&self, id: &str) -> Option<&Tree> {
+        self.trees.iter().find(|t| t.id == id)
+    }
+}
+
+/// The documents of a project, with tree IDs resolved across files.
+#[derive(Clone, Debug, Default)]
+pub struct Forest {
+    documents: Vec<Document>,
+    /// Tree ID -> (document index, tree index).
+    trees: BTreeMap<String, (usize, usize)>,
+}
+
+impl Forest {
+    /// Gather documents; a tree ID defined twice (in one file or two) is an
+    /// error naming both places.
+    pub fn new(documents: Vec<Document>) -> Result<Forest, InputErrors> {
+        let mut errors = InputErrors::default();
+        let mut trees: BTreeMap<String, (usize, usize)> = BTreeMap::new();
+        for (d, doc) in documents.iter().enumerate() {
+            for (t, tree) in doc.trees.iter().enumerate() {
+                if let Some(&(d0, t0)) = trees.get(&tree.id) {
+                    let first = &documents[d0].trees[t0].pos;
+                    errors.push(InputError::at(
+                        tree.pos.clone(),
+                        format!(
+                            "BehaviorTree ID \"{}\" is already defined at {first}",
+                            tree.id
+                        ),
+                    ));
+                } else {
+                    trees.insert(tree.id.clone(), (d, t));
+                }
+            }
+        }
+        errors.into_result(Forest { documents, trees })
+    }
+
+    pub fn documents(&self) -> &[Document] {
+        &self.documents
+    }
+
+    /// The tree with ID `id`, from whichever file defines it.
+    pub fn tree(&self, id: &str) -> Option<&Tree> {
+        let &(d, t) = self.trees.get(id)?;
+        Some(&self.documents[d].trees[t])
+    }
+
+    /// The document that defines tree `id`.
+    pub fn document_of(&self, id: &str) -> Option<&Document> {
+        let &(d, _) = self.trees.get(id)?;
+        Some(&self.documents[d])
+    }
+
+    /// Every tree ID, sorted.
+    pub fn tree_ids(&self) -> impl Iterator<Item = &str> {
+        self.trees.keys().map(String::as_str)
+    }
+
+    /// The model entry for node ID `id` from any document (the first file that
+    /// declares it, in document order).
+    pub fn model(&self, id: &str) -> Option<&NodeModel> {
+        self.documents.iter().find_map(|d| d.models.get(id))
+    }
+
+    /// The main trees named by `main_tree_to_execute`, in document order.
+    pub fn main_trees(&self) -> Vec<&str> {
+        self.documents
+            .iter()
+            .filter_map(|d| d.main_tree.as_deref())
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pos() -> SourcePos {
+        SourcePos::new(&Arc::from("t.xml"), 1, 1)
+    }
+
+    fn leaf(id: &str) -> Kind {
+        Kind::Leaf {
+            id: id.into(),
+            role: LeafRole::Unknown,
+        }
+    }
+
+    #[test]
+    fn paths_index_only_repeated_segments() {
+        let mut b = TreeBuilder::new("MarsRover", pos());
+        let root = b.add(
+            None,
+            Kind::ReactiveFallback,
+            "ReactiveFallback",
+            vec![],
+            pos(),
+        );
+        let mut hibernate = 0;
+        for (cond, act) in [("IsLowPower", "UnfoldPanels"), ("IsStorm", "Hibernate")] {
+            let seq = b.add(
+                Some(root),
+                Kind::ReactiveSequence,
+                "ReactiveSequence",
+                vec![],
+                pos(),
+            );
+            b.add(Some(seq), leaf(cond), cond, vec![], pos());
+            let a = b.add(Some(seq), leaf(act), act, vec![], pos());
+            if act == "Hibernate" {
+                hibernate = a;
+            }
+        }
+        let sub = b.add(
+            Some(root),
+            Kind::SubTree { id: "G/1".into() },
+            "SubTree",
+            vec![],
+            pos(),
+        );
+        let t = b.finish();
+        assert_eq!(t.node(root).path, "MarsRover/ReactiveFallback");
+        assert_eq!(
+            t.node(hibernate).path,
+            "MarsRover/ReactiveFallback/ReactiveSequence[1]/Hibernate"
+        );
+        assert_eq!(t.node(sub).path, "MarsRover/ReactiveFallback/G%2F1");
+        assert_eq!(
+            t.find("MarsRover/ReactiveFallback/ReactiveSequence[0]/IsLowPower"),
+            Some(2)
+        );
+        assert_eq!(t.find("MarsRover/ReactiveFallback/ReactiveSequence"), None);
+    }
+
+    #[test]
+    fn sibling_segments_rule() {
+        let segs = sibling_segments(["A", "B", "A", "C", "A", "a[0]"].into_iter());
+        assert_eq!(segs, ["A[0]", "B", "A[1]", "C", "A[2]", "a%5B0%5D"]);
+    }
+
+    #[test]
+    fn duplicate_tree_ids_are_reported() {
+        let mk = |file: &str| {
+            let f: Arc<str> = Arc::from(file);
+            let p = SourcePos::new(&f, 2, 3);
+            let mut b = TreeBuilder::new("Main", p.clone());
+            b.add(None, leaf("A"), "A", vec![], p);
+            Document {
+                file: f,
+                format: Some("4".into()),
+                main_tree: None,
+                trees: vec![b.finish()],
+                models: BTreeMap::new(),
+                includes: vec![],
+            }
+        };
+        let err = Forest::new(vec![mk("a.xml"), mk("b.xml")]).unwrap_err();
+        assert_eq!(err.0.len(), 1);
+        assert_eq!(
+            err.to_string(),
+            "b.xml:2:3: BehaviorTree ID \"Main\" is already defined at a.xml:2:3"
+        );
+        let forest = Forest::new(vec![mk("a.xml")]).unwrap();
+        assert!(forest.tree("Main").is_some());
+        assert_eq!(forest.tree_ids().collect::<Vec<_>>(), ["Main"]);
+    }
+}
