@@ -1,0 +1,205 @@
+//! File patterns of the manifest (`trees = ["behavior_trees/**/*.xml"]`).
+//!
+//! A small glob, written here rather than pulled in as a dependency because the
+//! manifest needs only this much: patterns are `/`-separated and relative to a
+//! base folder (or absolute); in a segment `*` matches any run of characters
+//! and `?` exactly one; a whole segment `**` matches zero or more folders. No
+//! character classes, braces or escapes: every other character is literal.
+//! Wildcards do not match a leading `.` (hidden files and folders, such as
+//! `.git` or the `.btltl` cache, are skipped unless the pattern spells the dot),
+//! and `**` does not descend more than [`MAX_DEPTH`] folders (symbolic links
+//! are followed). Matches are files only, returned sorted and without
+//! duplicates.
+
+use std::path::{Path, PathBuf};
+
+/// How deep `**` descends below the folder where it starts.
+pub const MAX_DEPTH: usize = 32;
+
+/// Whether `pattern` has any wildcard (otherwise it names one path).
+pub fn has_wildcards(pattern: &str) -> bool {
+    pattern.contains(['*', '?'])
+}
+
+/// Whether one path segment `name` matches the segment pattern `pattern`.
+pub fn segment_matches(pattern: &str, name: &str) -> bool {
+    if name.starts_with('.') && !pattern.starts_with('.') {
+        return false;
+    }
+    let p: Vec<char> = pattern.chars().collect();
+    let n: Vec<char> = name.chars().collect();
+    // Iterative matcher with one backtrack point (the last `*`).
+    let (mut i, mut j) = (0, 0);
+    let mut star: Option<(usize, usize)> = None;
+    while j < n.len() {
+        if i < p.len() && (p[i] == '?' || p[i] == n[j]) && p[i] != '*' {
+            i += 1;
+            j += 1;
+        } else if i < p.len() && p[i] == '*' {
+            star = Some((i, j));
+            i += 1;
+        } else if let Some((si, sj)) = star {
+            i = si + 1;
+            j = sj + 1;
+            star = Some((si, sj + 1));
+        } else {
+            return false;
+        }
+    }
+    p[i..].iter().all(|&c| c == '*')
+}
+
+/// The files under `base` that `pattern` matches, sorted. Folders that cannot
+/// be read are skipped.
+pub fn expand(base: &Path, pattern: &str) -> Vec<PathBuf> {
+    let (start, rest) = match pattern.strip_prefix('/') {
+        Some(rest) => (PathBuf::from("/"), rest),
+        None => (base.to_path_buf(), pattern),
+    };
+    let segments: Vec<&str> = rest.split('/').filter(|s| !s.is_empty()).collect();
+    let mut out = Vec::new();
+    if !segments.is_empty() {
+        walk(&start, &segments, 0, &mut out);
+    }
+    out.sort();
+    out.dedup();
+    out
+}
+
+fn sorted_entries(dir: &Path) -> Vec<(String, PathBuf)> {
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut v: Vec<(String, PathBuf)> = rd
+        .filter_map(Result::ok)
+        .map(|e| (e.file_name().to_string_lossy().into_owned(), e.path()))
+        .collect();
+    v.sort();
+    v
+}
+
+fn walk(dir: &Path, segments: &[&str], depth: usize, out: &mut Vec<PathBuf>) {
+    let Some((&seg, rest)) = segments.split_first() else {
+        return;
+    };
+    let last = rest.is_empty();
+    if seg == "**" {
+        if last {
+            // `dir/**` means every file below `dir`.
+            walk(dir, &["*"], depth, out);
+        } else {
+            walk(dir, rest, depth, out);
+        }
+        if depth < MAX_DEPTH {
+            for (name, path) in sorted_entries(dir) {
+                if !name.starts_with('.') && path.is_dir() {
+                    walk(&path, segments, depth + 1, out);
+                }
+            }
+        }
+        return;
+    }
+    if !has_wildcards(seg) {
+        let path = dir.join(seg);
+        if last {
+            if path.is_file() {
+                out.push(path);
+            }
+        } else if path.is_dir() {
+            walk(&path, rest, depth, out);
+        }
+        return;
+    }
+    for (name, path) in sorted_entries(dir) {
+        if !segment_matches(seg, &name) {
+            continue;
+        }
+        if last {
+            if path.is_file() {
+                out.push(path);
+            }
+        } else if path.is_dir() {
+            walk(&path, rest, depth, out);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn segments() {
+        assert!(segment_matches("*.xml", "a.xml"));
+        assert!(!segment_matches("*.xml", ".xml"));
+        assert!(segment_matches(".*", ".hidden"));
+        assert!(segment_matches("a?c", "abc"));
+        assert!(!segment_matches("a?c", "ac"));
+        assert!(segment_matches("*a*b*", "xxaxxbxx"));
+        assert!(!segment_matches("*a*b", "xxaxxbxxc"));
+        assert!(segment_matches("**", "anything"));
+        assert!(segment_matches("tree.xml", "tree.xml"));
+        assert!(!segment_matches("tree.xml", "tree.xmlx"));
+        assert!(segment_matches("ü*", "über"));
+    }
+
+    #[test]
+    fn expands_patterns_in_a_folder() {
+        let root = std::env::temp_dir().join(format!("btltl-glob-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        for f in [
+            "trees/a.xml",
+            "trees/b.txt",
+            "trees/sub/c.xml",
+            "trees/sub/deeper/d.xml",
+            "trees/.hidden/e.xml",
+            "top.xml",
+        ] {
+            let p = root.join(f);
+            std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+            std::fs::write(&p, "x").unwrap();
+        }
+        let rel = |v: Vec<PathBuf>| -> Vec<String> {
+            v.iter()
+                .map(|p| {
+                    p.strip_prefix(&root)
+                        .unwrap()
+                        .to_string_lossy()
+                        .into_owned()
+                })
+                .collect()
+        };
+        assert_eq!(
+            rel(expand(&root, "trees/**/*.xml")),
+            ["trees/a.xml", "trees/sub/c.xml", "trees/sub/deeper/d.xml"]
+        );
+        assert_eq!(rel(expand(&root, "trees/*.xml")), ["trees/a.xml"]);
+        assert_eq!(rel(expand(&root, "*/?.txt")), ["trees/b.txt"]);
+        assert_eq!(rel(expand(&root, "top.xml")), ["top.xml"]);
+        assert_eq!(rel(expand(&root, "trees")), Vec::<String>::new());
+        assert_eq!(
+            rel(expand(&root, "**/*.xml")),
+            [
+                "top.xml",
+                "trees/a.xml",
+                "trees/sub/c.xml",
+                "trees/sub/deeper/d.xml"
+            ]
+        );
+        assert_eq!(
+            rel(expand(&root, "trees/**")),
+            [
+                "trees/a.xml",
+                "trees/b.txt",
+                "trees/sub/c.xml",
+                "trees/sub/deeper/d.xml"
+            ]
+        );
+        assert_eq!(
+            rel(expand(&root, "trees/.hidden/*.xml")),
+            ["trees/.hidden/e.xml"]
+        );
+        assert!(expand(&root, "missing/*.xml").is_empty());
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+}

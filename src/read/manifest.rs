@@ -1,0 +1,1091 @@
+//! Reader for the project manifest `btltl.toml` and its contract files
+//! (INTERFACE.md, "The manifest").
+//!
+//! The manifest declares where the trees and extra contract files are
+//! (`[project] trees`/`contracts`, glob patterns relative to the manifest's
+//! folder, see [`super::glob`]), the contracts (`[contracts.ID]`, keyed by a
+//! node's XML tag or `ID` attribute; a contract keyed by a `<BehaviorTree ID>`
+//! is that tree's interface), the environments, the specs and the explicit
+//! refinement obligations. Every formula is parsed into the caller's
+//! [`Store`].
+//!
+//! Everything is checked, and every error carries file, line and column:
+//! unknown keys, wrong value types, LTL syntax errors (the formula's own line
+//! and column are mapped into the TOML file, through escapes and multi-line
+//! strings), temporal operators in a success or failure condition, duplicate
+//! contract keys across files, duplicate spec or refinement names, references
+//! to environments that do not exist; and, once the trees are read
+//! ([`Manifest::check_references`]), references to trees and contracts that do
+//! not exist. Whether success and failure are disjoint needs a solver: that is
+//! the `contract:KEY` obligation, not checked here.
+
+use super::glob;
+use crate::behavior::Behavior;
+use crate::ltl::{F, FALSE, Store, TRUE, parse};
+use crate::source::{InputError, InputErrors, SourcePos};
+use crate::tree::{Document, Forest};
+use std::collections::BTreeMap;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
+
+/// The manifest's file name.
+pub const MANIFEST_NAME: &str = "btltl.toml";
+
+/// A value from a TOML file with the position of its first character.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Located<T> {
+    pub value: T,
+    pub pos: SourcePos,
+}
+
+/// A formula read from a TOML string.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Formula {
+    pub formula: F,
+    /// The formula's text as written (after TOML unescaping).
+    pub text: String,
+    /// Where the TOML string starts (its opening quote).
+    pub pos: SourcePos,
+}
+
+/// Strong (`Ag ⊨ Bg` as well) or weak refinement (Definition 5.5).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+pub enum RefinementKind {
+    Strong,
+    Weak,
+}
+
+/// One `[contracts.KEY]` table.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Contract {
+    /// The node ID (XML tag or `ID` attribute) or `<BehaviorTree ID>`.
+    pub key: String,
+    /// Where the key is written in the table header.
+    pub pos: SourcePos,
+    /// The behavior, defaults filled in (`false`, `false`, `true`; a
+    /// `condition = c` is `(c, !c, true)`).
+    pub behavior: Behavior,
+    pub success: Option<Formula>,
+    pub failure: Option<Formula>,
+    pub guarantee: Option<Formula>,
+    pub condition: Option<Formula>,
+    /// For an interface contract (keyed by a tree ID): how the tree must
+    /// refine it; `None` when not written (the default is strong).
+    pub refinement: Option<Located<RefinementKind>>,
+    /// For an interface contract: the environment of its refinement check.
+    pub environment: Option<Located<String>>,
+}
+
+/// One `[environments.NAME]` table: an ordinary behavior.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Environment {
+    pub name: String,
+    pub pos: SourcePos,
+    /// Defaults `(false, false, true)`.
+    pub behavior: Behavior,
+    pub success: Option<Formula>,
+    pub failure: Option<Formula>,
+    pub guarantee: Option<Formula>,
+}
+
+/// One `[[specs]]` entry.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Spec {
+    pub name: String,
+    /// Where the `[[specs]]` entry starts.
+    pub pos: SourcePos,
+    /// A `<BehaviorTree ID>`.
+    pub tree: Located<String>,
+    pub environment: Option<Located<String>>,
+    pub formula: Formula,
+}
+
+/// One `[[refinements]]` entry: `implementation` (a tree) refines `abstract`
+/// (a contract).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Refinement {
+    pub name: String,
+    pub pos: SourcePos,
+    /// A `<BehaviorTree ID>`.
+    pub implementation: Located<String>,
+    /// A contract key.
+    pub abstract_contract: Located<String>,
+    pub environment: Option<Located<String>>,
+    /// Default strong.
+    pub kind: RefinementKind,
+}
+
+/// The contracts and environments of one TOML file without a `[project]`
+/// (a `contracts` file of the manifest, or `verify --contracts FILE`).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ContractSet {
+    pub contracts: BTreeMap<String, Contract>,
+    pub environments: BTreeMap<String, Environment>,
+}
+
+impl ContractSet {
+    /// The behavior of every contract, by key: what `lower` takes.
+    pub fn behaviors(&self) -> BTreeMap<String, Behavior> {
+        self.contracts
+            .iter()
+            .map(|(k, c)| (k.clone(), c.behavior))
+            .collect()
+    }
+
+    /// Read a TOML file holding only `[contracts.*]` and `[environments.*]`.
+    pub fn read_file(path: &Path, store: &mut Store) -> Result<ContractSet, InputErrors> {
+        let file = file_name(path);
+        let text = read_text(path, &file)?;
+        let mut set = ContractSet::default();
+        let mut errors = InputErrors::default();
+        let mut r = FileReader::new(&file, &text, &mut errors);
+        if let Some(doc) = r.parse() {
+            r.check_keys(&doc, &["contracts", "environments"], "the file");
+            r.contract_tables(&doc, store, &mut set);
+        }
+        check_environment_refs(&set, &[], &[], &mut errors);
+        errors.into_result(set)
+    }
+}
+
+/// A parsed manifest with its contract files and expanded file lists.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Manifest {
+    /// The manifest file as named.
+    pub file: Arc<str>,
+    /// The folder patterns are relative to.
+    pub dir: PathBuf,
+    /// The tree files, sorted, from every `trees` pattern.
+    pub tree_files: Vec<PathBuf>,
+    /// The contract files, sorted, from every `contracts` pattern.
+    pub contract_files: Vec<PathBuf>,
+    /// Contracts and environments from the manifest and every contract file.
+    pub contracts: ContractSet,
+    pub specs: Vec<Spec>,
+    pub refinements: Vec<Refinement>,
+}
+
+/// A manifest with its trees read and every reference checked.
+#[derive(Clone, Debug)]
+pub struct Project {
+    pub manifest: Manifest,
+    pub forest: Forest,
+}
+
+impl Project {
+    /// Read the manifest at `path`, its contract files and its trees, and check
+    /// every reference.
+    pub fn load(path: &Path, store: &mut Store) -> Result<Project, InputErrors> {
+        let manifest = Manifest::read_file(path, store)?;
+        let forest = manifest.read_trees()?;
+        manifest.check_references(&forest)?;
+        Ok(Project { manifest, forest })
+    }
+}
+
+impl Manifest {
+    /// The nearest `btltl.toml`: in `start` (a folder, or a file's folder), then
+    /// in each parent folder, like cargo.
+    pub fn find(start: &Path) -> Option<PathBuf> {
+        let mut dir = if start.is_file() {
+            start.parent()?.to_path_buf()
+        } else {
+            start.to_path_buf()
+        };
+        loop {
+            let candidate = dir.join(MANIFEST_NAME);
+            if candidate.is_file() {
+                return Some(candidate);
+            }
+            if !dir.pop() {
+                return None;
+            }
+        }
+    }
+
+    /// Read the manifest at `path` and every contract file it names.
+    pub fn read_file(path: &Path, store: &mut Store) -> Result<Manifest, InputErrors> {
+        let file = file_name(path);
+        let text = read_text(path, &file)?;
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Manifest::parse(&text, &file, &dir, store)
+    }
+
+    /// Parse manifest text `text` (the contents of `file`, whose patterns are
+    /// relative to `dir`), then read the contract files it names.
+    pub fn parse(
+        text: &str,
+        file: &Arc<str>,
+        dir: &Path,
+        store: &mut Store,
+    ) -> Result<Manifest, InputErrors> {
+        let mut errors = InputErrors::default();
+        let mut manifest = Manifest {
+            file: Arc::clone(file),
+            dir: dir.to_path_buf(),
+            tree_files: Vec::new(),
+            contract_files: Vec::new(),
+            contracts: ContractSet::default(),
+            specs: Vec::new(),
+            refinements: Vec::new(),
+        };
+        let mut r = FileReader::new(file, text, &mut errors);
+        let Some(doc) = r.parse() else {
+            return Err(errors);
+        };
+        r.check_keys(
+            &doc,
+            &[
+                "project",
+                "contracts",
+                "environments",
+                "specs",
+                "refinements",
+            ],
+            "the manifest",
+        );
+        let (tree_patterns, contract_patterns) = r.project(&doc);
+        r.contract_tables(&doc, store, &mut manifest.contracts);
+        manifest.specs = r.specs(&doc, store);
+        manifest.refinements = r.refinements(&doc);
+
+        let own = std::fs::canonicalize(
+            dir.join(
+                Path::new(file.as_ref())
+                    .file_name()
+                    .unwrap_or_else(|| MANIFEST_NAME.as_ref()),
+            ),
+        )
+        .ok();
+        manifest.tree_files = expand_patterns(dir, &tree_patterns, &mut errors);
+        if manifest.tree_files.is_empty() && !tree_patterns.is_empty() && errors.is_empty() {
+            errors.push(InputError::at(
+                tree_patterns[0].pos.clone(),
+                "the `trees` patterns match no file",
+            ));
+        }
+        manifest.contract_files = expand_patterns(dir, &contract_patterns, &mut errors)
+            .into_iter()
+            .filter(|p| own.is_none() || std::fs::canonicalize(p).ok() != own)
+            .collect();
+        for path in manifest.contract_files.clone() {
+            match ContractSet::read_file_raw(&path, store) {
+                Ok((set, mut errs)) => {
+                    errors.0.append(&mut errs.0);
+                    merge(&mut manifest.contracts, set, &mut errors);
+                }
+                Err(e) => errors.0.extend(e.0),
+            }
+        }
+        check_environment_refs(
+            &manifest.contracts,
+            &manifest.specs,
+            &manifest.refinements,
+            &mut errors,
+        );
+        errors.into_result(manifest)
+    }
+
+    /// Read every tree file into a [`Forest`] (all errors of all files).
+    pub fn read_trees(&self) -> Result<Forest, InputErrors> {
+        let mut errors = InputErrors::default();
+        let mut docs: Vec<Document> = Vec::new();
+        for path in &self.tree_files {
+            match crate::read::xml::read_file(path) {
+                Ok(doc) => docs.push(doc),
+                Err(e) => errors.push(e),
+            }
+        }
+        if !errors.is_empty() {
+            return Err(errors);
+        }
+        Forest::new(docs)
+    }
+
+    /// Check what needs the trees: spec and refinement trees exist, refinement
+    /// abstracts are contracts, and `refinement`/`environment` appear only on
+    /// interface contracts (keyed by a tree ID).
+    pub fn check_references(&self, forest: &Forest) -> Result<(), InputErrors> {
+        let mut errors = InputErrors::default();
+        let known_trees = || {
+            let ids: Vec<&str> = forest.tree_ids().collect();
+            if ids.is_empty() {
+                "no tree was read".to_string()
+            } else {
+                format!("known trees: {}", ids.join(", "))
+            }
+        };
+        for spec in &self.specs {
+            if forest.tree(&spec.tree.value).is_none() {
+                errors.push(InputError::at(
+                    spec.tree.pos.clone(),
+                    format!(
+                        "spec \"{}\": no BehaviorTree with ID \"{}\" ({})",
+                        spec.name,
+                        spec.tree.value,
+                        known_trees()
+                    ),
+                ));
+            }
+        }
+        for r in &self.refinements {
+            if forest.tree(&r.implementation.value).is_none() {
+                errors.push(InputError::at(
+                    r.implementation.pos.clone(),
+                    format!(
+                        "refinement \"{}\": no BehaviorTree with ID \"{}\" ({})",
+                        r.name,
+                        r.implementation.value,
+                        known_trees()
+                    ),
+                ));
+            }
+            if !self
+                .contracts
+                .contracts
+                .contains_key(&r.abstract_contract.value)
+            {
+                errors.push(InputError::at(
+                    r.abstract_contract.pos.clone(),
+                    format!(
+                        "refinement \"{}\": no contract \"{}\"",
+                        r.name, r.abstract_contract.value
+                    ),
+                ));
+            }
+        }
+        for c in self.contracts.contracts.values() {
+            if forest.tree(&c.key).is_some() {
+                continue;
+            }
+            let field = c
+                .refinement
+                .as_ref()
+                .map(|r| ("refinement", &r.pos))
+                .or(c.environment.as_ref().map(|e| ("environment", &e.pos)));
+            if let Some((name, pos)) = field {
+                errors.push(InputError::at(
+                    pos.clone(),
+                    format!(
+                        "`{name}` is only for interface contracts, and \"{}\" is not a \
+                         BehaviorTree ID",
+                        c.key
+                    ),
+                ));
+            }
+        }
+        errors.into_result(())
+    }
+}
+
+impl ContractSet {
+    /// Like [`ContractSet::read_file`] but hands back the errors beside the
+    /// partial set (so that the manifest reports every file's errors at once).
+    fn read_file_raw(
+        path: &Path,
+        store: &mut Store,
+    ) -> Result<(ContractSet, InputErrors), InputErrors> {
+        let file = file_name(path);
+        let text = read_text(path, &file)?;
+        let mut set = ContractSet::default();
+        let mut errors = InputErrors::default();
+        let mut r = FileReader::new(&file, &text, &mut errors);
+        if let Some(doc) = r.parse() {
+            r.check_keys(&doc, &["contracts", "environments"], "a contracts file");
+            r.contract_tables(&doc, store, &mut set);
+        }
+        Ok((set, errors))
+    }
+}
+
+fn file_name(path: &Path) -> Arc<str> {
+    Arc::from(path.to_string_lossy().as_ref())
+}
+
+fn read_text(path: &Path, file: &Arc<str>) -> Result<String, InputErrors> {
+    std::fs::read_to_string(path)
+        .map_err(|e| InputError::in_file(file, format!("cannot read file: {e}")).into())
+}
+
+fn expand_patterns(
+    dir: &Path,
+    patterns: &[Located<String>],
+    errors: &mut InputErrors,
+) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for p in patterns {
+        let found = glob::expand(dir, &p.value);
+        if found.is_empty() && !glob::has_wildcards(&p.value) {
+            errors.push(InputError::at(
+                p.pos.clone(),
+                format!("no file \"{}\"", dir.join(&p.value).display()),
+            ));
+        }
+        out.extend(found);
+    }
+    out.sort();
+    out.dedup();
+    out
+}
+
+fn merge(into: &mut ContractSet, from: ContractSet, errors: &mut InputErrors) {
+    for (k, c) in from.contracts {
+        if let Some(first) = into.contracts.get(&k) {
+            errors.push(InputError::at(
+                c.pos.clone(),
+                format!("contract \"{k}\" is already defined at {}", first.pos),
+            ));
+        } else {
+            into.contracts.insert(k, c);
+        }
+    }
+    for (k, e) in from.environments {
+        if let Some(first) = into.environments.get(&k) {
+            errors.push(InputError::at(
+                e.pos.clone(),
+                format!("environment \"{k}\" is already defined at {}", first.pos),
+            ));
+        } else {
+            into.environments.insert(k, e);
+        }
+    }
+}
+
+fn check_environment_refs(
+    set: &ContractSet,
+    specs: &[Spec],
+    refinements: &[Refinement],
+    errors: &mut InputErrors,
+) {
+    let refs = set
+        .contracts
+        .values()
+        .filter_map(|c| c.environment.as_ref())
+        .chain(specs.iter().filter_map(|s| s.environment.as_ref()))
+        .chain(refinements.iter().filter_map(|r| r.environment.as_ref()));
+    for e in refs {
+        if !set.environments.contains_key(&e.value) {
+            let known: Vec<&str> = set.environments.keys().map(String::as_str).collect();
+            let hint = if known.is_empty() {
+                "none is defined".to_string()
+            } else {
+                format!("defined: {}", known.join(", "))
+            };
+            errors.push(InputError::at(
+                e.pos.clone(),
+                format!("no environment \"{}\" ({hint})", e.value),
+            ));
+        }
+    }
+}
+
+type Value<'i> = Spanned<DeValue<'i>>;
+
+/// Walks one TOML file, collecting errors.
+struct FileReader<'a> {
+    file: &'a Arc<str>,
+    text: &'a str,
+    errors: &'a mut InputErrors,
+}
+
+fn type_name(v: &DeValue) -> &'static str {
+    v.type_str()
+}
+
+impl<'a> FileReader<'a> {
+    fn new(file: &'a Arc<str>, text: &'a str, errors: &'a mut InputErrors) -> Self {
+        FileReader { file, text, errors }
+    }
+
+    fn pos(&self, span: Range<usize>) -> SourcePos {
+        SourcePos::at_offset(self.file, self.text, span.start)
+    }
+
+    fn error(&mut self, span: Range<usize>, message: impl Into<String>) {
+        let e = InputError::at(self.pos(span), message);
+        self.errors.push(e);
+    }
+
+    fn parse(&mut self) -> Option<DeTable<'a>> {
+        match DeTable::parse(self.text) {
+            Ok(doc) => Some(doc.into_inner()),
+            Err(e) => {
+                let span = e.span().unwrap_or(0..0);
+                let message = e.message().trim_end().to_string();
+                self.error(span, format!("TOML syntax error: {message}"));
+                None
+            }
+        }
+    }
+
+    /// Report every key of `table` not in `allowed`.
+    fn check_keys(&mut self, table: &DeTable, allowed: &[&str], context: &str) {
+        for (k, _) in table.iter() {
+            if !allowed.contains(&k.get_ref().as_ref()) {
+                let list = allowed
+                    .iter()
+                    .map(|a| format!("`{a}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                self.error(
+                    k.span(),
+                    format!(
+                        "unknown key `{}` in {context} (expected {list})",
+                        k.get_ref()
+                    ),
+                );
+            }
+        }
+    }
+
+    fn table<'t>(&mut self, v: &'t Value<'a>, what: &str) -> Option<&'t DeTable<'a>> {
+        match v.get_ref() {
+            DeValue::Table(t) => Some(t),
+            other => {
+                let found = type_name(other);
+                self.error(v.span(), format!("{what} must be a table, found {found}"));
+                None
+            }
+        }
+    }
+
+    fn string(&mut self, v: &Value<'a>, what: &str) -> Option<Located<String>> {
+        match v.get_ref() {
+            DeValue::String(s) => Some(Located {
+                value: s.to_string(),
+                pos: self.pos(v.span()),
+            }),
+            other => {
+                let found = type_name(other);
+                self.error(v.span(), format!("{what} must be a string, found {found}"));
+                None
+            }
+        }
+    }
+
+    fn string_list(&mut self, v: &Value<'a>, what: &str) -> Vec<Located<String>> {
+        match v.get_ref() {
+            DeValue::Array(items) => items
+                .iter()
+                .filter_map(|item| self.string(item, &format!("each of {what}")))
+                .collect(),
+            DeValue::String(_) => self.string(v, what).into_iter().collect(),
+            other => {
+                let found = type_name(other);
+                self.error(
+                    v.span(),
+                    format!("{what} must be an array of strings, found {found}"),
+                );
+                Vec::new()
+            }
+        }
+    }
+
+    /// Parse the string `v` as LTL; `propositional` refuses temporal operators.
+    fn formula(
+        &mut self,
+        v: &Value<'a>,
+        store: &mut Store,
+        what: &str,
+        propositional: bool,
+    ) -> Option<Formula> {
+        let DeValue::String(s) = v.get_ref() else {
+            let found = type_name(v.get_ref());
+            self.error(
+                v.span(),
+                format!("{what} must be a string holding a formula, found {found}"),
+            );
+            return None;
+        };
+        let span = v.span();
+        match parse(store, s) {
+            Ok(f) => {
+                if propositional && !store.is_propositional(f) {
+                    self.error(
+                        span,
+                        format!(
+                            "{what} must be propositional (no X, F, G, U, R, W, M), found \
+                             \"{s}\""
+                        ),
+                    );
+                    return None;
+                }
+                Some(Formula {
+                    formula: f,
+                    text: s.to_string(),
+                    pos: self.pos(span),
+                })
+            }
+            Err(e) => {
+                let at = string_position(self.text, span.clone(), s, e.line, e.column)
+                    .unwrap_or(span.start);
+                let pos = SourcePos::at_offset(self.file, self.text, at);
+                self.errors.push(InputError::at(
+                    pos,
+                    format!("LTL syntax error in {what}: {}", e.message),
+                ));
+                None
+            }
+        }
+    }
+
+    /// `[project]`: the tree and contract patterns.
+    fn project(&mut self, doc: &DeTable<'a>) -> (Vec<Located<String>>, Vec<Located<String>>) {
+        let Some(v) = doc.get("project") else {
+            self.error(0..0, "the manifest has no [project] table");
+            return (Vec::new(), Vec::new());
+        };
+        let Some(t) = self.table(v, "[project]") else {
+            return (Vec::new(), Vec::new());
+        };
+        self.check_keys(t, &["trees", "contracts"], "[project]");
+        let trees = match t.get("trees") {
+            Some(v) => self.string_list(v, "`trees`"),
+            None => {
+                self.error(v.span(), "[project] has no `trees` (the tree files)");
+                Vec::new()
+            }
+        };
+        let contracts = match t.get("contracts") {
+            Some(v) => self.string_list(v, "`contracts`"),
+            None => Vec::new(),
+        };
+        (trees, contracts)
+    }
+
+    /// `[contracts.*]` and `[environments.*]` of this file into `set`.
+    fn contract_tables(&mut self, doc: &DeTable<'a>, store: &mut Store, set: &mut ContractSet) {
+        let mut local = ContractSet::default();
+        if let Some(v) = doc.get("contracts")
+            && let Some(t) = self.table(v, "[contracts]")
+        {
+            for (k, v) in t.iter() {
+                let key = k.get_ref().to_string();
+                let header = format!("[contracts.{key}]");
+                let Some(ct) = self.table(v, &header) else {
+                    continue;
+                };
+                if let Some(c) = self.contract(&key, k.span(), ct, store) {
+                    local.contracts.insert(key, c);
+                }
+            }
+        }
+        if let Some(v) = doc.get("environments")
+            && let Some(t) = self.table(v, "[environments]")
+        {
+            for (k, v) in t.iter() {
+                let name = k.get_ref().to_string();
+                let header = format!("[environments.{name}]");
+                let Some(et) = self.table(v, &header) else {
+                    continue;
+                };
+                if let Some(e) = self.environment(&name, k.span(), et, store) {
+                    local.environments.insert(name, e);
+                }
+            }
+        }
+        merge(set, local, self.errors);
+    }
+
+    fn contract(
+        &mut self,
+        key: &str,
+        key_span: Range<usize>,
+        t: &DeTable<'a>,
+        store: &mut Store,
+    ) -> Option<Contract> {
+        let header = format!("[contracts.{key}]");
+        self.check_keys(
+            t,
+            &[
+                "success",
+                "failure",
+                "guarantee",
+                "condition",
+                "refinement",
+                "environment",
+            ],
+            &header,
+        );
+        let before = self.errors.0.len();
+        let mut field = |r: &mut Self, name: &str, propositional: bool| {
+            t.get(name)
+                .and_then(|v| r.formula(v, store, &format!("{header} {name}"), propositional))
+        };
+        let success = field(self, "success", true);
+        let failure = field(self, "failure", true);
+        let guarantee = field(self, "guarantee", false);
+        let condition = field(self, "condition", true);
+        if condition.is_some() {
+            for other in ["success", "failure", "guarantee"] {
+                if let Some(v) = t.get(other) {
+                    self.error(
+                        v.span(),
+                        format!(
+                            "{header}: `condition` is shorthand for success and failure; do \
+                             not give `{other}` as well"
+                        ),
+                    );
+                }
+            }
+        }
+        let refinement = t.get("refinement").and_then(|v| {
+            let s = self.string(v, &format!("{header} refinement"))?;
+            match s.value.as_str() {
+                "strong" => Some(Located {
+                    value: RefinementKind::Strong,
+                    pos: s.pos,
+                }),
+                "weak" => Some(Located {
+                    value: RefinementKind::Weak,
+                    pos: s.pos,
+                }),
+                other => {
+                    self.error(
+                        v.span(),
+                        format!(
+                            "{header} refinement must be \"strong\" or \"weak\", found \
+                             \"{other}\""
+                        ),
+                    );
+                    None
+                }
+            }
+        });
+        let environment = t
+            .get("environment")
+            .and_then(|v| self.string(v, &format!("{header} environment")));
+        if self.errors.0.len() > before {
+            return None;
+        }
+        let behavior = match &condition {
+            Some(c) => {
+                let nc = store.not(c.formula);
+                Behavior::new(c.formula, nc, TRUE)
+            }
+            None => Behavior::new(
+                success.as_ref().map_or(FALSE, |f| f.formula),
+                failure.as_ref().map_or(FALSE, |f| f.formula),
+                guarantee.as_ref().map_or(TRUE, |f| f.formula),
+            ),
+        };
+        Some(Contract {
+            key: key.to_string(),
+            pos: self.pos(key_span),
+            behavior,
+            success,
+            failure,
+            guarantee,
+            condition,
+            refinement,
+            environment,
+        })
+    }
+
+    fn environment(
+        &mut self,
+        name: &str,
+        key_span: Range<usize>,
+        t: &DeTable<'a>,
+        store: &mut Store,
+    ) -> Option<Environment> {
+        let header = format!("[environments.{name}]");
+        self.check_keys(t, &["success", "failure", "guarantee"], &header);
+        let before = self.errors.0.len();
+        let mut field = |r: &mut Self, field: &str, propositional: bool| {
+            t.get(field)
+                .and_then(|v| r.formula(v, store, &format!("{header} {field}"), propositional))
+        };
+        let success = field(self, "success", true);
+        let failure = field(self, "failure", true);
+        let guarantee = field(self, "guarantee", false);
+        if self.errors.0.len() > before {
+            return None;
+        }
+        Some(Environment {
+            name: name.to_string(),
+            pos: self.pos(key_span),
+            behavior: Behavior::new(
+                success.as_ref().map_or(FALSE, |f| f.formula),
+                failure.as_ref().map_or(FALSE, |f| f.formula),
+                guarantee.as_ref().map_or(TRUE, |f| f.formula),
+            ),
+            success,
+            failure,
+            guarantee,
+        })
+    }
+
+    /// The entries of an array of tables `[[what]]`, each with its span.
+    fn entries<'t>(&mut self, doc: &'t DeTable<'a>, what: &str) -> Vec<&'t Value<'a>> {
+        match doc.get(what) {
+            None => Vec::new(),
+            Some(v) => match v.get_ref() {
+                DeValue::Array(items) => items.iter().collect(),
+                other => {
+                    let found = type_name(other);
+                    self.error(
+                        v.span(),
+                        format!("`{what}` must be an array of tables ([[{what}]]), found {found}"),
+                    );
+                    Vec::new()
+                }
+            },
+        }
+    }
+
+    fn required_string(
+        &mut self,
+        t: &DeTable<'a>,
+        entry: &Value<'a>,
+        key: &str,
+        context: &str,
+    ) -> Option<Located<String>> {
+        match t.get(key) {
+            Some(v) => self.string(v, &format!("{context} `{key}`")),
+            None => {
+                self.error(entry.span(), format!("{context} has no `{key}`"));
+                None
+            }
+        }
+    }
+
+    fn specs(&mut self, doc: &DeTable<'a>, store: &mut Store) -> Vec<Spec> {
+        let mut out: Vec<Spec> = Vec::new();
+        for entry in self.entries(doc, "specs") {
+            let Some(t) = self.table(entry, "each [[specs]] entry") else {
+                continue;
+            };
+            self.check_keys(t, &["name", "tree", "environment", "formula"], "[[specs]]");
+            let name = self.required_string(t, entry, "name", "[[specs]]");
+            let context = match &name {
+                Some(n) => format!("spec \"{}\"", n.value),
+                None => "[[specs]]".to_string(),
+            };
+            let tree = self.required_string(t, entry, "tree", &context);
+            let environment = t
+                .get("environment")
+                .and_then(|v| self.string(v, &format!("{context} `environment`")));
+            let formula = match t.get("formula") {
+                Some(v) => self.formula(v, store, &format!("{context} formula"), false),
+                None => {
+                    self.error(entry.span(), format!("{context} has no `formula`"));
+                    None
+                }
+            };
+            let (Some(name), Some(tree), Some(formula)) = (name, tree, formula) else {
+                continue;
+            };
+            if let Some(first) = out.iter().find(|s| s.name == name.value) {
+                let message = format!(
+                    "spec \"{}\" is already defined at {}",
+                    name.value, first.pos
+                );
+                self.errors.push(InputError::at(name.pos.clone(), message));
+                continue;
+            }
+            out.push(Spec {
+                name: name.value,
+                pos: self.pos(entry.span()),
+                tree,
+                environment,
+                formula,
+            });
+        }
+        out
+    }
+
+    fn refinements(&mut self, doc: &DeTable<'a>) -> Vec<Refinement> {
+        let mut out: Vec<Refinement> = Vec::new();
+        for entry in self.entries(doc, "refinements") {
+            let Some(t) = self.table(entry, "each [[refinements]] entry") else {
+                continue;
+            };
+            self.check_keys(
+                t,
+                &["name", "implementation", "abstract", "environment", "kind"],
+                "[[refinements]]",
+            );
+            let name = self.required_string(t, entry, "name", "[[refinements]]");
+            let context = match &name {
+                Some(n) => format!("refinement \"{}\"", n.value),
+                None => "[[refinements]]".to_string(),
+            };
+            let implementation = self.required_string(t, entry, "implementation", &context);
+            let abstract_contract = self.required_string(t, entry, "abstract", &context);
+            let environment = t
+                .get("environment")
+                .and_then(|v| self.string(v, &format!("{context} `environment`")));
+            let kind = match t.get("kind") {
+                None => Some(RefinementKind::Strong),
+                Some(v) => match self.string(v, &format!("{context} `kind`")) {
+                    Some(s) if s.value == "strong" => Some(RefinementKind::Strong),
+                    Some(s) if s.value == "weak" => Some(RefinementKind::Weak),
+                    Some(s) => {
+                        self.error(
+                            v.span(),
+                            format!(
+                                "{context} `kind` must be \"strong\" or \"weak\", found \"{}\"",
+                                s.value
+                            ),
+                        );
+                        None
+                    }
+                    None => None,
+                },
+            };
+            let (Some(name), Some(implementation), Some(abstract_contract), Some(kind)) =
+                (name, implementation, abstract_contract, kind)
+            else {
+                continue;
+            };
+            if let Some(first) = out.iter().find(|r| r.name == name.value) {
+                let message = format!(
+                    "refinement \"{}\" is already defined at {}",
+                    name.value, first.pos
+                );
+                self.errors.push(InputError::at(name.pos.clone(), message));
+                continue;
+            }
+            out.push(Refinement {
+                name: name.value,
+                pos: self.pos(entry.span()),
+                implementation,
+                abstract_contract,
+                environment,
+                kind,
+            });
+        }
+        out
+    }
+}
+
+/// The byte offset in `text` of character (`line`, `column`) (1-based) of the
+/// decoded string `decoded`, whose TOML token occupies `span` of `text`.
+/// `None` if the token cannot be decoded to exactly `decoded`.
+fn string_position(
+    text: &str,
+    span: Range<usize>,
+    decoded: &str,
+    line: usize,
+    column: usize,
+) -> Option<usize> {
+    let raw = text.get(span.clone())?;
+    let map = decode_map(raw)?;
+    if map.decoded != decoded {
+        return None;
+    }
+    // Byte offset in the decoded string of (line, column).
+    let mut offset = 0;
+    for (i, l) in decoded.split('\n').enumerate() {
+        if i + 1 == line {
+            let col_bytes: usize = l.chars().take(column - 1).map(char::len_utf8).sum();
+            offset += col_bytes;
+            return map.raw.get(offset).map(|&r| span.start + r);
+        }
+        offset += l.len() + 1;
+    }
+    map.raw.last().map(|&r| span.start + r)
+}
+
+/// A decoded TOML string and, for each of its bytes (and its end), the offset
+/// in the raw token where that byte's source starts.
+struct DecodeMap {
+    decoded: String,
+    raw: Vec<usize>,
+}
+
+/// Decode one TOML string token (basic, literal, or either multi-line form).
+fn decode_map(raw: &str) -> Option<DecodeMap> {
+    let (delim, basic) = if raw.starts_with("\"\"\"") {
+        ("\"\"\"", true)
+    } else if raw.starts_with("'''") {
+        ("'''", false)
+    } else if raw.starts_with('"') {
+        ("\"", true)
+    } else if raw.starts_with('\'') {
+        ("'", false)
+    } else {
+        return None;
+    };
+    if raw.len() < 2 * delim.len() || !raw.ends_with(delim) {
+        return None;
+    }
+    let body_start = delim.len();
+    let body_end = raw.len() - delim.len();
+    let mut i = body_start;
+    if delim.len() == 3 {
+        // A newline right after the opening delimiter is trimmed.
+        if raw[i..].starts_with("\r\n") {
+            i += 2;
+        } else if raw[i..].starts_with('\n') {
+            i += 1;
+        }
+    }
+    let mut out = DecodeMap {
+        decoded: String::new(),
+        raw: Vec::new(),
+    };
+    let push = |out: &mut DecodeMap, c: char, at: usize| {
+        out.decoded.push(c);
+        out.raw.extend(std::iter::repeat_n(at, c.len_utf8()));
+    };
+    while i < body_end {
+        let c = raw[i..].chars().next()?;
+        if !basic || c != '\\' {
+            push(&mut out, c, i);
+            i += c.len_utf8();
+            continue;
+        }
+        let esc = raw[i + 1..].chars().next()?;
+        let simple = match esc {
+            'b' => Some('\u{8}'),
+            't' => Some('\t'),
+            'n' => Some('\n'),
+            'f' => Some('\u{c}'),
+            'r' => Some('\r'),
+            'e' => Some('\u{1b}'),
+            '"' => Some('"'),
+            '\\' => Some('\\'),
+            _ => None,
+        };
+        if let Some(d) = simple {
+            push(&mut out, d, i);
+            i += 2;
+            continue;
+        }
+        let hex_len = match esc {
+            'x' => 2,
+            'u' => 4,
+            'U' => 8,
+            _ => 0,
+        };
+        if hex_len > 0 {
+            let hex = raw.get(i + 2..i + 2 + hex_len)?;
+            let d = char::from_u32(u32::from_str_radix(hex, 16).ok()?)?;
+            push(&mut out, d, i);
+            i += 2 + hex_len;
+            continue;
+        }
+        // Line-ending backslash (multi-line basic strings): skip whitespace and
+        // newlines up to the next other character.
+        if delim.len() == 3 && (esc == ' ' || esc == '\t' || esc == '\n' || esc == '\r') {
+            let rest = &raw[i + 1..body_end];
+            let skip = rest
+                .char_indices()
+                .find(|&(_, ch)| !ch.is_whitespace())
+                .map_or(rest.len(), |(k, _)| k);
+            i += 1 + skip;
+            continue;
+        }
+        return None;
+    }
+    out.raw.push(body_end);
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests;
