@@ -10,6 +10,7 @@
 pub mod bdd;
 pub mod behavior;
 pub mod decide;
+pub mod lower;
 pub mod ltl;
 pub mod read;
 pub mod source;

@@ -1,0 +1,483 @@
+use super::*;
+use crate::behavior::{fallback_all, negation, sequence, sequence_all};
+use crate::ltl::{TRUE, parse};
+use crate::read::manifest::Project;
+use crate::read::xml::parse_document;
+use crate::testing::propositionally_equivalent;
+use std::path::Path;
+use std::sync::Arc;
+
+fn p(s: &mut Store, src: &str) -> F {
+    parse(s, src).unwrap_or_else(|e| panic!("{src}: {e}"))
+}
+
+fn forest(files: &[(&str, &str)]) -> Forest {
+    let docs = files
+        .iter()
+        .map(|(name, text)| parse_document(text, &Arc::from(*name)).unwrap())
+        .collect();
+    Forest::new(docs).unwrap()
+}
+
+fn contracts(s: &mut Store, list: &[(&str, &str, &str, &str)]) -> BTreeMap<String, Behavior> {
+    list.iter()
+        .map(|&(k, succ, fail, g)| {
+            let b = Behavior::new(p(s, succ), p(s, fail), p(s, g));
+            (k.to_string(), b)
+        })
+        .collect()
+}
+
+fn lower_err(forest: &Forest, contracts: &BTreeMap<String, Behavior>, tree: &str) -> String {
+    let mut s = Store::new();
+    lower(&mut s, forest, contracts, tree, &Options::default())
+        .unwrap_err()
+        .to_string()
+}
+
+#[test]
+fn reactive_nodes_compose_exactly() {
+    let f = forest(&[(
+        "a.xml",
+        r#"<root BTCPP_format="4"><BehaviorTree ID="Main">
+  <ReactiveFallback>
+    <ReactiveSequence><A/><Inverter><B/></Inverter><C/></ReactiveSequence>
+    <ForceFailure><A/></ForceFailure>
+    <KeepRunningUntilFailure><B/></KeepRunningUntilFailure>
+    <ForceSuccess><AlwaysFailure/></ForceSuccess>
+    <AlwaysSuccess/>
+  </ReactiveFallback>
+</BehaviorTree></root>"#,
+    )]);
+    let mut s = Store::new();
+    let c = contracts(
+        &mut s,
+        &[
+            ("A", "a", "!a & x", "F a"),
+            ("B", "b", "false", "G b"),
+            ("C", "c", "!c", "X c"),
+            ("AlwaysSuccess", "false", "false", "false"),
+        ],
+    );
+    let l = lower(&mut s, &f, &c, "Main", &Options { strict: true }).unwrap();
+    let (a, b, cc) = (c["A"], c["B"], c["C"]);
+    let seq = sequence_all(&mut s, &[a, negation(b), cc]).unwrap();
+    let ff = behavior::force_failure(&mut s, a);
+    let kr = behavior::keep_running_until_failure(&mut s, b);
+    let fs = behavior::force_success(&mut s, behavior::always_failure());
+    let want = fallback_all(&mut s, &[seq, ff, kr, fs, behavior::always_success()]).unwrap();
+    assert_eq!(l.behavior(), want);
+    assert!(l.defaulted.is_empty());
+    // Provenance: every node's own behavior, by path.
+    assert_eq!(
+        l.behavior_of("Main/ReactiveFallback/ReactiveSequence"),
+        Some(seq)
+    );
+    assert_eq!(
+        l.behavior_of("Main/ReactiveFallback/ReactiveSequence/Inverter/B"),
+        Some(b)
+    );
+    assert_eq!(
+        l.behavior_of("Main/ReactiveFallback/ReactiveSequence/Inverter"),
+        Some(negation(b))
+    );
+    assert_eq!(
+        l.behavior_of("Main/ReactiveFallback/ForceSuccess/AlwaysFailure"),
+        Some(behavior::always_failure())
+    );
+    let n = l.node("Main/ReactiveFallback/AlwaysSuccess").unwrap();
+    assert_eq!(n.origin, Origin::Builtin);
+    assert_eq!((n.pos.line, n.pos.column), (7, 5));
+    let n = l.node("Main/ReactiveFallback/ReactiveSequence/C").unwrap();
+    assert_eq!(n.origin, Origin::Contract { key: "C".into() });
+    assert_eq!(l.nodes.len(), l.composition.len());
+    let leaves: Vec<&str> = l.leaves().map(|n| n.label.as_str()).collect();
+    assert_eq!(
+        leaves,
+        ["A", "B", "C", "A", "B", "AlwaysFailure", "AlwaysSuccess"]
+    );
+    // Preconditions through the provenance.
+    let pre_c = l
+        .pre(&mut s, "Main/ReactiveFallback/ReactiveSequence/C")
+        .unwrap();
+    let want = p(&mut s, "a & !b & false");
+    assert!(propositionally_equivalent(&s, pre_c, want));
+    let pre_kr = l
+        .pre(&mut s, "Main/ReactiveFallback/KeepRunningUntilFailure/B")
+        .unwrap();
+    let seq_f = seq.failure;
+    let ff_f = ff.failure;
+    assert_eq!(pre_kr, s.and([seq_f, ff_f]));
+}
+
+#[test]
+fn leaves_without_contracts_get_fresh_propositions() {
+    let f = forest(&[(
+        "a.xml",
+        r#"<root BTCPP_format="4"><BehaviorTree ID="Main">
+  <ReactiveSequence><Move goal="a"/><Move goal="b"/><Condition ID="Ok"/><Seen/></ReactiveSequence>
+</BehaviorTree>
+<TreeNodesModel><Condition ID="Seen"/></TreeNodesModel></root>"#,
+    )]);
+    let mut s = Store::new();
+    let l = lower(&mut s, &f, &BTreeMap::new(), "Main", &Options::default()).unwrap();
+    let names: Vec<(&str, bool, Vec<&str>)> = l
+        .defaulted
+        .iter()
+        .map(|d| {
+            (
+                d.path.as_str(),
+                d.condition,
+                d.propositions.iter().map(String::as_str).collect(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        names,
+        [
+            (
+                "Main/ReactiveSequence/Move[0]",
+                false,
+                vec![
+                    "Main/ReactiveSequence/Move[0]@s",
+                    "Main/ReactiveSequence/Move[0]@f"
+                ]
+            ),
+            (
+                "Main/ReactiveSequence/Move[1]",
+                false,
+                vec![
+                    "Main/ReactiveSequence/Move[1]@s",
+                    "Main/ReactiveSequence/Move[1]@f"
+                ]
+            ),
+            (
+                "Main/ReactiveSequence/Ok",
+                true,
+                vec!["Main/ReactiveSequence/Ok@s"]
+            ),
+            (
+                "Main/ReactiveSequence/Seen",
+                true,
+                vec!["Main/ReactiveSequence/Seen@s"]
+            ),
+        ]
+    );
+    let b = l.behavior_of("Main/ReactiveSequence/Move[1]").unwrap();
+    let want_s = p(&mut s, "\"Main/ReactiveSequence/Move[1]@s\"");
+    let want_f = p(
+        &mut s,
+        "\"Main/ReactiveSequence/Move[1]@f\" & !\"Main/ReactiveSequence/Move[1]@s\"",
+    );
+    assert_eq!(b, Behavior::new(want_s, want_f, TRUE));
+    assert_eq!(s.to_text(b.success), "\"Main/ReactiveSequence/Move[1]@s\"");
+    let ok = l.behavior_of("Main/ReactiveSequence/Ok").unwrap();
+    let ok_s = p(&mut s, "\"Main/ReactiveSequence/Ok@s\"");
+    assert_eq!(ok, behavior::condition(&mut s, ok_s));
+    assert!(
+        l.defaulted
+            .iter()
+            .all(|d| l.node(&d.path).unwrap().origin == Origin::Default)
+    );
+    // Strict: every such leaf is an error.
+    let e = lower(
+        &mut s,
+        &f,
+        &BTreeMap::new(),
+        "Main",
+        &Options { strict: true },
+    )
+    .unwrap_err();
+    assert_eq!(e.0.len(), 4);
+    assert_eq!(
+        e.0[0].to_string(),
+        "a.xml:2:21: leaf \"Move\" at Main/ReactiveSequence/Move[0] has no contract (strict mode)"
+    );
+}
+
+const MAIN: &str = r#"<root BTCPP_format="4"><BehaviorTree ID="Main">
+  <ReactiveFallback>
+    <SubTree ID="Lib"/>
+    <SubTree ID="Lib"/>
+    <SubTree ID="Abstract"/>
+    <Lib/>
+  </ReactiveFallback>
+</BehaviorTree></root>"#;
+
+const LIB: &str = r#"<root BTCPP_format="4">
+<BehaviorTree ID="Lib"><ReactiveSequence><A/><SubTree ID="Leaf"/></ReactiveSequence></BehaviorTree>
+<BehaviorTree ID="Leaf"><Inverter><B/></Inverter></BehaviorTree>
+<BehaviorTree ID="Abstract"><Sequence><A/><B/></Sequence></BehaviorTree>
+</root>"#;
+
+#[test]
+fn subtrees_inline_across_files_or_use_their_interface() {
+    let f = forest(&[("main.xml", MAIN), ("lib.xml", LIB)]);
+    let mut s = Store::new();
+    let c = contracts(
+        &mut s,
+        &[
+            ("A", "a", "!a", "true"),
+            ("B", "b", "!b", "F b"),
+            ("Abstract", "a & b", "!a | !b", "F(a & b)"),
+        ],
+    );
+    let l = lower(&mut s, &f, &c, "Main", &Options { strict: true }).unwrap();
+    let lib = {
+        let nb = negation(c["B"]);
+        sequence(&mut s, c["A"], nb)
+    };
+    let want = fallback_all(&mut s, &[lib, lib, c["Abstract"], lib]).unwrap();
+    assert_eq!(l.behavior(), want);
+    let paths: Vec<(&str, &Origin)> = l
+        .nodes
+        .iter()
+        .map(|n| (n.path.as_str(), &n.origin))
+        .collect();
+    let inlined = |t: &str| Origin::Inlined { tree: t.into() };
+    let contract = |k: &str| Origin::Contract { key: k.into() };
+    assert_eq!(
+        paths[..6],
+        [
+            (
+                "Main/ReactiveFallback/Lib[0]/ReactiveSequence/A",
+                &contract("A")
+            ),
+            (
+                "Main/ReactiveFallback/Lib[0]/ReactiveSequence/Leaf/Inverter/B",
+                &contract("B")
+            ),
+            (
+                "Main/ReactiveFallback/Lib[0]/ReactiveSequence/Leaf/Inverter",
+                &Origin::Composed
+            ),
+            (
+                "Main/ReactiveFallback/Lib[0]/ReactiveSequence/Leaf",
+                &inlined("Leaf")
+            ),
+            (
+                "Main/ReactiveFallback/Lib[0]/ReactiveSequence",
+                &Origin::Composed
+            ),
+            ("Main/ReactiveFallback/Lib[0]", &inlined("Lib")),
+        ]
+    );
+    let n = l.node("Main/ReactiveFallback/Abstract").unwrap();
+    assert_eq!(
+        n.origin,
+        Origin::Interface {
+            tree: "Abstract".into()
+        }
+    );
+    // A leaf whose tag names a tree is that tree.
+    let n = l.node("Main/ReactiveFallback/Lib[2]").unwrap();
+    assert_eq!(n.origin, inlined("Lib"));
+    let n = l
+        .node("Main/ReactiveFallback/Lib[1]/ReactiveSequence/Leaf/Inverter/B")
+        .unwrap();
+    assert_eq!(n.tree, "Leaf");
+    assert_eq!(&*n.pos.file, "lib.xml");
+    assert_eq!(n.pos.line, 3);
+    // Lowering the implementation itself inlines it (its interface is for
+    // references), and meets the stateful Sequence.
+    assert_eq!(
+        lower_err(&f, &c, "Abstract"),
+        "lib.xml:4:29: unsupported node type Sequence at lib.xml:4:29 (stateful; not modelled \
+         yet), node Abstract/Sequence"
+    );
+}
+
+#[test]
+fn recursion_and_missing_trees_are_errors() {
+    let f = forest(&[(
+        "r.xml",
+        r#"<root><BehaviorTree ID="A"><ReactiveSequence><X/><SubTree ID="B"/></ReactiveSequence></BehaviorTree>
+<BehaviorTree ID="B"><Inverter><SubTree ID="A"/></Inverter></BehaviorTree>
+<BehaviorTree ID="C"><SubTree ID="Nowhere"/></BehaviorTree>
+<BehaviorTree ID="D"><SubTree ID="D"/></BehaviorTree></root>"#,
+    )]);
+    let none = BTreeMap::new();
+    assert_eq!(
+        lower_err(&f, &none, "A"),
+        "r.xml:2:32: recursive SubTree: A -> B -> A (give one of these trees an interface \
+         contract to break the cycle)"
+    );
+    assert_eq!(
+        lower_err(&f, &none, "D"),
+        "r.xml:4:22: recursive SubTree: D -> D (give one of these trees an interface contract \
+         to break the cycle)"
+    );
+    assert_eq!(
+        lower_err(&f, &none, "C"),
+        "r.xml:3:22: SubTree \"Nowhere\" at C/Nowhere: no BehaviorTree with that ID and no \
+         contract for it (known trees: A, B, C, D)"
+    );
+    assert_eq!(
+        lower_err(&f, &none, "E"),
+        "no BehaviorTree with ID \"E\" (known trees: A, B, C, D)"
+    );
+    // An interface contract breaks the cycle.
+    let mut s = Store::new();
+    let c = contracts(&mut s, &[("B", "b", "!b", "true")]);
+    let l = lower(&mut s, &f, &c, "A", &Options::default()).unwrap();
+    assert_eq!(
+        l.node("A/ReactiveSequence/B").unwrap().origin,
+        Origin::Interface { tree: "B".into() }
+    );
+}
+
+#[test]
+fn stateful_and_unknown_nodes_are_refused() {
+    let cases = [
+        ("<Fallback><A/></Fallback>", "Fallback", "stateful"),
+        (
+            "<Parallel success_count=\"1\"><A/><A/></Parallel>",
+            "Parallel",
+            "stateful",
+        ),
+        (
+            "<RetryUntilSuccessful num_attempts=\"2\"><A/></RetryUntilSuccessful>",
+            "RetryUntilSuccessful",
+            "stateful",
+        ),
+        (
+            "<Repeat num_cycles=\"2\"><A/></Repeat>",
+            "Repeat",
+            "stateful",
+        ),
+        (
+            "<SequenceWithMemory><A/></SequenceWithMemory>",
+            "SequenceWithMemory",
+            "stateful",
+        ),
+        (
+            "<PipelineSequence><A/></PipelineSequence>",
+            "PipelineSequence",
+            "stateful",
+        ),
+        ("<Custom><A/><A/></Custom>", "Custom", "unknown semantics"),
+        (
+            "<Control ID=\"Mine\"><A/></Control>",
+            "Mine",
+            "unknown semantics",
+        ),
+    ];
+    for (xml, id, why) in cases {
+        let text = format!(
+            "<root><BehaviorTree ID=\"M\">\n<ReactiveSequence>\n  <A/>\n  {xml}\n</ReactiveSequence></BehaviorTree></root>"
+        );
+        let f = forest(&[("s.xml", &text)]);
+        let got = lower_err(&f, &BTreeMap::new(), "M");
+        let want = format!(
+            "s.xml:4:3: unsupported node type {id} at s.xml:4:3 ({why}; not modelled yet), node \
+             M/ReactiveSequence/{id}"
+        );
+        assert_eq!(got, want);
+    }
+    let f = forest(&[(
+        "s.xml",
+        "<root><BehaviorTree ID=\"M\"><Inverter><A/><B/></Inverter></BehaviorTree></root>",
+    )]);
+    assert_eq!(
+        lower_err(&f, &BTreeMap::new(), "M"),
+        "s.xml:1:28: Inverter needs exactly one child, and M/Inverter has 2"
+    );
+}
+
+fn fixture() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/mars_rover/btltl.toml")
+}
+
+/// The Mars rover fixture: every tree lowers with contracts for every leaf,
+/// pre(GetData) in the fixed tree is `!storm & !lowpower`, G has GetData's
+/// success and failure, and the tree refined with G has the fixed tree's.
+#[test]
+fn mars_rover_fixture() {
+    let mut s = Store::new();
+    let project = Project::load(&fixture(), &mut s).unwrap_or_else(|e| panic!("{e}"));
+    let c = project.manifest.contracts.behaviors();
+    let strict = Options { strict: true };
+    let mut lowered = BTreeMap::new();
+    for id in [
+        "MarsRover",
+        "MarsRoverFixed",
+        "MarsRoverIdle",
+        "MarsRoverRefined",
+        "G",
+    ] {
+        let l = lower(&mut s, &project.forest, &c, id, &strict).unwrap_or_else(|e| panic!("{e}"));
+        lowered.insert(id, l);
+    }
+    let fixed = &lowered["MarsRoverFixed"];
+    let get = "MarsRoverFixed/ReactiveFallback/ReactiveSequence[2]/GetData";
+    let pre = fixed.pre(&mut s, get).unwrap();
+    let want = p(&mut s, "!storm & !lowpower");
+    assert!(propositionally_equivalent(&s, pre, want));
+    let idle = &lowered["MarsRoverIdle"];
+    let pre = idle
+        .pre(
+            &mut s,
+            "MarsRoverIdle/ReactiveFallback/ReactiveSequence[2]/Idle",
+        )
+        .unwrap();
+    assert!(propositionally_equivalent(&s, pre, want));
+    // The failing tree reaches Hibernate only without lowpower.
+    let failing = &lowered["MarsRover"];
+    let hib = "MarsRover/ReactiveFallback/ReactiveSequence[1]/Hibernate";
+    assert_eq!(failing.node(hib).unwrap().label, "Hibernate");
+    let pre = failing.pre(&mut s, hib).unwrap();
+    let want = p(&mut s, "!lowpower & storm");
+    assert!(propositionally_equivalent(&s, pre, want));
+
+    let g = lowered["G"].behavior();
+    let data = p(&mut s, "data");
+    assert!(propositionally_equivalent(&s, g.success, data));
+    assert!(propositionally_equivalent(&s, g.failure, FALSE_F));
+    let refined = &lowered["MarsRoverRefined"];
+    let (rb, fb) = (refined.behavior(), fixed.behavior());
+    assert!(propositionally_equivalent(&s, rb.success, fb.success));
+    assert!(propositionally_equivalent(&s, rb.failure, fb.failure));
+    let inner = "MarsRoverRefined/ReactiveFallback/ReactiveSequence[2]/G/ReactiveFallback/\
+                 ReactiveSequence/ReactiveFallback[1]/Inverter/IsBroken";
+    let n = refined.node(inner).unwrap();
+    assert_eq!(n.tree, "G");
+    assert!(n.pos.file.ends_with("get_data.xml"));
+    let pre = refined.pre(&mut s, inner).unwrap();
+    // Reached when the storm and lowpower branches fail, there is no data,
+    // and the sample branch succeeded (which needs a sample: Place never
+    // succeeds).
+    let want = p(&mut s, "!storm & !lowpower & !data & sample");
+    assert!(propositionally_equivalent(&s, pre, want));
+}
+
+const FALSE_F: F = crate::ltl::FALSE;
+
+/// Every shared case lowers strictly (each leaf has a contract).
+#[test]
+fn lowers_the_shared_cases() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/cases");
+    let Ok(cases) = std::fs::read_dir(&dir) else {
+        eprintln!("no shared cases at {}; skipped", dir.display());
+        return;
+    };
+    let mut n = 0;
+    for case in cases {
+        let path = case.unwrap().path().join("btltl.toml");
+        let mut s = Store::new();
+        let project = Project::load(&path, &mut s).unwrap();
+        let c = project.manifest.contracts.behaviors();
+        for spec in &project.manifest.specs {
+            let l = lower(
+                &mut s,
+                &project.forest,
+                &c,
+                &spec.tree.value,
+                &Options { strict: true },
+            )
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            assert!(l.behavior().is_propositional(&s));
+            n += 1;
+        }
+    }
+    assert!(n > 10);
+}
