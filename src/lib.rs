@@ -13,6 +13,7 @@ pub mod decide;
 pub mod lower;
 pub mod ltl;
 pub mod read;
+pub mod simulate;
 pub mod source;
 pub mod tree;
 
