@@ -481,3 +481,89 @@ fn lowers_the_shared_cases() {
     }
     assert!(n > 10);
 }
+
+/// Differential check against the shared cases' independent verdicts: sample
+/// random lassos that are logical runs of the lowered tree and of its
+/// environment; none may violate a spec whose expected verdict is `holds`
+/// (such a word would be a counterexample the reference says cannot exist,
+/// so our behavior would be weaker than the reference's). Specs expected to
+/// fail are counted when a sampled word shows it, so the test is seen to have
+/// teeth.
+#[test]
+fn sampled_logical_runs_agree_with_the_shared_verdicts() {
+    use crate::ltl::lasso::evaluate_all;
+    use crate::testing::{Rng, lasso};
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/cases");
+    let Ok(cases) = std::fs::read_dir(&dir) else {
+        eprintln!("no shared cases at {}; skipped", dir.display());
+        return;
+    };
+    let mut rng = Rng::new(2020);
+    let (mut runs, mut holds_checked, mut fails_shown, mut fails_total) = (0, 0, 0, 0);
+    for case in cases {
+        let case = case.unwrap().path();
+        let expected: BTreeMap<String, String> =
+            serde_json::from_str(&std::fs::read_to_string(case.join("expected.json")).unwrap())
+                .unwrap();
+        let mut s = Store::new();
+        let project = Project::load(&case.join("btltl.toml"), &mut s).unwrap();
+        let c = project.manifest.contracts.behaviors();
+        let envs = &project.manifest.contracts.environments;
+        for spec in &project.manifest.specs {
+            let verdict = expected[&spec.name].as_str();
+            let l = lower(
+                &mut s,
+                &project.forest,
+                &c,
+                &spec.tree.value,
+                &Options { strict: true },
+            )
+            .unwrap();
+            let env = spec
+                .environment
+                .as_ref()
+                .map_or(Behavior::new(FALSE_F, FALSE_F, TRUE), |e| {
+                    envs[&e.value].behavior
+                });
+            let tree_runs = l.behavior().logical_runs(&mut s);
+            let env_runs = env.logical_runs(&mut s);
+            let both = s.and([tree_runs, env_runs]);
+            let mut aps = s.aps_of(both);
+            aps.extend(s.aps_of(spec.formula.formula));
+            aps.sort_unstable();
+            aps.dedup();
+            let mut shown = false;
+            for _ in 0..300 {
+                let w = lasso(&mut rng, &aps, 3, 4);
+                if !evaluate_all(&s, both, &w)[0] {
+                    continue;
+                }
+                runs += 1;
+                let ok = evaluate_all(&s, spec.formula.formula, &w)[0];
+                match verdict {
+                    "holds" => {
+                        holds_checked += 1;
+                        assert!(
+                            ok,
+                            "{}: spec {} holds per the reference, but this logical run of \
+                             our behavior violates it: {w:?}",
+                            case.display(),
+                            spec.name
+                        );
+                    }
+                    _ => shown |= !ok,
+                }
+            }
+            if verdict == "fails" {
+                fails_total += 1;
+                fails_shown += usize::from(shown);
+            }
+        }
+    }
+    eprintln!(
+        "{runs} sampled logical runs; {holds_checked} checked against `holds` specs; \
+         {fails_shown} of {fails_total} failing specs shown failing by a sample"
+    );
+    assert!(holds_checked > 1000);
+    assert!(fails_shown * 2 > fails_total);
+}
