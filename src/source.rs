@@ -19,6 +19,7 @@ pub struct SourcePos {
 }
 
 impl SourcePos {
+    /// Line and column (1-based) in `file`.
     pub fn new(file: &Arc<str>, line: usize, column: usize) -> Self {
         SourcePos {
             file: Arc::clone(file),
@@ -48,6 +49,7 @@ pub struct InputError {
 }
 
 impl InputError {
+    /// An error at `pos`.
     pub fn at(pos: SourcePos, message: impl Into<String>) -> Self {
         InputError {
             pos: Some(pos),
@@ -90,10 +92,12 @@ impl std::error::Error for InputError {}
 pub struct InputErrors(pub Vec<InputError>);
 
 impl InputErrors {
+    /// Whether no error was collected.
     pub fn is_empty(&self) -> bool {
         self.0.is_empty()
     }
 
+    /// Collect one more error.
     pub fn push(&mut self, e: InputError) {
         self.0.push(e);
     }

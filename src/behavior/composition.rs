@@ -138,6 +138,7 @@ pub struct Composition {
 }
 
 impl Composition {
+    /// An empty composition.
     pub fn new() -> Self {
         Self::default()
     }
@@ -186,18 +187,22 @@ impl Composition {
         Ok(id)
     }
 
+    /// The number of parts.
     pub fn len(&self) -> usize {
         self.parts.len()
     }
 
+    /// Whether no part was added.
     pub fn is_empty(&self) -> bool {
         self.parts.is_empty()
     }
 
+    /// Part `id`.
     pub fn part(&self, id: PartId) -> &Part {
         &self.parts[id]
     }
 
+    /// Every part, children before parents.
     pub fn parts(&self) -> &[Part] {
         &self.parts
     }

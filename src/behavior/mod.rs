@@ -33,6 +33,7 @@ pub struct Behavior {
 }
 
 impl Behavior {
+    /// The behavior `(success, failure, guarantee)`.
     pub fn new(success: F, failure: F, guarantee: F) -> Self {
         Behavior {
             success,

@@ -115,6 +115,7 @@ impl Kind {
         }
     }
 
+    /// Whether this is an action or condition leaf.
     pub fn is_leaf(&self) -> bool {
         matches!(self, Kind::Leaf { .. })
     }
@@ -174,6 +175,7 @@ impl Tree {
         0
     }
 
+    /// Node `id`.
     pub fn node(&self, id: NodeId) -> &Node {
         &self.nodes[id]
     }
@@ -198,6 +200,7 @@ pub struct TreeBuilder {
 }
 
 impl TreeBuilder {
+    /// A builder for tree `id`, whose `<BehaviorTree>` is at `pos`.
     pub fn new(id: &str, pos: SourcePos) -> Self {
         TreeBuilder {
             id: id.to_string(),
@@ -355,6 +358,7 @@ pub struct Document {
 }
 
 impl Document {
+    /// The tree with ID `id` in this file.
     pub fn tree(&self, id: &str) -> Option<&Tree> {
         self.trees.iter().find(|t| t.id == id)
     }
@@ -393,6 +397,7 @@ impl Forest {
         errors.into_result(Forest { documents, trees })
     }
 
+    /// The documents, in the order given.
     pub fn documents(&self) -> &[Document] {
         &self.documents
     }
