@@ -1,12 +1,24 @@
 //! btltl: formal verification of behavior trees against LTL specifications,
 //! after Biggar & Zamani's compositional framework.
 //!
-//! The pipeline reads left to right: `ltl` (formulas) → `bdd` (Boolean functions)
-//! → `decide` (LTL satisfiability, the engine every proof reduces to) → `report`
-//! (text and JSON); `cli` is the command line over all of it.
+//! The pipeline reads left to right:
+//! `read` (BehaviorTree.CPP XML, the `btltl.toml` manifest) → `tree` (the tree
+//! model) → `lower` (tree → `behavior`, the algebra of the paper) → `obligation`
+//! (what must be proved) → `decide` (LTL satisfiability over `ltl` formulas and
+//! `bdd` Boolean functions) → `report` (text and JSON). `simulate` replays a word
+//! on a lowered tree tick by tick; `cli` is the command line over all of it.
 
 pub mod bdd;
+pub mod behavior;
 pub mod cli;
 pub mod decide;
+pub mod lower;
 pub mod ltl;
+pub mod read;
 pub mod report;
+pub mod simulate;
+pub mod source;
+pub mod tree;
+
+#[cfg(test)]
+mod testing;
