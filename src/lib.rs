@@ -14,6 +14,7 @@ pub mod cli;
 pub mod decide;
 pub mod lower;
 pub mod ltl;
+pub mod obligation;
 pub mod read;
 pub mod report;
 pub mod simulate;

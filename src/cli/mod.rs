@@ -1,5 +1,6 @@
 //! The `btltl` command line (INTERFACE.md): argument parsing, dispatch, exit codes.
 
+mod check;
 mod sat;
 
 use crate::decide::Limits;
@@ -83,6 +84,46 @@ impl Global {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
+    /// Verify every obligation of a btltl.toml: specs, refinements, contracts.
+    Check {
+        /// The manifest, or a folder to search from (then its parents).
+        path: Option<PathBuf>,
+        /// A leaf without a contract is an error instead of a default.
+        #[arg(long)]
+        strict: bool,
+        /// Decide everything afresh (btltl has no cache yet, so this is what
+        /// every run does).
+        #[arg(long)]
+        no_cache: bool,
+    },
+    /// One-off: does TREE.xml satisfy the spec? No manifest needed.
+    Verify {
+        tree_file: PathBuf,
+        /// The LTL spec.
+        #[arg(long)]
+        spec: String,
+        /// The BehaviorTree ID (default: main_tree_to_execute, or the only tree).
+        #[arg(long)]
+        tree: Option<String>,
+        /// A TOML file of [contracts.*] and [environments.*].
+        #[arg(long)]
+        contracts: Option<PathBuf>,
+        /// The environment's guarantee (success and failure false).
+        #[arg(long)]
+        env: Option<String>,
+        #[arg(long)]
+        strict: bool,
+    },
+    /// Print the composed behavior (success, failure, guarantee) of a tree.
+    Behavior {
+        tree_file: Option<PathBuf>,
+        #[arg(long)]
+        tree: Option<String>,
+        #[arg(long)]
+        contracts: Option<PathBuf>,
+        #[arg(long)]
+        strict: bool,
+    },
     /// LTL satisfiability of one formula, or of each line of FILE.
     Sat {
         /// The formula (Spot syntax).
@@ -123,6 +164,40 @@ pub fn run(cli: Cli) -> i32 {
             .build_global();
     }
     match &cli.command {
+        Command::Check { path, strict, .. } => {
+            check::run_check(&cli.global, &limits, path.as_deref(), *strict)
+        }
+        Command::Verify {
+            tree_file,
+            spec,
+            tree,
+            contracts,
+            env,
+            strict,
+        } => check::run_verify(
+            &cli.global,
+            &limits,
+            &check::VerifyArgs {
+                tree_file,
+                spec,
+                tree: tree.as_deref(),
+                contracts: contracts.as_deref(),
+                env: env.as_deref(),
+                strict: *strict,
+            },
+        ),
+        Command::Behavior {
+            tree_file,
+            tree,
+            contracts,
+            strict,
+        } => check::run_behavior(
+            &cli.global,
+            tree_file.as_deref(),
+            tree.as_deref(),
+            contracts.as_deref(),
+            *strict,
+        ),
         Command::Sat { formula, file } => sat::run_sat(&cli.global, &limits, formula, file),
         Command::Entails { lhs, rhs, file } => {
             sat::run_entails(&cli.global, &limits, lhs, rhs, file)

@@ -1,6 +1,8 @@
 //! Rendering results for people (text) and for scripts (JSON, as INTERFACE.md
 //! specifies). Nothing here decides anything.
 
+pub mod check;
+
 use crate::ltl::{Lasso, Store};
 use serde_json::{Map, Value, json};
 

@@ -1,0 +1,214 @@
+//! `btltl check`, `btltl verify` and `btltl behavior`.
+
+use super::{Format, Global};
+use crate::behavior::Behavior;
+use crate::decide::Limits;
+use crate::lower::{self, Options};
+use crate::ltl::{Store, parse};
+use crate::obligation::{Plan, plan_project, plan_verify, run_all};
+use crate::read::manifest::{ContractSet, Manifest, Project};
+use crate::report::{self, exit};
+use crate::source::InputErrors;
+use crate::tree::Forest;
+use serde_json::json;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+fn print_input_errors(e: &InputErrors) -> i32 {
+    for err in &e.0 {
+        eprintln!("error: {err}");
+    }
+    exit::BAD_INPUT
+}
+
+/// The manifest for PATH: a `btltl.toml` file, or the nearest one from a folder
+/// up through its parents.
+fn manifest_path(path: Option<&Path>) -> Result<PathBuf, String> {
+    let start = path.unwrap_or(Path::new("."));
+    if start.is_file() {
+        return Ok(start.to_path_buf());
+    }
+    if !start.exists() {
+        return Err(format!("{}: no such file or folder", start.display()));
+    }
+    Manifest::find(start)
+        .ok_or_else(|| format!("no btltl.toml in {} or any parent folder", start.display()))
+}
+
+fn report_plan(global: &Global, limits: &Limits, store: &Store, plan: &Plan) -> i32 {
+    let results = run_all(store, &plan.obligations, limits);
+    match global.format {
+        Format::Json | Format::Sarif => {
+            println!("{}", report::check::json(store, &results));
+        }
+        Format::Text => print!("{}", report::check::text(store, &results, global.quiet)),
+    }
+    report::check::exit_code(&results)
+}
+
+pub fn run_check(global: &Global, limits: &Limits, path: Option<&Path>, strict: bool) -> i32 {
+    let manifest = match manifest_path(path) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return exit::BAD_INPUT;
+        }
+    };
+    let mut store = Store::new();
+    let project = match Project::load(&manifest, &mut store) {
+        Ok(p) => p,
+        Err(e) => return print_input_errors(&e),
+    };
+    let plan = plan_project(&project, &mut store, &Options { strict });
+    report_plan(global, limits, &store, &plan)
+}
+
+/// Trees and contracts for `verify` and `behavior`: from an XML file (with an
+/// optional contracts file), or from the manifest around the current folder.
+fn load_trees(
+    store: &mut Store,
+    tree_file: Option<&Path>,
+    contracts: Option<&Path>,
+) -> Result<(Forest, BTreeMap<String, Behavior>, ContractSet), InputErrors> {
+    match tree_file {
+        Some(file) => {
+            let doc = crate::read::xml::read_file(file)?;
+            let forest = Forest::new(vec![doc])?;
+            let set = match contracts {
+                Some(c) => ContractSet::read_file(c, store)?,
+                None => ContractSet::default(),
+            };
+            Ok((forest, set.behaviors(), set))
+        }
+        None => {
+            let manifest = manifest_path(None).map_err(crate::source::InputError::general)?;
+            let project = Project::load(&manifest, store)?;
+            let mut set = project.manifest.contracts.clone();
+            if let Some(c) = contracts {
+                let extra = ContractSet::read_file(c, store)?;
+                set.contracts.extend(extra.contracts);
+                set.environments.extend(extra.environments);
+            }
+            Ok((project.forest, set.behaviors(), set))
+        }
+    }
+}
+
+/// The tree to use: `--tree`, else the file's `main_tree_to_execute`, else its
+/// only tree.
+fn pick_tree(forest: &Forest, tree: Option<&str>) -> Result<String, String> {
+    if let Some(t) = tree {
+        return Ok(t.to_string());
+    }
+    if let [main] = forest.main_trees()[..] {
+        return Ok(main.to_string());
+    }
+    let ids: Vec<&str> = forest.tree_ids().collect();
+    match ids[..] {
+        [only] => Ok(only.to_string()),
+        _ => Err(format!(
+            "several trees and no main_tree_to_execute: pick one with --tree ({})",
+            ids.join(", ")
+        )),
+    }
+}
+
+pub struct VerifyArgs<'a> {
+    pub tree_file: &'a Path,
+    pub spec: &'a str,
+    pub tree: Option<&'a str>,
+    pub contracts: Option<&'a Path>,
+    pub env: Option<&'a str>,
+    pub strict: bool,
+}
+
+pub fn run_verify(global: &Global, limits: &Limits, args: &VerifyArgs<'_>) -> i32 {
+    let mut store = Store::new();
+    let (forest, behaviors, _) = match load_trees(&mut store, Some(args.tree_file), args.contracts)
+    {
+        Ok(x) => x,
+        Err(e) => return print_input_errors(&e),
+    };
+    let tree = match pick_tree(&forest, args.tree) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return exit::BAD_INPUT;
+        }
+    };
+    let phi = match parse(&mut store, args.spec) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("error: <spec>:{e}");
+            return exit::BAD_INPUT;
+        }
+    };
+    let env = match args.env {
+        Some(text) => match parse(&mut store, text) {
+            Ok(g) => Some(Behavior::new(store.ff(), store.ff(), g)),
+            Err(e) => {
+                eprintln!("error: <env>:{e}");
+                return exit::BAD_INPUT;
+            }
+        },
+        None => None,
+    };
+    let options = Options {
+        strict: args.strict,
+    };
+    let lowered = match lower::lower(&mut store, &forest, &behaviors, &tree, &options) {
+        Ok(l) => l,
+        Err(e) => return print_input_errors(&e),
+    };
+    let plan = plan_verify(&mut store, lowered, phi, env);
+    report_plan(global, limits, &store, &plan)
+}
+
+pub fn run_behavior(
+    global: &Global,
+    tree_file: Option<&Path>,
+    tree: Option<&str>,
+    contracts: Option<&Path>,
+    strict: bool,
+) -> i32 {
+    let mut store = Store::new();
+    let (forest, behaviors, _) = match load_trees(&mut store, tree_file, contracts) {
+        Ok(x) => x,
+        Err(e) => return print_input_errors(&e),
+    };
+    let tree = match pick_tree(&forest, tree) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return exit::BAD_INPUT;
+        }
+    };
+    let lowered = match lower::lower(&mut store, &forest, &behaviors, &tree, &Options { strict }) {
+        Ok(l) => l,
+        Err(e) => return print_input_errors(&e),
+    };
+    let b = lowered.behavior();
+    let [s, f, g] = [b.success, b.failure, b.guarantee].map(|x| store.to_text(x));
+    let defaulted: Vec<&str> = lowered.defaulted.iter().map(|d| d.path.as_str()).collect();
+    match global.format {
+        Format::Json | Format::Sarif => println!(
+            "{}",
+            json!({"tree": tree, "success": s, "failure": f, "guarantee": g,
+                   "defaulted_leaves": defaulted})
+        ),
+        Format::Text => {
+            println!("tree:      {tree}");
+            println!("success:   {s}");
+            println!("failure:   {f}");
+            println!("guarantee: {g}");
+            for d in &lowered.defaulted {
+                println!(
+                    "note: leaf {} has no contract; default over {}",
+                    d.path,
+                    d.propositions.join(", ")
+                );
+            }
+        }
+    }
+    exit::HOLDS
+}

@@ -1,0 +1,105 @@
+//! Obligations: what must be proved, as values.
+//!
+//! Every question btltl asks the LTL engine is an [`Obligation`]: an id, where it
+//! comes from, and a list of [`Check`]s — formulas with the answer they must get
+//! (unsatisfiable for a proof, satisfiable for a sanity check). Planning turns a
+//! manifest into obligations; [`run`] decides them. Keeping them as plain values
+//! is what lets them be hashed, cached and run in parallel.
+
+pub mod plan;
+pub mod run;
+
+pub use plan::{Plan, plan_project, plan_verify};
+pub use run::{Counterexample, Result as ObligationResult, Status, run_all};
+
+use crate::lower::Lowered;
+use crate::ltl::F;
+use crate::source::SourcePos;
+use std::sync::Arc;
+
+/// The three kinds of INTERFACE.md.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Kind {
+    Spec,
+    Refinement,
+    Contract,
+}
+
+impl Kind {
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Spec => "spec",
+            Kind::Refinement => "refinement",
+            Kind::Contract => "contract",
+        }
+    }
+}
+
+/// What a check's formula must be for the obligation to hold.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Expect {
+    /// A proof: no word satisfies the formula. A model is a counterexample.
+    Unsat,
+    /// A sanity condition: some word satisfies the formula.
+    Sat,
+}
+
+/// How a violated check is reported.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Severity {
+    /// The obligation fails (exit 1).
+    Fails,
+    /// The input is wrong (exit 2), e.g. overlapping success and failure.
+    BadInput,
+}
+
+/// One satisfiability question.
+#[derive(Clone, Debug)]
+pub struct Check {
+    /// What the check establishes, for messages ("success conditions are
+    /// equivalent").
+    pub what: String,
+    pub formula: F,
+    pub expect: Expect,
+    pub severity: Severity,
+}
+
+/// Something to prove.
+#[derive(Clone, Debug)]
+pub struct Obligation {
+    /// `spec:NAME`, `refinement:NAME`, `contract:KEY`, `interface:TREE`, ...
+    pub id: String,
+    pub kind: Kind,
+    /// Where the obligation is declared.
+    pub pos: Option<SourcePos>,
+    /// All must come out as expected for the obligation to hold.
+    pub checks: Vec<Check>,
+    /// For specs: the logical runs of tree and environment. When the proof holds
+    /// and this is unsatisfiable, the spec is *vacuous*.
+    pub runs: Option<F>,
+    /// The lowered tree a counterexample is explained on.
+    pub tree: Option<Arc<Lowered>>,
+    /// Formulas whose propositions a counterexample shows (spec, behaviors).
+    pub shown: Vec<F>,
+    /// Notes for the report: abstractions used, defaulted leaves.
+    pub notes: Vec<String>,
+    /// Set when planning already found the obligation ill-formed: reported as
+    /// an error without running anything.
+    pub planning_error: Option<String>,
+}
+
+impl Obligation {
+    fn new(id: String, kind: Kind, pos: Option<SourcePos>) -> Self {
+        Obligation {
+            id,
+            kind,
+            pos,
+            checks: Vec::new(),
+            runs: None,
+            tree: None,
+            shown: Vec::new(),
+            notes: Vec::new(),
+            planning_error: None,
+        }
+    }
+}

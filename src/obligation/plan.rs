@@ -1,0 +1,391 @@
+//! From a manifest (or a one-off `verify`) to the list of obligations.
+
+use super::{Check, Expect, Kind, Obligation, Severity};
+use crate::behavior::Behavior;
+use crate::lower::{self, Lowered, Options, Origin};
+use crate::ltl::{F, Store};
+use crate::read::manifest::{Project, RefinementKind};
+use crate::source::SourcePos;
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+/// The obligations of a project, in a deterministic order.
+pub struct Plan {
+    pub obligations: Vec<Obligation>,
+}
+
+/// `G(s | f | g)` of an optional environment (`true` when there is none).
+fn environment_runs(store: &mut Store, env: Option<&Behavior>) -> F {
+    match env {
+        Some(e) => e.logical_runs(store),
+        None => store.tt(),
+    }
+}
+
+/// The spec obligation: `G(Bs|Bf|Bg) & G(Es|Ef|Eg) & !φ` must be unsatisfiable.
+#[allow(clippy::too_many_arguments)]
+fn spec_obligation(
+    store: &mut Store,
+    id: String,
+    pos: Option<SourcePos>,
+    lowered: Arc<Lowered>,
+    env: Option<&Behavior>,
+    env_name: Option<&str>,
+    phi: F,
+    interfaces: &BTreeMap<String, RefinementKind>,
+) -> Obligation {
+    let mut ob = Obligation::new(id, Kind::Spec, pos);
+    let b = lowered.behavior();
+    let tree_runs = b.logical_runs(store);
+    let env_runs = environment_runs(store, env);
+    let runs = store.and2(tree_runs, env_runs);
+    let not_phi = store.not(phi);
+    let query = store.and2(runs, not_phi);
+    ob.checks.push(Check {
+        what: "every logical run of the tree in its environment satisfies the spec".into(),
+        formula: query,
+        expect: Expect::Unsat,
+        severity: Severity::Fails,
+    });
+    ob.runs = Some(runs);
+    ob.shown = vec![phi, b.success, b.failure, b.guarantee];
+    if let Some(e) = env {
+        ob.shown.extend([e.success, e.failure, e.guarantee]);
+    }
+    if let Some(name) = env_name {
+        ob.notes.push(format!("environment: {name}"));
+    }
+    for leaf in &lowered.defaulted {
+        ob.notes.push(format!(
+            "leaf {} has no contract: default behavior over fresh propositions {} ({})",
+            leaf.path,
+            leaf.propositions.join(", "),
+            leaf.pos
+        ));
+    }
+    for node in &lowered.nodes {
+        if let Origin::Interface { tree } = &node.origin {
+            let kind = interfaces
+                .get(tree)
+                .copied()
+                .unwrap_or(RefinementKind::Strong);
+            let proved = format!("refinement proved by interface:{tree}");
+            match kind {
+                RefinementKind::Strong => ob.notes.push(format!(
+                    "{} is abstracted by the interface contract of {tree} ({proved}; strong, so the spec carries over to the implementation)",
+                    node.path
+                )),
+                RefinementKind::Weak => ob.notes.push(format!(
+                    "{} is abstracted by the interface contract of {tree} ({proved}; weak: for the implementation only F(spec) follows, on runs where F G pre holds — see pre:{}:{})",
+                    node.path, ob.id.trim_start_matches("spec:"), node.path
+                )),
+            }
+        }
+    }
+    ob.tree = Some(lowered);
+    ob
+}
+
+/// `F G pre(K)` on the logical runs: what Theorem 5.7 needs for a weak
+/// refinement of `K`.
+fn pre_obligation(store: &mut Store, spec: &Obligation, path: &str) -> Option<Obligation> {
+    let lowered = spec.tree.clone()?;
+    let runs = spec.runs?;
+    let pre = lowered.pre(store, path)?;
+    let gp = store.globally(pre);
+    let fgp = store.finally(gp);
+    let not_fgp = store.not(fgp);
+    let query = store.and2(runs, not_fgp);
+    let mut ob = Obligation::new(
+        format!("pre:{}:{path}", spec.id.trim_start_matches("spec:")),
+        Kind::Spec,
+        spec.pos.clone(),
+    );
+    ob.checks.push(Check {
+        what: format!(
+            "every logical run eventually satisfies pre({path}) = {} forever",
+            store.to_text(pre)
+        ),
+        formula: query,
+        expect: Expect::Unsat,
+        severity: Severity::Fails,
+    });
+    ob.runs = Some(runs);
+    ob.shown = vec![pre];
+    ob.shown.extend(spec.shown.iter().copied());
+    ob.tree = Some(lowered);
+    Some(ob)
+}
+
+/// Refinement (SEMANTICS.md): equal success and failure, containment of logical
+/// runs within the environment, and for strong refinement entailment of
+/// guarantees.
+#[allow(clippy::too_many_arguments)]
+fn refinement_obligation(
+    store: &mut Store,
+    id: String,
+    pos: Option<SourcePos>,
+    implementation: Arc<Lowered>,
+    abstract_key: &str,
+    abstract_behavior: Behavior,
+    env: Option<&Behavior>,
+    kind: RefinementKind,
+) -> Obligation {
+    let mut ob = Obligation::new(id, Kind::Refinement, pos);
+    let a = implementation.behavior();
+    let b = abstract_behavior;
+    let s_differ = store.xor(a.success, b.success);
+    let f_differ = store.xor(a.failure, b.failure);
+    ob.checks.push(Check {
+        what: format!("the success condition equals {abstract_key}'s"),
+        formula: s_differ,
+        expect: Expect::Unsat,
+        severity: Severity::Fails,
+    });
+    ob.checks.push(Check {
+        what: format!("the failure condition equals {abstract_key}'s"),
+        formula: f_differ,
+        expect: Expect::Unsat,
+        severity: Severity::Fails,
+    });
+    let impl_runs = a.logical_runs(store);
+    let env_runs = environment_runs(store, env);
+    let abstract_runs = b.logical_runs(store);
+    let lhs = store.and2(impl_runs, env_runs);
+    let not_abstract = store.not(abstract_runs);
+    let contained = store.and2(lhs, not_abstract);
+    ob.checks.push(Check {
+        what: format!(
+            "every logical run of the implementation{} is a logical run of {abstract_key}",
+            if env.is_some() {
+                " in the environment"
+            } else {
+                ""
+            }
+        ),
+        formula: contained,
+        expect: Expect::Unsat,
+        severity: Severity::Fails,
+    });
+    if kind == RefinementKind::Strong {
+        let not_g = store.not(b.guarantee);
+        let with_env = store.and2(a.guarantee, env_runs);
+        let entail = store.and2(with_env, not_g);
+        ob.checks.push(Check {
+            what: format!("the implementation's guarantee entails {abstract_key}'s (strong)"),
+            formula: entail,
+            expect: Expect::Unsat,
+            severity: Severity::Fails,
+        });
+    }
+    ob.shown = vec![
+        a.success,
+        a.failure,
+        a.guarantee,
+        b.success,
+        b.failure,
+        b.guarantee,
+    ];
+    ob.notes.push(format!(
+        "{} refinement",
+        match kind {
+            RefinementKind::Strong => "strong",
+            RefinementKind::Weak => "weak",
+        }
+    ));
+    ob.tree = Some(implementation);
+    ob
+}
+
+fn contract_obligation(store: &mut Store, key: &str, pos: SourcePos, b: Behavior) -> Obligation {
+    let mut ob = Obligation::new(format!("contract:{key}"), Kind::Contract, Some(pos));
+    let overlap = store.and2(b.success, b.failure);
+    ob.checks.push(Check {
+        what: "success and failure are disjoint".into(),
+        formula: overlap,
+        expect: Expect::Unsat,
+        severity: Severity::BadInput,
+    });
+    ob.checks.push(Check {
+        what: "the guarantee is satisfiable (otherwise the node can never return RUNNING)".into(),
+        formula: b.guarantee,
+        expect: Expect::Sat,
+        severity: Severity::Fails,
+    });
+    ob.shown = vec![b.success, b.failure, b.guarantee];
+    ob
+}
+
+fn planning_error(id: String, kind: Kind, pos: Option<SourcePos>, message: String) -> Obligation {
+    let mut ob = Obligation::new(id, kind, pos);
+    ob.planning_error = Some(message);
+    ob
+}
+
+/// Every obligation a manifest declares: contract sanity, interface
+/// refinements, explicit refinements, specs, and the `F G pre` obligations of
+/// weak interfaces.
+pub fn plan_project(project: &Project, store: &mut Store, options: &Options) -> Plan {
+    let m = &project.manifest;
+    let behaviors: BTreeMap<String, Behavior> = m.contracts.behaviors();
+    let mut obligations = Vec::new();
+    let mut interfaces: BTreeMap<String, RefinementKind> = BTreeMap::new();
+
+    for (key, c) in &m.contracts.contracts {
+        obligations.push(contract_obligation(store, key, c.pos.clone(), c.behavior));
+    }
+    // Interface contracts: the tree must refine the contract it is used as.
+    for (key, c) in &m.contracts.contracts {
+        if project.forest.tree(key).is_none() {
+            continue;
+        }
+        let kind = c
+            .refinement
+            .as_ref()
+            .map(|k| k.value)
+            .unwrap_or(RefinementKind::Strong);
+        interfaces.insert(key.clone(), kind);
+        let id = format!("interface:{key}");
+        let env = c
+            .environment
+            .as_ref()
+            .and_then(|e| m.contracts.environments.get(&e.value))
+            .map(|e| e.behavior);
+        // The implementation is the tree's own body, lowered without using its
+        // own interface for itself.
+        let mut own = behaviors.clone();
+        own.remove(key);
+        match lower::lower(store, &project.forest, &own, key, options) {
+            Ok(l) => obligations.push(refinement_obligation(
+                store,
+                id,
+                Some(c.pos.clone()),
+                Arc::new(l),
+                key,
+                c.behavior,
+                env.as_ref(),
+                kind,
+            )),
+            Err(e) => obligations.push(planning_error(
+                id,
+                Kind::Refinement,
+                Some(c.pos.clone()),
+                e.to_string(),
+            )),
+        }
+    }
+    for r in &m.refinements {
+        let id = format!("refinement:{}", r.name);
+        let Some(abs) = m.contracts.contracts.get(&r.abstract_contract.value) else {
+            obligations.push(planning_error(
+                id,
+                Kind::Refinement,
+                Some(r.pos.clone()),
+                format!("no contract \"{}\"", r.abstract_contract.value),
+            ));
+            continue;
+        };
+        let env = r
+            .environment
+            .as_ref()
+            .and_then(|e| m.contracts.environments.get(&e.value))
+            .map(|e| e.behavior);
+        let mut own = behaviors.clone();
+        own.remove(&r.implementation.value);
+        match lower::lower(
+            store,
+            &project.forest,
+            &own,
+            &r.implementation.value,
+            options,
+        ) {
+            Ok(l) => obligations.push(refinement_obligation(
+                store,
+                id,
+                Some(r.pos.clone()),
+                Arc::new(l),
+                &r.abstract_contract.value,
+                abs.behavior,
+                env.as_ref(),
+                r.kind,
+            )),
+            Err(e) => obligations.push(planning_error(
+                id,
+                Kind::Refinement,
+                Some(r.pos.clone()),
+                e.to_string(),
+            )),
+        }
+    }
+    for spec in &m.specs {
+        let id = format!("spec:{}", spec.name);
+        let env_name = spec.environment.as_ref().map(|e| e.value.as_str());
+        let env = env_name
+            .and_then(|n| m.contracts.environments.get(n))
+            .map(|e| e.behavior);
+        match lower::lower(
+            store,
+            &project.forest,
+            &behaviors,
+            &spec.tree.value,
+            options,
+        ) {
+            Ok(l) => {
+                let ob = spec_obligation(
+                    store,
+                    id,
+                    Some(spec.pos.clone()),
+                    Arc::new(l),
+                    env.as_ref(),
+                    env_name,
+                    spec.formula.formula,
+                    &interfaces,
+                );
+                let weak: Vec<String> = ob
+                    .tree
+                    .as_ref()
+                    .map(|t| {
+                        t.nodes
+                            .iter()
+                            .filter(|n| {
+                                matches!(&n.origin, Origin::Interface { tree }
+                                    if interfaces.get(tree) == Some(&RefinementKind::Weak))
+                            })
+                            .map(|n| n.path.clone())
+                            .collect()
+                    })
+                    .unwrap_or_default();
+                let pres: Vec<Obligation> = weak
+                    .iter()
+                    .filter_map(|p| pre_obligation(store, &ob, p))
+                    .collect();
+                obligations.push(ob);
+                obligations.extend(pres);
+            }
+            Err(e) => obligations.push(planning_error(
+                id,
+                Kind::Spec,
+                Some(spec.pos.clone()),
+                e.to_string(),
+            )),
+        }
+    }
+    Plan { obligations }
+}
+
+/// The one obligation of `btltl verify`.
+pub fn plan_verify(store: &mut Store, lowered: Lowered, phi: F, env: Option<Behavior>) -> Plan {
+    let ob = spec_obligation(
+        store,
+        "spec:verify".into(),
+        None,
+        Arc::new(lowered),
+        env.as_ref(),
+        env.as_ref().map(|_| "--env"),
+        phi,
+        &BTreeMap::new(),
+    );
+    Plan {
+        obligations: vec![ob],
+    }
+}

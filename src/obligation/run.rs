@@ -1,0 +1,218 @@
+//! Deciding obligations: independent ones in parallel, results in input order.
+//!
+//! Each check is decided in a store of its own (the formula is imported), so
+//! obligations share nothing mutable and rayon can run them on every core. A
+//! counterexample is mapped back to the project's store and replayed on the
+//! lowered tree to say, step by step, which leaf the tick reaches.
+
+use super::{Expect, Kind, Obligation, Severity};
+use crate::decide::{DecideError, Limits, Verdict, satisfiable};
+use crate::ltl::{F, Lasso, Store};
+use crate::report::exit;
+use crate::simulate::{Status as Tick, Trace, running_paths, simulate};
+use crate::source::SourcePos;
+use rayon::prelude::*;
+use std::time::Instant;
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Status {
+    Holds,
+    Fails,
+    Vacuous,
+    Error,
+    Timeout,
+}
+
+impl Status {
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Holds => "holds",
+            Status::Fails => "fails",
+            Status::Vacuous => "vacuous",
+            Status::Error => "error",
+            Status::Timeout => "timeout",
+        }
+    }
+}
+
+/// A word that violates an obligation, explained on the tree when there is one.
+#[derive(Clone, Debug)]
+pub struct Counterexample {
+    /// Over the project store's propositions.
+    pub lasso: Lasso,
+    /// The propositions worth showing, sorted by name.
+    pub shown: Vec<u32>,
+    /// Per step (prefix then cycle): the leaves reached that return RUNNING.
+    pub running: Vec<Vec<String>>,
+    /// What the root returns at each step (when there is a tree).
+    pub root: Vec<Option<Tick>>,
+    /// The tick-by-tick replay on the lowered tree.
+    pub trace: Option<Trace>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Result {
+    pub id: String,
+    pub kind: Kind,
+    pub pos: Option<SourcePos>,
+    pub status: Status,
+    /// The exit code this result asks for on its own.
+    pub exit: i32,
+    pub millis: f64,
+    pub message: String,
+    pub notes: Vec<String>,
+    pub counterexample: Option<Counterexample>,
+}
+
+/// Decide `f` in a fresh store; a witness comes back over `store`'s
+/// propositions.
+fn decide_isolated(
+    store: &Store,
+    f: F,
+    limits: &Limits,
+) -> std::result::Result<Verdict, DecideError> {
+    let mut local = Store::new();
+    let g = local.import(store, f);
+    let outcome = satisfiable(&mut local, g, limits)?;
+    Ok(match outcome.verdict {
+        Verdict::Unsat => Verdict::Unsat,
+        Verdict::Sat(lasso) => {
+            let map = |letter: &Vec<u32>| -> Vec<u32> {
+                let mut l: Vec<u32> = letter
+                    .iter()
+                    .filter_map(|&p| store.ap_lookup(local.ap_name(p)))
+                    .collect();
+                l.sort_unstable();
+                l
+            };
+            Verdict::Sat(Lasso {
+                prefix: lasso.prefix.iter().map(map).collect(),
+                cycle: lasso.cycle.iter().map(map).collect(),
+            })
+        }
+    })
+}
+
+fn counterexample(store: &Store, ob: &Obligation, lasso: Lasso) -> Counterexample {
+    let mut shown: Vec<u32> = ob.shown.iter().flat_map(|&f| store.aps_of(f)).collect();
+    shown.sort_by(|a, b| store.ap_name(*a).cmp(store.ap_name(*b)));
+    shown.dedup();
+    let (trace, running, root) = match &ob.tree {
+        Some(t) => {
+            let trace = simulate(store, &t.composition, &lasso);
+            let running = running_paths(t, &trace);
+            let root = trace.statuses_of(t.composition.root());
+            (Some(trace), running, root)
+        }
+        None => (None, Vec::new(), Vec::new()),
+    };
+    Counterexample {
+        lasso,
+        shown,
+        running,
+        root,
+        trace,
+    }
+}
+
+fn no_verdict(e: &DecideError) -> (Status, i32, String) {
+    match e {
+        DecideError::Timeout | DecideError::StateLimit(_) | DecideError::NodeLimit => (
+            Status::Timeout,
+            exit::NO_VERDICT,
+            format!("no verdict: {e}"),
+        ),
+        _ => (Status::Error, exit::NO_VERDICT, e.to_string()),
+    }
+}
+
+/// Decide one obligation.
+pub fn run_one(store: &Store, ob: &Obligation, limits: &Limits) -> Result {
+    let start = Instant::now();
+    let mut result = Result {
+        id: ob.id.clone(),
+        kind: ob.kind,
+        pos: ob.pos.clone(),
+        status: Status::Holds,
+        exit: exit::HOLDS,
+        millis: 0.0,
+        message: String::new(),
+        notes: ob.notes.clone(),
+        counterexample: None,
+    };
+    let finish = |mut r: Result| {
+        r.millis = start.elapsed().as_secs_f64() * 1e3;
+        r
+    };
+    if let Some(e) = &ob.planning_error {
+        result.status = Status::Error;
+        result.exit = exit::BAD_INPUT;
+        result.message = e.clone();
+        return finish(result);
+    }
+    for check in &ob.checks {
+        match decide_isolated(store, check.formula, limits) {
+            Err(e) => {
+                (result.status, result.exit, result.message) = no_verdict(&e);
+                result.message = format!("{}: {}", check.what, result.message);
+                return finish(result);
+            }
+            Ok(verdict) => {
+                let violated = match (check.expect, &verdict) {
+                    (Expect::Unsat, Verdict::Sat(_)) => true,
+                    (Expect::Sat, Verdict::Unsat) => true,
+                    _ => false,
+                };
+                if !violated {
+                    continue;
+                }
+                (result.status, result.exit) = match check.severity {
+                    Severity::Fails => (Status::Fails, exit::FAILS),
+                    Severity::BadInput => (Status::Error, exit::BAD_INPUT),
+                };
+                result.message = format!("it is not the case that {}", check.what);
+                if let Verdict::Sat(lasso) = verdict {
+                    result.counterexample = Some(counterexample(store, ob, lasso));
+                    if ob.kind == Kind::Spec {
+                        result.message.push_str(
+                            "; the counterexample is a logical run: it may be spurious if a leaf contract is too weak",
+                        );
+                    }
+                }
+                return finish(result);
+            }
+        }
+    }
+    if let Some(runs) = ob.runs {
+        match decide_isolated(store, runs, limits) {
+            Err(e) => {
+                (result.status, result.exit, result.message) = no_verdict(&e);
+                result.message = format!("vacuity check: {}", result.message);
+                return finish(result);
+            }
+            Ok(Verdict::Unsat) => {
+                result.status = Status::Vacuous;
+                result.message = "holds only because the tree and its environment admit no run at all: this proves nothing".into();
+                return finish(result);
+            }
+            Ok(Verdict::Sat(_)) => {}
+        }
+    }
+    result.message = match ob.checks.as_slice() {
+        [only] => only.what.clone(),
+        checks => checks
+            .iter()
+            .map(|c| c.what.as_str())
+            .collect::<Vec<_>>()
+            .join("; "),
+    };
+    finish(result)
+}
+
+/// Decide every obligation (in parallel) and return the results in order.
+pub fn run_all(store: &Store, obligations: &[Obligation], limits: &Limits) -> Vec<Result> {
+    obligations
+        .par_iter()
+        .map(|ob| run_one(store, ob, limits))
+        .collect()
+}

@@ -1,0 +1,163 @@
+//! Reports of `check` and `verify`: a table per counterexample for people, the
+//! JSON of INTERFACE.md for scripts.
+
+use super::lasso_json;
+use crate::ltl::Store;
+use crate::obligation::{ObligationResult, Status};
+use crate::simulate::Status as Tick;
+use serde_json::{Value, json};
+
+/// The exit code of a whole run: bad input first, then missing verdicts, then
+/// failures.
+pub fn exit_code(results: &[ObligationResult]) -> i32 {
+    let has = |code| results.iter().any(|r| r.exit == code);
+    if has(super::exit::BAD_INPUT) {
+        super::exit::BAD_INPUT
+    } else if has(super::exit::NO_VERDICT) {
+        super::exit::NO_VERDICT
+    } else if has(super::exit::FAILS) {
+        super::exit::FAILS
+    } else {
+        super::exit::HOLDS
+    }
+}
+
+pub fn json(store: &Store, results: &[ObligationResult]) -> Value {
+    let obligations: Vec<Value> = results
+        .iter()
+        .map(|r| {
+            let mut v = json!({
+                "id": r.id,
+                "kind": r.kind.name(),
+                "status": r.status.name(),
+                "cached": false,
+                "millis": (r.millis * 1000.0).round() / 1000.0,
+                "message": r.message,
+            });
+            if let Some(pos) = &r.pos {
+                v["location"] = json!({"file": &*pos.file, "line": pos.line, "column": pos.column});
+            }
+            if !r.notes.is_empty() {
+                v["notes"] = json!(r.notes);
+            }
+            if let Some(c) = &r.counterexample {
+                let mut cx = lasso_json(store, &c.shown, &c.lasso);
+                cx["running"] = json!(c.running);
+                cx["logical"] = json!(true);
+                v["counterexample"] = cx;
+            }
+            v
+        })
+        .collect();
+    let count = |s: Status| results.iter().filter(|r| r.status == s).count();
+    json!({
+        "obligations": obligations,
+        "summary": {
+            "total": results.len(),
+            "holds": count(Status::Holds),
+            "fails": count(Status::Fails),
+            "vacuous": count(Status::Vacuous),
+            "error": count(Status::Error),
+            "timeout": count(Status::Timeout),
+            "cached": 0,
+        }
+    })
+}
+
+fn tick_name(t: Option<Tick>) -> &'static str {
+    match t {
+        Some(Tick::Success) => "SUCCESS",
+        Some(Tick::Failure) => "FAILURE",
+        Some(Tick::Running) => "RUNNING",
+        None => "-",
+    }
+}
+
+/// The counterexample of `r` as a table: propositions, the root's status and
+/// the leaves that return RUNNING at each step.
+fn counterexample_table(store: &Store, r: &ObligationResult) -> String {
+    let Some(c) = &r.counterexample else {
+        return String::new();
+    };
+    let names: Vec<&str> = c.shown.iter().map(|&p| store.ap_name(p)).collect();
+    let widths: Vec<usize> = names.iter().map(|n| n.chars().count()).collect();
+    let mut out = String::new();
+    out.push_str("      step ");
+    for n in &names {
+        out.push_str(&format!(" {n}"));
+    }
+    if c.trace.is_some() {
+        out.push_str("  root     running");
+    }
+    out.push('\n');
+    let len = c.lasso.len();
+    for i in 0..len {
+        let mark = if i == c.lasso.prefix.len() { "*" } else { " " };
+        out.push_str(&format!("      {i:>3}{mark} "));
+        let letter = c.lasso.letter(i);
+        for (&p, &w) in c.shown.iter().zip(&widths) {
+            let v = if letter.binary_search(&p).is_ok() {
+                "1"
+            } else {
+                "."
+            };
+            out.push_str(&format!(" {v:>w$}"));
+        }
+        if c.trace.is_some() {
+            let root = c.root.get(i).copied().flatten();
+            out.push_str(&format!("  {:<8}", tick_name(root)));
+            let running = c.running.get(i).map(|r| r.join(", ")).unwrap_or_default();
+            out.push_str(&format!(" {running}"));
+        }
+        out.push('\n');
+    }
+    out.push_str("      (* the cycle starts here and repeats forever; 1 = true, . = false)\n");
+    out
+}
+
+pub fn text(store: &Store, results: &[ObligationResult], quiet: bool) -> String {
+    let mut out = String::new();
+    for r in results {
+        let status = match r.status {
+            Status::Holds => "holds",
+            Status::Fails => "FAILS",
+            Status::Vacuous => "VACUOUS",
+            Status::Error => "ERROR",
+            Status::Timeout => "TIMEOUT",
+        };
+        out.push_str(&format!("{status:<8} {}  ({:.1} ms)\n", r.id, r.millis));
+        if quiet && r.status == Status::Holds {
+            continue;
+        }
+        if r.status != Status::Holds || !quiet {
+            if let Some(pos) = &r.pos
+                && r.status != Status::Holds
+            {
+                out.push_str(&format!("         at {pos}\n"));
+            }
+            if r.status != Status::Holds {
+                out.push_str(&format!("         {}\n", r.message));
+            }
+        }
+        if !quiet {
+            for n in &r.notes {
+                out.push_str(&format!("         note: {n}\n"));
+            }
+        }
+        if r.counterexample.is_some() {
+            out.push_str("         counterexample (a logical run of the composed behaviors):\n");
+            out.push_str(&counterexample_table(store, r));
+        }
+    }
+    let count = |s: Status| results.iter().filter(|r| r.status == s).count();
+    out.push_str(&format!(
+        "{} obligations: {} hold, {} fail, {} vacuous, {} error, {} timeout\n",
+        results.len(),
+        count(Status::Holds),
+        count(Status::Fails),
+        count(Status::Vacuous),
+        count(Status::Error),
+        count(Status::Timeout),
+    ));
+    out
+}
