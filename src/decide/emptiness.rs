@@ -132,20 +132,16 @@ fn witness(
         .copied()
         .filter(|&x| index[x as usize] >= root_index && index[x as usize] != DEAD)
         .collect();
-    // The prefix follows the DFS stack from the initial state to the root.
-    let mut prefix: Vec<(StateId, Edge)> = Vec::new();
-    let mut root = None;
-    for f in frames {
-        if index[f.state as usize] == root_index {
-            root = Some(f.state);
-            break;
-        }
-        prefix.push((f.state, f.edges[f.next - 1].clone()));
-    }
-    let root = root.ok_or_else(|| DecideError::Internal("SCC root not on the DFS stack".into()))?;
-
+    // The shortest prefix from the initial state into the SCC (breadth-first
+    // over the states already explored): short counterexamples read best.
     let mut succ_cache: FxHashMap<StateId, Vec<Edge>> = FxHashMap::default();
+    let init = frames
+        .first()
+        .map(|f| f.state)
+        .ok_or_else(|| DecideError::Internal("empty DFS stack".into()))?;
+    let (prefix, entry) = shortest_prefix(aut, &mut succ_cache, index, init, &scc)?;
     let mut cycle: Vec<(StateId, Edge)> = Vec::new();
+    let root = entry;
     let mut cur = root;
     let mut covered = Marks::empty(aut.mark_count());
     while !covered.is_superset(all) {
@@ -175,6 +171,50 @@ fn witness(
         lasso.cycle.push(aut.letter(*s, e)?);
     }
     Ok(lasso)
+}
+
+/// Breadth-first from `init` to the nearest state of `scc`, through explored
+/// states only: the path's edges and the state reached.
+fn shortest_prefix(
+    aut: &mut dyn OnTheFly,
+    cache: &mut FxHashMap<StateId, Vec<Edge>>,
+    index: &[u32],
+    init: StateId,
+    scc: &FxHashSet<StateId>,
+) -> Result<(Vec<(StateId, Edge)>, StateId), DecideError> {
+    if scc.contains(&init) {
+        return Ok((Vec::new(), init));
+    }
+    let mut parent: FxHashMap<StateId, (StateId, Edge)> = FxHashMap::default();
+    let mut queue = VecDeque::from([init]);
+    let mut visited = FxHashSet::from_iter([init]);
+    while let Some(u) = queue.pop_front() {
+        if !cache.contains_key(&u) {
+            let edges = aut.successors(u)?;
+            cache.insert(u, edges);
+        }
+        for e in cache[&u].clone() {
+            let t = e.target;
+            let explored = index.get(t as usize).is_some_and(|&i| i != UNSEEN);
+            if !explored || !visited.insert(t) {
+                continue;
+            }
+            parent.insert(t, (u, e));
+            if scc.contains(&t) {
+                let mut path = Vec::new();
+                let mut x = t;
+                while x != init {
+                    let (p, pe) = parent[&x].clone();
+                    path.push((p, pe));
+                    x = p;
+                }
+                path.reverse();
+                return Ok((path, t));
+            }
+            queue.push_back(t);
+        }
+    }
+    Err(DecideError::Internal("accepting SCC unreachable".into()))
 }
 
 type Goal<'a> = dyn Fn(&dyn OnTheFly, &Edge) -> bool + 'a;
