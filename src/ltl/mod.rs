@@ -7,6 +7,7 @@ pub mod lasso;
 pub mod nnf;
 pub mod parse;
 pub mod print;
+pub mod random;
 
 pub use formula::{ContentHash, F, FALSE, Node, Store, TRUE};
 pub use lasso::{Lasso, evaluate};
