@@ -8,6 +8,7 @@ pub mod nnf;
 pub mod parse;
 pub mod print;
 pub mod random;
+pub mod simplify;
 
 pub use formula::{ContentHash, F, FALSE, Node, Store, TRUE};
 pub use lasso::{Lasso, evaluate};
