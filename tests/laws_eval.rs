@@ -1,16 +1,23 @@
 //! Laws checked on the lasso evaluator, over thousands of seeded random formulas and
-//! dozens of random lassos each: NNF preserves meaning and is NNF, printing then
-//! parsing gives the same id, and the F/G, U/R, W/M dualities hold. A last test
-//! shows that the lassos drawn here do catch wrong laws.
+//! dozens of random lassos each: simplification and NNF preserve meaning (at every
+//! position of every lasso), NNF is NNF, simplification never deepens and is
+//! idempotent, printing then parsing gives the same id, and the F/G, U/R, W/M
+//! dualities hold. Every simplification rule is also exercised on patterns with
+//! random operands, and on the formulas of `../shared/ltl/labelled.tsv` against
+//! Spot's verdicts. A last test shows that the lassos drawn here do catch wrong
+//! laws.
 //!
 //! Run with `--nocapture` to see how many cases ran.
 
 mod common;
 
-use btltl::ltl::random::{FormulaGen, OpSet, Rng, random_lasso};
-use btltl::ltl::{F, Lasso, Store, parse};
+use btltl::ltl::lasso::evaluate_all;
+use btltl::ltl::random::{FormulaGen, OpSet, Rng, random_lasso, random_lasso_over};
+use btltl::ltl::simplify::{Rule, Simplifier};
+use btltl::ltl::{F, FALSE, Lasso, Node, Store, parse};
 use common::{distinguishing, show_lasso};
 use proptest::prelude::*;
+use std::collections::HashMap;
 
 const APS: usize = 3;
 const FORMULAS_PER_OPSET: usize = 1500;
@@ -95,6 +102,265 @@ fn printing_then_parsing_gives_the_same_id() {
         assert_eq!(fresh.hash(g), s.hash(c.f));
     }
     println!("round trip: {checked} formulas");
+}
+
+#[test]
+fn simplify_keeps_meaning_never_deepens_and_is_idempotent() {
+    let (mut s, cases) = cases(5);
+    let mut simplifier = Simplifier::new();
+    let (mut evaluations, mut smaller, mut to_constant) = (0, 0, 0);
+    let (mut size_in, mut size_out) = (0u64, 0u64);
+    for c in &cases {
+        let g = simplifier.simplify(&mut s, c.f);
+        assert_equivalent(&s, "simplify", c.f, g, &c.words);
+        assert!(
+            s.depth(g) <= s.depth(c.f),
+            "{} (depth {}) -> {} (depth {})",
+            s.to_text(c.f),
+            s.depth(c.f),
+            s.to_text(g),
+            s.depth(g)
+        );
+        let again = s.simplify(g);
+        assert_eq!(
+            again,
+            g,
+            "not idempotent: {} -> {} -> {}",
+            s.to_text(c.f),
+            s.to_text(g),
+            s.to_text(again)
+        );
+        assert_round_trip(&mut s, g);
+        // Simplifying the NNF is sound too, and agrees with simplifying directly.
+        let n = s.nnf(c.f);
+        let gn = simplifier.simplify(&mut s, n);
+        assert_equivalent(&s, "simplify(nnf)", c.f, gn, &c.words);
+        evaluations += 2 * c.words.len();
+        smaller += usize::from(s.size(g) < s.size(c.f));
+        to_constant += usize::from(matches!(s.node(g), Node::True | Node::False));
+        size_in += u64::from(s.size(c.f));
+        size_out += u64::from(s.size(g));
+    }
+    println!(
+        "simplify: {} formulas, {evaluations} formula/lasso pairs; {smaller} made \
+         smaller, {to_constant} to a constant, total size {size_in} -> {size_out}",
+        cases.len()
+    );
+    assert!(size_out * 10 < size_in * 9, "simplify removed under 10%");
+}
+
+/// Replace propositions of `f` by formulas, bottom-up.
+fn substitute(s: &mut Store, f: F, by: &HashMap<u32, F>) -> F {
+    let mut memo: HashMap<F, F> = HashMap::new();
+    for g in s.subformulas(f) {
+        let node = s.node(g).clone();
+        let h = match node {
+            Node::Ap(i) => by.get(&i).copied().unwrap_or(g),
+            _ => {
+                let kids: Vec<F> = s.children_of(&node).iter().map(|c| memo[c]).collect();
+                s.rebuild(&node, &kids)
+            }
+        };
+        memo.insert(g, h);
+    }
+    memo[&f]
+}
+
+/// The left-hand side of every rule, with `a`, `b`, `c` replaced by random
+/// formulas: each instance keeps its meaning, and every rule fires on some.
+#[test]
+fn rule_patterns_with_random_operands() {
+    const PATTERNS: &[&str] = &[
+        "!X a",
+        "!(a U (b -> c))",
+        "!(a W b) | !(a xor c) | !(b M c) | !(a <-> b)",
+        "a & !a & b",
+        "F a & G !a",
+        "a | !a | b",
+        "G a & a",
+        "a & (a | b)",
+        "a | F a",
+        "a & (!a | b)",
+        "a | (!a & b)",
+        "!(b | X a) & (b | X a)",
+        "G a & G b & c",
+        "X a & X b",
+        "F G a & F G b",
+        "(a U c) & (b U c)",
+        "(a W c) & (b W c)",
+        "(a R b) & (a R c)",
+        "(a M b) & (a M c)",
+        "F a | F b | c",
+        "X a | X b",
+        "G F a | G F b",
+        "(a U b) | (a U c)",
+        "(a W b) | (a W c)",
+        "(a R c) | (b R c)",
+        "(a M c) | (b M c)",
+        "X G F a",
+        "F G F a",
+        "F(a U b)",
+        "F(a M b)",
+        "F X a",
+        "G F G a",
+        "G(a R b)",
+        "G(a W b)",
+        "G X a",
+        "X a U X b",
+        "X a <-> X b",
+        "a U F b",
+        "a U (a U b)",
+        "(a U b) U b",
+        "(a & b) U a",
+        "!a U a",
+        "a R G b",
+        "a R (a R b)",
+        "(a R b) R b",
+        "a R (a & b)",
+        "!a R a",
+        "a W (a W b)",
+        "(a W b) W b",
+        "(a & b) W a",
+        "!a W a",
+        "a M (a M b)",
+        "(a M b) M b",
+        "a M (a & b)",
+        "!a M a",
+        "G a -> F a",
+        "!a -> a",
+        "a xor !a",
+        "a <-> !a",
+        // Near misses: shapes like the above that must not be rewritten alike.
+        "G F a & G F b",
+        "F G a | F G b",
+        "F a & F b",
+        "G a | G b",
+        "(a U b) & (a U c)",
+        "(a U c) | (b U c)",
+        "(a R c) & (b R c)",
+        "(a R b) | (a R c)",
+        "(a W b) & (a W c)",
+        "(a M c) & (b M c)",
+        "X a U b",
+        "F(a R b)",
+        "G(a U b)",
+        "a U G a",
+        "(a U b) U a",
+        "a U (b U a)",
+        "F(a W b)",
+        "G(a M b)",
+        "a R F b",
+        "a U G b",
+        "a W F b",
+    ];
+    const INSTANCES: usize = 150;
+    let mut s = Store::new();
+    let props = FormulaGen::new(APS, 1, OpSet::Full).propositions(&mut s);
+    let metas: Vec<u32> = ["a", "b", "c"]
+        .iter()
+        .map(|name| {
+            let m = s.ap(name);
+            match s.node(m) {
+                Node::Ap(i) => *i,
+                _ => unreachable!(),
+            }
+        })
+        .collect();
+    let mut rng = Rng::new(6);
+    let mut simplifier = Simplifier::new();
+    let mut checked = 0;
+    for pattern in PATTERNS {
+        let p = parse(&mut s, pattern).unwrap();
+        for k in 0..INSTANCES {
+            // Small operands first (propositions at k = 0), larger later.
+            let by: HashMap<u32, F> = metas
+                .iter()
+                .map(|&m| {
+                    let size = 1 + k * 8 / INSTANCES;
+                    (
+                        m,
+                        FormulaGen::new(APS, size, OpSet::Full).generate(&mut s, &mut rng),
+                    )
+                })
+                .collect();
+            let f = substitute(&mut s, p, &by);
+            let g = simplifier.simplify(&mut s, f);
+            let words: Vec<Lasso> = (0..DUALITY_LASSOS)
+                .map(|_| random_lasso_over(&mut rng, &props, MAX_PREFIX, MAX_CYCLE))
+                .collect();
+            assert_equivalent(&s, pattern, f, g, &words);
+            assert!(s.depth(g) <= s.depth(f));
+            checked += 1;
+        }
+    }
+    let silent: Vec<&Rule> = Rule::ALL
+        .iter()
+        .filter(|&&r| simplifier.fired(r) == 0)
+        .collect();
+    assert!(silent.is_empty(), "rules that never fired: {silent:?}");
+    let least = Rule::ALL
+        .iter()
+        .map(|&r| (simplifier.fired(r), r))
+        .min()
+        .expect("rules");
+    println!(
+        "rule patterns: {checked} instances, {DUALITY_LASSOS} lassos each; every rule \
+         fired, the rarest {:?} {} times",
+        least.1, least.0
+    );
+}
+
+/// Spot's verdicts on `../shared/ltl/labelled.tsv`: every formula parses and
+/// round-trips; its simplification agrees with it on random lassos, is idempotent
+/// and no deeper; a `sat` formula never simplifies to `false`, and an `unsat` one
+/// holds on no lasso.
+#[test]
+fn labelled_formulas() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/ltl/labelled.tsv");
+    let text = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("{path}: {e} (shared/ must sit beside the project)"));
+    let mut s = Store::new();
+    let mut rng = Rng::new(7);
+    let mut simplifier = Simplifier::new();
+    let (mut total, mut unsat, mut unsat_to_false) = (0, 0, 0);
+    for (number, line) in text.lines().enumerate() {
+        let (verdict, src) = line
+            .split_once('\t')
+            .unwrap_or_else(|| panic!("line {}: no tab", number + 1));
+        let f = parse(&mut s, src).unwrap_or_else(|e| panic!("line {}: {e}", number + 1));
+        assert_round_trip(&mut s, f);
+        let g = simplifier.simplify(&mut s, f);
+        let props = s.aps_of(f);
+        let words: Vec<Lasso> = (0..DUALITY_LASSOS)
+            .map(|_| random_lasso_over(&mut rng, &props, MAX_PREFIX, MAX_CYCLE))
+            .collect();
+        assert_equivalent(&s, src, f, g, &words);
+        assert!(s.depth(g) <= s.depth(f), "{src}");
+        assert_eq!(s.simplify(g), g, "not idempotent on {src}");
+        assert_round_trip(&mut s, g);
+        match verdict {
+            "sat" => assert_ne!(g, FALSE, "satisfiable {src} simplified to false"),
+            "unsat" => {
+                unsat += 1;
+                unsat_to_false += usize::from(g == FALSE);
+                for w in &words {
+                    assert!(!evaluate_all(&s, f, w)[0], "unsat {src} holds on {w:?}");
+                }
+            }
+            other => panic!("line {}: verdict {other:?}", number + 1),
+        }
+        total += 1;
+    }
+    println!(
+        "labelled.tsv: {total} formulas ({unsat} unsat), {DUALITY_LASSOS} lassos each; \
+         simplify alone proves {unsat_to_false} unsat formulas false"
+    );
+    assert!(total > 3000);
+    // A floor on strength (409 when written): weakening the rules fails here.
+    assert!(
+        unsat_to_false >= 350,
+        "only {unsat_to_false} unsat formulas became false"
+    );
 }
 
 /// `F a = !G !a`, `a U b = !(!a R !b)`, `a W b = !(!a M !b)` and the other
@@ -223,5 +489,20 @@ proptest! {
         prop_assert_eq!(distinguishing(&s, f, g, &words), None);
         let text = s.to_text(f);
         prop_assert_eq!(parse(&mut s, &text).ok(), Some(f));
+    }
+
+    /// Simplification on proptest's formulas: same meaning, no deeper, idempotent.
+    #[test]
+    fn simplify_on_generated_formulas(
+        syn in common::formula(3, 7, OpSet::Full),
+        words in proptest::collection::vec(common::lasso(3, MAX_PREFIX, MAX_CYCLE), 20),
+    ) {
+        let mut s = Store::new();
+        let _ = FormulaGen::new(APS, 1, OpSet::Full).propositions(&mut s);
+        let f = syn.build(&mut s);
+        let g = s.simplify(f);
+        prop_assert_eq!(distinguishing(&s, f, g, &words), None, "{} -> {}", s.to_text(f), s.to_text(g));
+        prop_assert!(s.depth(g) <= s.depth(f));
+        prop_assert_eq!(s.simplify(g), g);
     }
 }
