@@ -267,12 +267,14 @@ impl<'a, 's> Parser<'a, 's> {
     }
 
     fn disjunction(&mut self) -> PResult<F> {
+        let start = self.tok_pos;
         let mut operands = vec![self.exclusive()?];
         while self.tok == Tok::Or {
             self.advance()?;
             operands.push(self.exclusive()?);
         }
-        Ok(self.store.or(operands))
+        let f = self.store.or(operands);
+        self.checked(f, start)
     }
 
     /// `xor`: left-associative.
@@ -289,12 +291,14 @@ impl<'a, 's> Parser<'a, 's> {
     }
 
     fn conjunction(&mut self) -> PResult<F> {
+        let start = self.tok_pos;
         let mut operands = vec![self.temporal()?];
         while self.tok == Tok::And {
             self.advance()?;
             operands.push(self.temporal()?);
         }
-        Ok(self.store.and(operands))
+        let f = self.store.and(operands);
+        self.checked(f, start)
     }
 
     /// `U R W M`: right-associative.
@@ -507,5 +511,29 @@ mod tests {
         assert!(parse(&mut s, &chain).is_err());
         let wide = vec!["a"; 100_000].join(" & ");
         assert!(parse(&mut s, &wide).is_ok());
+    }
+
+    /// Regression: `&` and `|` did not check the depth, so a formula could nest
+    /// past `MAX_DEPTH` through them (this one reached depth 1891).
+    #[test]
+    fn depth_is_bounded_through_and_or() {
+        let mut s = Store::new();
+        let edge = format!("{}a", "X".repeat(MAX_DEPTH - 1));
+        assert_eq!(parse(&mut s, &edge).map(|f| s.depth(f)), Ok(MAX_DEPTH));
+        for op in ["&", "|"] {
+            let e = parse(&mut s, &format!("{edge} {op} b")).unwrap_err();
+            assert_eq!((e.line, e.column), (1, 1));
+            assert!(e.message.contains("deeper than"), "{e}");
+        }
+        let mut src = format!("{}a", "X".repeat(990));
+        for i in 0..900 {
+            let op = if i % 2 == 0 { "&" } else { "|" };
+            src = format!("({src}) {op} b{i}");
+        }
+        let e = parse(&mut s, &src).unwrap_err();
+        assert!(e.message.contains("deeper than"), "{e}");
+        // Below the bound, `&` and `|` nest as before.
+        let ok = format!("{}a & b", "X".repeat(MAX_DEPTH - 2));
+        assert_eq!(parse(&mut s, &ok).map(|f| s.depth(f)), Ok(MAX_DEPTH));
     }
 }
