@@ -356,7 +356,7 @@ fn labelled_formulas() {
          simplify alone proves {unsat_to_false} unsat formulas false"
     );
     assert!(total > 3000);
-    // A floor on strength (409 when written): weakening the rules fails here.
+    // A floor on strength (413 when written): weakening the rules fails here.
     assert!(
         unsat_to_false >= 350,
         "only {unsat_to_false} unsat formulas became false"
