@@ -153,7 +153,10 @@ pub fn satisfiable_with(
             cycle: vec![letter],
         })
     } else {
-        let g = store.nnf(f);
+        // Simplify, then NNF: both are equivalences, and the witness is checked
+        // against `f` itself below.
+        let simple = store.simplify(f);
+        let g = store.nnf(simple);
         engine.run(store, g, &budget, &mut stats)?
     };
     stats.millis = start.elapsed().as_secs_f64() * 1e3;
