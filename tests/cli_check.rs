@@ -1,0 +1,195 @@
+//! `btltl check`, `verify` and `behavior` on small manifests written on the fly:
+//! bad manifests are exit 2 with file, line and column; verdicts and vacuity.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const TREE: &str = r#"<root BTCPP_format="4" main_tree_to_execute="Main">
+  <BehaviorTree ID="Main">
+    <ReactiveSequence>
+      <IsReady/>
+      <Work/>
+    </ReactiveSequence>
+  </BehaviorTree>
+</root>
+"#;
+
+fn project(name: &str, manifest: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("btltl-cli-check-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("tree.xml"), TREE).unwrap();
+    std::fs::write(dir.join("btltl.toml"), manifest).unwrap();
+    dir
+}
+
+fn btltl(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_btltl"))
+        .args(args)
+        .arg(dir)
+        .output()
+        .expect("run btltl")
+}
+
+const GOOD: &str = r#"[project]
+trees = ["tree.xml"]
+
+[contracts.IsReady]
+condition = "ready"
+
+[contracts.Work]
+success = "done"
+guarantee = "F done"
+
+[[specs]]
+name = "progress"
+tree = "Main"
+formula = "G(ready -> F(done | !ready))"
+
+[[specs]]
+name = "never-done"
+tree = "Main"
+formula = "G !done"
+"#;
+
+#[test]
+fn verdicts_and_exit_codes() {
+    let dir = project("good", GOOD);
+    let out = btltl(&["check", "--format", "json"], &dir);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let status = |id: &str| {
+        v["obligations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|o| o["id"] == id)
+            .map(|o| o["status"].as_str().unwrap().to_string())
+    };
+    assert_eq!(status("spec:progress").as_deref(), Some("holds"));
+    assert_eq!(status("spec:never-done").as_deref(), Some("fails"));
+    assert_eq!(status("contract:Work").as_deref(), Some("holds"));
+    assert_eq!(v["summary"]["fails"], 1);
+}
+
+fn assert_bad(name: &str, manifest: &str, want: &str) {
+    let dir = project(name, manifest);
+    let out = btltl(&["check"], &dir);
+    let err =
+        String::from_utf8_lossy(&out.stderr).to_string() + &String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+    assert!(err.contains(want), "{name}: expected {want:?} in\n{err}");
+}
+
+#[test]
+fn bad_manifests_name_file_line_and_column() {
+    let unknown_tree = GOOD.replace(
+        "tree = \"Main\"\nformula = \"G !done\"",
+        "tree = \"Nope\"\nformula = \"G !done\"",
+    );
+    assert_bad("unknown-tree", &unknown_tree, "btltl.toml:18:8");
+    let bad_ltl = GOOD.replace("formula = \"G !done\"", "formula = \"G (!done\"");
+    assert_bad("bad-ltl", &bad_ltl, "btltl.toml:19:20");
+    let overlap = GOOD.replace(
+        "success = \"done\"",
+        "success = \"done\"\nfailure = \"done | ready\"",
+    );
+    assert_bad("overlap", &overlap, "btltl.toml:");
+    let unknown_env = GOOD.replace(
+        "name = \"progress\"",
+        "name = \"progress\"\nenvironment = \"mars\"",
+    );
+    assert_bad("unknown-env", &unknown_env, "btltl.toml:");
+    let temporal_success = GOOD.replace("success = \"done\"", "success = \"F done\"");
+    assert_bad("temporal-success", &temporal_success, "btltl.toml:");
+}
+
+#[test]
+fn a_spec_over_no_run_is_vacuous_not_holds() {
+    let m = GOOD.to_string()
+        + r#"
+[environments.impossible]
+guarantee = "false"
+
+[[specs]]
+name = "vacuous"
+tree = "Main"
+environment = "impossible"
+formula = "G !done"
+"#;
+    let dir = project("vacuous", &m);
+    let out = btltl(&["check", "--format", "json"], &dir);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let o = v["obligations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["id"] == "spec:vacuous")
+        .unwrap();
+    assert_eq!(o["status"], "vacuous");
+}
+
+#[test]
+fn verify_and_behavior_work_without_a_manifest() {
+    let dir = project("oneoff", GOOD);
+    let contracts = dir.join("contracts.toml");
+    std::fs::write(
+        &contracts,
+        "[contracts.IsReady]\ncondition = \"ready\"\n[contracts.Work]\nsuccess = \"done\"\nguarantee = \"F done\"\n",
+    )
+    .unwrap();
+    let tree = dir.join("tree.xml");
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_btltl"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let t = tree.to_str().unwrap();
+    let c = contracts.to_str().unwrap();
+    let out = run(&["verify", t, "--contracts", c, "--spec", "G !done"]);
+    assert_eq!(out.status.code(), Some(1));
+    let out = run(&[
+        "verify",
+        t,
+        "--contracts",
+        c,
+        "--spec",
+        "G(ready -> F(done | !ready))",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let out = run(&["verify", t, "--contracts", c, "--spec", "F done"]);
+    assert_eq!(out.status.code(), Some(1), "never ready, never done");
+    let out = run(&[
+        "verify",
+        t,
+        "--contracts",
+        c,
+        "--spec",
+        "F done",
+        "--env",
+        "G ready",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "always ready: Work runs until done"
+    );
+    let out = run(&["verify", t, "--spec", "G (", "--contracts", c]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = run(&["behavior", t, "--contracts", c, "--format", "json"]);
+    assert_eq!(out.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["tree"], "Main");
+    assert!(v["success"].as_str().unwrap().contains("done"));
+}
