@@ -30,7 +30,7 @@ struct Query {
 enum Answer {
     Decided {
         outcome: Outcome,
-        store: Store,
+        store: Box<Store>,
         aps: Vec<u32>,
     },
     BadInput(String),
@@ -72,7 +72,7 @@ fn decide(query: &Query, limits: &Limits, is_entails: bool) -> Answer {
     match result {
         Ok(outcome) => Answer::Decided {
             outcome,
-            store,
+            store: Box::new(store),
             aps,
         },
         Err(e) => Answer::NoVerdict(e),

@@ -10,6 +10,7 @@ use super::automaton::{Edge, Marks, OnTheFly, StateId};
 use crate::ltl::Lasso;
 use rustc_hash::{FxHashMap, FxHashSet};
 use std::collections::VecDeque;
+use std::collections::hash_map::Entry;
 
 const UNSEEN: u32 = 0;
 const DEAD: u32 = u32::MAX;
@@ -189,9 +190,8 @@ fn shortest_prefix(
     let mut queue = VecDeque::from([init]);
     let mut visited = FxHashSet::from_iter([init]);
     while let Some(u) = queue.pop_front() {
-        if !cache.contains_key(&u) {
-            let edges = aut.successors(u)?;
-            cache.insert(u, edges);
+        if let Entry::Vacant(slot) = cache.entry(u) {
+            slot.insert(aut.successors(u)?);
         }
         for e in cache[&u].clone() {
             let t = e.target;
@@ -232,9 +232,8 @@ fn bfs(
     let mut queue = VecDeque::from([start]);
     let mut visited = FxHashSet::from_iter([start]);
     while let Some(u) = queue.pop_front() {
-        if !cache.contains_key(&u) {
-            let edges = aut.successors(u)?;
-            cache.insert(u, edges);
+        if let Entry::Vacant(slot) = cache.entry(u) {
+            slot.insert(aut.successors(u)?);
         }
         for e in cache[&u].clone() {
             if !scc.contains(&e.target) {

@@ -46,6 +46,10 @@ pub struct Counterexample {
     pub running: Vec<Vec<String>>,
     /// What the root returns at each step (when there is a tree).
     pub root: Vec<Option<Tick>>,
+    /// Per step: every node the tick reached, by path, with what it returned.
+    pub ticked: Vec<Vec<(String, Tick)>>,
+    /// The paths of the tree's leaves.
+    pub leaf_paths: Vec<String>,
     /// The tick-by-tick replay on the lowered tree.
     pub trace: Option<Trace>,
 }
@@ -97,20 +101,36 @@ fn counterexample(store: &Store, ob: &Obligation, lasso: Lasso) -> Counterexampl
     let mut shown: Vec<u32> = ob.shown.iter().flat_map(|&f| store.aps_of(f)).collect();
     shown.sort_by(|a, b| store.ap_name(*a).cmp(store.ap_name(*b)));
     shown.dedup();
-    let (trace, running, root) = match &ob.tree {
+    let (trace, running, root, ticked) = match &ob.tree {
         Some(t) => {
             let trace = simulate(store, &t.composition, &lasso);
             let running = running_paths(t, &trace);
             let root = trace.statuses_of(t.composition.root());
-            (Some(trace), running, root)
+            let ticked = trace
+                .steps
+                .iter()
+                .map(|step| {
+                    t.nodes
+                        .iter()
+                        .filter_map(|n| step.status[n.part].map(|st| (n.path.clone(), st)))
+                        .collect()
+                })
+                .collect();
+            (Some(trace), running, root, ticked)
         }
-        None => (None, Vec::new(), Vec::new()),
+        None => (None, Vec::new(), Vec::new(), Vec::new()),
     };
     Counterexample {
         lasso,
         shown,
         running,
         root,
+        ticked,
+        leaf_paths: ob
+            .tree
+            .as_ref()
+            .map(|t| t.leaves().map(|n| n.path.clone()).collect())
+            .unwrap_or_default(),
         trace,
     }
 }
@@ -158,11 +178,10 @@ pub fn run_one(store: &Store, ob: &Obligation, limits: &Limits) -> Result {
                 return finish(result);
             }
             Ok(verdict) => {
-                let violated = match (check.expect, &verdict) {
-                    (Expect::Unsat, Verdict::Sat(_)) => true,
-                    (Expect::Sat, Verdict::Unsat) => true,
-                    _ => false,
-                };
+                let violated = matches!(
+                    (check.expect, &verdict),
+                    (Expect::Unsat, Verdict::Sat(_)) | (Expect::Sat, Verdict::Unsat)
+                );
                 if !violated {
                     continue;
                 }

@@ -43,6 +43,18 @@ pub fn json(store: &Store, results: &[ObligationResult]) -> Value {
             if let Some(c) = &r.counterexample {
                 let mut cx = lasso_json(store, &c.shown, &c.lasso);
                 cx["running"] = json!(c.running);
+                let ticked: Vec<Value> = c
+                    .ticked
+                    .iter()
+                    .map(|step| {
+                        let m: serde_json::Map<String, Value> = step
+                            .iter()
+                            .map(|(p, st)| (p.clone(), json!(tick_name(Some(*st)))))
+                            .collect();
+                        Value::Object(m)
+                    })
+                    .collect();
+                cx["ticked"] = json!(ticked);
                 cx["logical"] = json!(true);
                 v["counterexample"] = cx;
             }
@@ -108,6 +120,26 @@ fn counterexample_table(store: &Store, r: &ObligationResult) -> String {
             out.push_str(&format!("  {:<8}", tick_name(root)));
             let running = c.running.get(i).map(|r| r.join(", ")).unwrap_or_default();
             out.push_str(&format!(" {running}"));
+            // The leaves ticked on the way, with what they returned: why the
+            // tick went where it went.
+            let via: Vec<String> = c
+                .ticked
+                .get(i)
+                .map(|step| {
+                    step.iter()
+                        .filter(|(p, st)| {
+                            *st != Tick::Running && c.leaf_paths.iter().any(|l| l == p)
+                        })
+                        .map(|(p, st)| {
+                            let name = p.rsplit('/').next().unwrap_or(p);
+                            format!("{name}={}", tick_name(Some(*st)))
+                        })
+                        .collect()
+                })
+                .unwrap_or_default();
+            if !via.is_empty() {
+                out.push_str(&format!("  (via {})", via.join(", ")));
+            }
         }
         out.push('\n');
     }
