@@ -9,6 +9,9 @@
 //! memory.
 
 use rustc_hash::FxHashMap;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
 
 /// A Boolean function, as a node of its [`Manager`].
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -118,6 +121,11 @@ impl Cache {
 
 /// Owner of all nodes. Functions from different managers must not be mixed.
 pub struct Manager {
+    /// Checked every few thousand allocations: a long operation stops with
+    /// `NodeLimit` and [`Manager::interrupted`] says why.
+    deadline: Option<Instant>,
+    cancel: Option<Arc<AtomicBool>>,
+    interrupted: bool,
     nodes: Vec<Node>,
     unique: FxHashMap<(Var, Bdd, Bdd), Bdd>,
     cache: Cache,
@@ -145,11 +153,40 @@ impl Manager {
             hi: b,
         };
         Manager {
+            deadline: None,
+            cancel: None,
+            interrupted: false,
             nodes: vec![terminal(Bdd::FALSE), terminal(Bdd::TRUE)],
             unique: FxHashMap::default(),
             cache: Cache::new(CACHE_MIN_BITS),
             limit: limit.max(2),
         }
+    }
+
+    /// Stop allocating (with `Err(NodeLimit)`) once `deadline` passes or
+    /// `cancel` is set.
+    pub fn set_interrupt(&mut self, deadline: Option<Instant>, cancel: Option<Arc<AtomicBool>>) {
+        self.deadline = deadline;
+        self.cancel = cancel;
+    }
+
+    /// Whether the last `NodeLimit` came from the deadline or the cancel flag
+    /// rather than from the node ceiling.
+    pub fn interrupted(&self) -> bool {
+        self.interrupted
+    }
+
+    fn check_interrupt(&mut self) -> Result<(), NodeLimit> {
+        let late = self.deadline.is_some_and(|d| Instant::now() >= d);
+        let cancelled = self
+            .cancel
+            .as_ref()
+            .is_some_and(|c| c.load(Ordering::Relaxed));
+        if late || cancelled {
+            self.interrupted = true;
+            return Err(NodeLimit);
+        }
+        Ok(())
     }
 
     /// Number of nodes allocated (including the two terminals).
@@ -190,6 +227,9 @@ impl Manager {
         }
         if self.nodes.len() >= self.limit {
             return Err(NodeLimit);
+        }
+        if self.nodes.len() % 4096 == 0 {
+            self.check_interrupt()?;
         }
         let b = Bdd(u32::try_from(self.nodes.len()).map_err(|_| NodeLimit)?);
         self.nodes.push(Node { var, lo, hi });

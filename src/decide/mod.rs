@@ -117,7 +117,10 @@ impl Engine for Explicit {
         stats: &mut Stats,
     ) -> Result<Option<Lasso>, DecideError> {
         let mut tableau = tableau::Tableau::new(store, f, budget)?;
-        let result = emptiness::check(&mut tableau);
+        let mut result = emptiness::check(&mut tableau);
+        if matches!(result, Err(DecideError::NodeLimit)) && tableau.interrupted() {
+            result = Err(budget.check_time().err().unwrap_or(DecideError::Timeout));
+        }
         stats.states = automaton::OnTheFly::state_count(&tableau);
         stats.edges = tableau.edges_seen();
         stats.bdd_nodes = tableau.bdd_nodes();

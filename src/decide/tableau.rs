@@ -65,8 +65,10 @@ pub struct Tableau<'a> {
 impl<'a> Tableau<'a> {
     /// Build the tableau of `f`, which must be in negation normal form.
     pub fn new(store: &'a mut Store, f: F, budget: &'a Budget) -> Result<Self, DecideError> {
+        let mut mgr = Manager::new(budget.max_bdd_nodes);
+        mgr.set_interrupt(budget.deadline, Some(budget.cancel.clone()));
         let mut t = Tableau {
-            mgr: Manager::new(budget.max_bdd_nodes),
+            mgr,
             roles: Vec::new(),
             prop_vars: 0,
             ap_var: FxHashMap::default(),
@@ -110,6 +112,11 @@ impl<'a> Tableau<'a> {
         }
         t.initial = t.split_conjuncts(&[f]);
         Ok(t)
+    }
+
+    /// Whether a BDD operation stopped for the deadline or cancellation.
+    pub fn interrupted(&self) -> bool {
+        self.mgr.interrupted()
     }
 
     /// Number of BDD nodes in use.
