@@ -228,7 +228,7 @@ impl Manager {
         if self.nodes.len() >= self.limit {
             return Err(NodeLimit);
         }
-        if self.nodes.len() % 4096 == 0 {
+        if self.nodes.len().is_multiple_of(4096) {
             self.check_interrupt()?;
         }
         let b = Bdd(u32::try_from(self.nodes.len()).map_err(|_| NodeLimit)?);
