@@ -10,6 +10,7 @@
 pub mod automaton;
 pub mod emptiness;
 pub mod limits;
+pub mod portfolio;
 pub mod tableau;
 
 pub use limits::{Budget, Limits};
