@@ -38,6 +38,41 @@ pub enum Operator {
     Choose { guard: F },
     /// The child unchanged (for example an inlined SubTree); one child.
     Identity,
+    /// Hidden state of a BehaviorTree.CPP node: when the fresh proposition
+    /// `guard` holds, the node does what `recall` says instead of (or, for
+    /// [`Recall::RunningAsSuccess`], besides) deferring to its child; one child.
+    Recall { guard: F, recall: Recall },
+    /// BehaviorTree.CPP's `IfThenElse`/`WhileDoElse` on one tick: the
+    /// condition (first child) running makes the node run; its success ticks
+    /// the second child, its failure the third (FAILURE without one); two or
+    /// three children.
+    IfThenElse,
+}
+
+/// What a [`Operator::Recall`] node does when its guard holds.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+pub enum Recall {
+    /// Returns SUCCESS without ticking the child.
+    Success,
+    /// Returns FAILURE without ticking the child.
+    Failure,
+    /// Returns RUNNING without ticking the child (guarantee `true`).
+    Running,
+    /// Returns SUCCESS if `success` holds, FAILURE otherwise, without ticking
+    /// the child.
+    Outcome { success: F },
+    /// Returns SUCCESS if `success` holds, else FAILURE if `failure` holds,
+    /// else RUNNING (guarantee `true`), without ticking the child.
+    Any { success: F, failure: F },
+    /// Ticks the child and takes its RUNNING for SUCCESS.
+    RunningAsSuccess,
+}
+
+impl Recall {
+    /// Whether the child is left unticked when the guard holds.
+    pub fn skips_child(&self) -> bool {
+        !matches!(self, Recall::RunningAsSuccess)
+    }
 }
 
 impl Operator {
@@ -65,6 +100,14 @@ impl Operator {
                 [a, b] => Some(choose(store, guard, *a, *b)),
                 _ => None,
             },
+            Operator::Recall { guard, recall } => {
+                one().map(|b| super::recall(store, guard, recall, b))
+            }
+            Operator::IfThenElse => match children {
+                [c, t] => Some(super::if_then_else(store, *c, *t, super::always_failure())),
+                [c, t, e] => Some(super::if_then_else(store, *c, *t, *e)),
+                _ => None,
+            },
         }
     }
 
@@ -82,6 +125,8 @@ impl Operator {
             Operator::KeepRunningUntilFailure => "keep running until failure",
             Operator::Choose { .. } => "choose",
             Operator::Identity => "identity",
+            Operator::Recall { .. } => "recall",
+            Operator::IfThenElse => "if-then-else",
         }
     }
 }

@@ -254,5 +254,53 @@ pub fn choose(store: &mut Store, m: F, a: Behavior, b: Behavior) -> Behavior {
     Behavior::new(success, failure, guarantee)
 }
 
+/// The behavior of [`composition::Operator::Recall`]: `choose(guard, K, b)`
+/// where `K` is the constant behavior `recall` stands for (for
+/// [`composition::Recall::RunningAsSuccess`], `K = (!Bf, Bf, false)`: the
+/// child ticked, its RUNNING taken for SUCCESS).
+pub fn recall(store: &mut Store, guard: F, recall: composition::Recall, b: Behavior) -> Behavior {
+    use composition::Recall as R;
+    let k = match recall {
+        R::Success => always_success(),
+        R::Failure => always_failure(),
+        R::Running => Behavior::new(FALSE, FALSE, TRUE),
+        R::Outcome { success } => condition(store, success),
+        R::Any { success, failure } => unconstrained(store, success, failure),
+        R::RunningAsSuccess => {
+            let nf = store.not(b.failure);
+            Behavior::new(nf, b.failure, FALSE)
+        }
+    };
+    choose(store, guard, k, b)
+}
+
+/// BehaviorTree.CPP's `IfThenElse` on one tick, condition `c`, branches `t`
+/// and `e`: `s = Cs & Ts | Cf & Es`, `f = Cs & Tf | Cf & Ef`,
+/// `g = (!Cs & !Cf & Cg) | (Cs & !Ts & !Tf & Tg) | (Cf & !Es & !Ef & Eg)`.
+pub fn if_then_else(store: &mut Store, c: Behavior, t: Behavior, e: Behavior) -> Behavior {
+    let cs_ts = store.and([c.success, t.success]);
+    let cf_es = store.and([c.failure, e.success]);
+    let success = store.or([cs_ts, cf_es]);
+    let cs_tf = store.and([c.success, t.failure]);
+    let cf_ef = store.and([c.failure, e.failure]);
+    let failure = store.or([cs_tf, cf_ef]);
+    let c_running = c.running(store);
+    let c_runs = store.and([c_running, c.guarantee]);
+    let t_running = t.running(store);
+    let t_runs = store.and([c.success, t_running, t.guarantee]);
+    let e_running = e.running(store);
+    let e_runs = store.and([c.failure, e_running, e.guarantee]);
+    let guarantee = store.or([c_runs, t_runs, e_runs]);
+    Behavior::new(success, failure, guarantee)
+}
+
+/// A behavior that claims nothing: `(s, f & !s, true)` over the (fresh)
+/// propositional `s` and `f`. Every outcome is possible at every instant.
+pub fn unconstrained(store: &mut Store, s: F, f: F) -> Behavior {
+    let ns = store.not(s);
+    let failure = store.and([f, ns]);
+    Behavior::new(s, failure, TRUE)
+}
+
 #[cfg(test)]
 mod tests;

@@ -49,6 +49,19 @@ pub fn pre(store: &mut Store, comp: &Composition, target: PartId) -> F {
             Operator::Choose { guard } => {
                 conjuncts.push(if index == 0 { guard } else { store.not(guard) });
             }
+            Operator::Recall { guard, recall } => {
+                if recall.skips_child() {
+                    conjuncts.push(store.not(guard));
+                }
+            }
+            Operator::IfThenElse => {
+                let c = comp.part(part.children[0]).behavior;
+                match index {
+                    1 => conjuncts.push(c.success),
+                    2 => conjuncts.push(c.failure),
+                    _ => {}
+                }
+            }
             Operator::Negation
             | Operator::ParallelSequence
             | Operator::ParallelFallback

@@ -190,11 +190,18 @@ pub fn run_behavior(
     let b = lowered.behavior();
     let [s, f, g] = [b.success, b.failure, b.guarantee].map(|x| store.to_text(x));
     let defaulted: Vec<&str> = lowered.defaulted.iter().map(|d| d.path.as_str()).collect();
+    let abstractions: Vec<serde_json::Value> = lowered
+        .abstractions
+        .iter()
+        .map(
+            |a| json!({"path": a.path, "node": a.id, "how": a.how, "propositions": a.propositions}),
+        )
+        .collect();
     match global.format {
         Format::Json | Format::Sarif => println!(
             "{}",
             json!({"tree": tree, "success": s, "failure": f, "guarantee": g,
-                   "defaulted_leaves": defaulted})
+                   "defaulted_leaves": defaulted, "abstractions": abstractions})
         ),
         Format::Text => {
             println!("tree:      {tree}");
@@ -206,6 +213,15 @@ pub fn run_behavior(
                     "note: leaf {} has no contract; default over {}",
                     d.path,
                     d.propositions.join(", ")
+                );
+            }
+            for a in &lowered.abstractions {
+                println!(
+                    "note: {} {} is abstracted: {}; fresh {}",
+                    a.id,
+                    a.path,
+                    a.how,
+                    a.propositions.join(", ")
                 );
             }
         }

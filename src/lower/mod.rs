@@ -41,7 +41,7 @@
 //! SubTree port remapping does not rename propositions: contracts speak of
 //! global propositions.
 
-use crate::behavior::composition::{Composition, Operator, PartId, PartKind};
+use crate::behavior::composition::{Composition, Operator, PartId, PartKind, Recall};
 use crate::behavior::{self, Behavior};
 use crate::ltl::{F, Store};
 use crate::source::{InputError, InputErrors, SourcePos};
@@ -71,8 +71,32 @@ pub enum Origin {
     Interface { tree: String },
     /// A SubTree reference whose target tree is inlined below it.
     Inlined { tree: String },
-    /// A control node or decorator, composed from its children.
+    /// A control node or decorator, composed from its children exactly.
     Composed,
+    /// A BehaviorTree.CPP node that keeps state between ticks,
+    /// over-approximated with fresh propositions; listed in
+    /// [`Lowered::abstractions`].
+    Abstracted { how: &'static str },
+    /// A part added by an abstraction around a child or node (path
+    /// `...@suffix`); not a tree node of its own.
+    Synthetic,
+    /// A control node or decorator of unknown semantics without a contract:
+    /// fresh propositions, children never consulted.
+    Unconstrained,
+}
+
+/// An over-approximation used for one node: what was assumed, over which
+/// fresh propositions. Reported with every obligation of the tree.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Abstraction {
+    pub path: String,
+    /// The node's ID (`Sequence`, `RateController`, ...).
+    pub id: String,
+    pub pos: SourcePos,
+    /// One line: what the lowering assumes.
+    pub how: String,
+    /// The fresh propositions it introduced.
+    pub propositions: Vec<String>,
 }
 
 /// One node of the lowered tree: one part of [`Lowered::composition`].
@@ -117,6 +141,8 @@ pub struct Lowered {
     pub nodes: Vec<LoweredNode>,
     /// Leaves that got the default behavior, in tree order.
     pub defaulted: Vec<DefaultedLeaf>,
+    /// Every over-approximation used, in the order the nodes were lowered.
+    pub abstractions: Vec<Abstraction>,
     by_path: BTreeMap<String, usize>,
 }
 
@@ -177,6 +203,7 @@ pub fn lower(
         composition: Composition::new(),
         nodes: Vec::new(),
         defaulted: Vec::new(),
+        abstractions: Vec::new(),
         strict_errors: InputErrors::default(),
         stack: vec![tree_id.to_string()],
     };
@@ -198,6 +225,7 @@ pub fn lower(
         composition: l.composition,
         nodes: l.nodes,
         defaulted: l.defaulted,
+        abstractions: l.abstractions,
         by_path,
     })
 }
@@ -210,6 +238,7 @@ struct Lowerer<'a> {
     composition: Composition,
     nodes: Vec<LoweredNode>,
     defaulted: Vec<DefaultedLeaf>,
+    abstractions: Vec<Abstraction>,
     strict_errors: InputErrors,
     /// The trees being inlined, outermost first.
     stack: Vec<String>,
@@ -249,7 +278,7 @@ impl Lowerer<'_> {
         node: NodeId,
         path: String,
         depth: usize,
-    ) -> Result<PartId, InputErrors> {
+    ) -> Result<(PartId, bool), InputErrors> {
         let n = tree.node(node);
         if depth > MAX_DEPTH {
             return Err(InputError::at(
@@ -258,50 +287,558 @@ impl Lowerer<'_> {
             )
             .into());
         }
-        let op = match &n.kind {
-            Kind::ReactiveSequence => Operator::Sequence,
-            Kind::ReactiveFallback => Operator::Fallback,
-            Kind::Inverter => Operator::Negation,
-            Kind::ForceSuccess => Operator::ForceSuccess,
-            Kind::ForceFailure => Operator::ForceFailure,
-            Kind::KeepRunningUntilFailure => Operator::KeepRunningUntilFailure,
-            Kind::SubTree { id } => return self.subtree(tree, node, path, id, depth),
+        let (mut part, mut skips) = match &n.kind {
+            Kind::SubTree { id } => self.subtree(tree, node, path.clone(), id, depth)?,
             Kind::Leaf { id, role } => {
                 if self.forest.tree(id).is_some() {
-                    return self.subtree(tree, node, path, id, depth);
-                }
-                return Ok(self.leaf_node(tree, node, path, id, *role));
-            }
-            Kind::Sequence | Kind::Fallback | Kind::Parallel { .. } => {
-                return Err(unsupported(n.kind.id(), &path, &n.pos, "stateful"));
-            }
-            Kind::Control { id } | Kind::Decorator { id } => {
-                let why = if is_known_stateful(id) {
-                    "stateful"
+                    self.subtree(tree, node, path.clone(), id, depth)?
                 } else {
-                    "unknown semantics"
-                };
-                return Err(unsupported(id, &path, &n.pos, why));
+                    (self.leaf_node(tree, node, path.clone(), id, *role), false)
+                }
             }
+            _ => self.inner(tree, node, path.clone(), depth)?,
         };
+        // BehaviorTree.CPP v4 pre-condition attributes answer for the node
+        // without ticking it: `_successIf`/`_failureIf` with SUCCESS/FAILURE,
+        // `_skipIf`/`_while` with SKIPPED (which a sequence-like parent takes
+        // for SUCCESS, a fallback-like one for FAILURE).
+        let attrs: Vec<&str> = PRECONDITIONS
+            .iter()
+            .copied()
+            .filter(|a| n.attribute(a).is_some())
+            .collect();
+        skips |= n.attribute("_skipIf").is_some() || n.attribute("_while").is_some();
+        // (An unconstrained node already answers anything.)
+        let free = self.nodes[part].origin == Origin::Unconstrained;
+        if !attrs.is_empty() || (skips && !free) {
+            let why = if attrs.is_empty() {
+                "every child may return SKIPPED".to_string()
+            } else {
+                format!("pre-condition {}", attrs.join(", "))
+            };
+            let guard = format!("{path}@skip");
+            let outcome = format!("{path}@skip.s");
+            let success = self.store.ap(&outcome);
+            part = self.wrap(tree, node, part, &guard, Recall::Outcome { success });
+            self.note(
+                tree,
+                node,
+                &path,
+                format!(
+                    "{why}: may answer SUCCESS, FAILURE or SKIPPED (taken as the parent's \
+                     continue) without being ticked, when {guard} holds"
+                ),
+                vec![guard, outcome],
+            );
+        }
+        Ok((part, skips))
+    }
+
+    /// Add `Recall { guard: fresh(name), recall }` over `part`, as a synthetic
+    /// part at path `name`.
+    fn wrap(
+        &mut self,
+        tree: &Tree,
+        node: NodeId,
+        part: PartId,
+        name: &str,
+        recall: Recall,
+    ) -> PartId {
+        let guard = self.store.ap(name);
+        let p = self
+            .composition
+            .apply(self.store, Operator::Recall { guard, recall }, vec![part])
+            .expect("recall takes one child");
+        self.record(tree, node, name.to_string(), Origin::Synthetic, p);
+        p
+    }
+
+    fn note(
+        &mut self,
+        tree: &Tree,
+        node: NodeId,
+        path: &str,
+        how: String,
+        propositions: Vec<String>,
+    ) {
+        let n = tree.node(node);
+        self.abstractions.push(Abstraction {
+            path: path.to_string(),
+            id: n.kind.id().to_string(),
+            pos: n.pos.clone(),
+            how,
+            propositions,
+        });
+    }
+
+    /// A control node or decorator of unknown semantics: its contract, or
+    /// the unconstrained default (children not lowered: they are never
+    /// consulted).
+    fn unknown(&mut self, tree: &Tree, node: NodeId, path: String, id: &str) -> (PartId, bool) {
+        if let Some(&b) = self.contracts.get(id) {
+            let origin = Origin::Contract {
+                key: id.to_string(),
+            };
+            return (self.leaf(tree, node, path, b, origin), false);
+        }
+        let pos = tree.node(node).pos.clone();
+        if self.options.strict {
+            self.strict_errors.push(InputError::at(
+                pos,
+                format!(
+                    "node \"{id}\" at {path} has children, unknown semantics and no contract \
+                     (strict mode)"
+                ),
+            ));
+        }
+        let names = vec![format!("{path}@s"), format!("{path}@f")];
+        let s = self.store.ap(&names[0]);
+        let f = self.store.ap(&names[1]);
+        let b = behavior::unconstrained(self.store, s, f);
+        self.note(
+            tree,
+            node,
+            &path,
+            "unknown control/decorator without a contract: any outcome at any instant, \
+             guarantee true, children never consulted"
+                .to_string(),
+            names,
+        );
+        // Unknown semantics may include returning SKIPPED.
+        (self.leaf(tree, node, path, b, Origin::Unconstrained), true)
+    }
+
+    /// Control nodes and decorators: children first, then the node.
+    fn inner(
+        &mut self,
+        tree: &Tree,
+        node: NodeId,
+        path: String,
+        depth: usize,
+    ) -> Result<(PartId, bool), InputErrors> {
+        let n = tree.node(node);
+        let id = n.kind.id().to_string();
+        let known = matches!(
+            n.kind,
+            Kind::ReactiveSequence
+                | Kind::ReactiveFallback
+                | Kind::Sequence
+                | Kind::Fallback
+                | Kind::Parallel { .. }
+                | Kind::Inverter
+                | Kind::ForceSuccess
+                | Kind::ForceFailure
+                | Kind::KeepRunningUntilFailure
+        ) || MODELLED.contains(&id.as_str());
+        if !known {
+            return Ok(self.unknown(tree, node, path, &id));
+        }
         let mut kids = Vec::with_capacity(n.children.len());
+        let mut kid_skips = Vec::with_capacity(n.children.len());
+        let mut kid_paths = Vec::with_capacity(n.children.len());
         for &c in &n.children {
             let child_path = format!("{path}{}", &tree.node(c).path[n.path.len()..]);
-            kids.push(self.node(tree, c, child_path, depth + 1)?);
+            let (p, sk) = self.node(tree, c, child_path.clone(), depth + 1)?;
+            kids.push(p);
+            kid_skips.push(sk);
+            kid_paths.push(child_path);
         }
         let count = kids.len();
-        let part = self.composition.apply(self.store, op, kids).map_err(|_| {
-            let need = match op {
-                Operator::Sequence | Operator::Fallback => "at least one child",
-                _ => "exactly one child",
-            };
+        let all_skip = count > 0 && kid_skips.iter().all(|&x| x);
+        let any_skip = kid_skips.iter().any(|&x| x);
+        let arity = |need: &str| -> InputErrors {
             InputError::at(
                 n.pos.clone(),
-                format!("{} needs {need}, and {path} has {count}", n.kind.id()),
+                format!("{id} needs {need}, and {path} has {count}"),
             )
-        })?;
-        self.record(tree, node, path, Origin::Composed, part);
-        Ok(part)
+            .into()
+        };
+        let one = |need_one: bool| -> Result<(), InputErrors> {
+            if need_one && count != 1 {
+                Err(arity("exactly one child"))
+            } else {
+                Ok(())
+            }
+        };
+        let child_skip = kid_skips.first().copied().unwrap_or(false);
+        let exact_op = match id.as_str() {
+            "ReactiveSequence" => Some((Operator::Sequence, all_skip)),
+            "ReactiveFallback" => Some((Operator::Fallback, all_skip)),
+            "Inverter" => Some((Operator::Negation, child_skip)),
+            "ForceSuccess" => Some((Operator::ForceSuccess, child_skip)),
+            "ForceFailure" => Some((Operator::ForceFailure, child_skip)),
+            "KeepRunningUntilFailure" => Some((Operator::KeepRunningUntilFailure, child_skip)),
+            "GoalUpdater" => Some((Operator::Identity, child_skip)),
+            _ => None,
+        };
+        if let Some((op, skips)) = exact_op {
+            let part = self.composition.apply(self.store, op, kids).map_err(|_| {
+                arity(match op {
+                    Operator::Sequence | Operator::Fallback => "at least one child",
+                    _ => "exactly one child",
+                })
+            })?;
+            self.record(tree, node, path, Origin::Composed, part);
+            return Ok((part, skips));
+        }
+        // Wrap children `range` of `kids` in recalls named `child@suffix`.
+        let mut fresh = Vec::new();
+        let mut remember = |this: &mut Self,
+                            kids: &mut Vec<PartId>,
+                            range: std::ops::Range<usize>,
+                            suffix: &str,
+                            outcome: bool,
+                            recall: Recall| {
+            for j in range {
+                let name = format!("{}@{suffix}", kid_paths[j]);
+                let r = if outcome {
+                    let s_name = format!("{name}.s");
+                    let success = this.store.ap(&s_name);
+                    fresh.push(s_name);
+                    Recall::Outcome { success }
+                } else {
+                    recall
+                };
+                kids[j] = this.wrap(tree, n.children[j], kids[j], &name, r);
+                fresh.push(name);
+            }
+        };
+        let abstracted = |how: &'static str| Origin::Abstracted { how };
+        let (part, skips, how): (PartId, bool, String) = match id.as_str() {
+            "Sequence" | "SequenceWithMemory" | "SequenceStar" | "AsyncSequence" | "Fallback"
+            | "AsyncFallback" => {
+                if count == 0 {
+                    return Err(arity("at least one child"));
+                }
+                let seq = !id.contains("Fallback");
+                let (op, recall, word) = if seq {
+                    (Operator::Sequence, Recall::Success, "SUCCESS")
+                } else {
+                    (Operator::Fallback, Recall::Failure, "FAILURE")
+                };
+                remember(self, &mut kids, 0..count - 1, "done", false, recall);
+                let p = self
+                    .composition
+                    .apply(self.store, op, kids)
+                    .expect("children");
+                let memory = match id.as_str() {
+                    "SequenceWithMemory" | "SequenceStar" => {
+                        "memory of the current child, kept across failures"
+                    }
+                    _ => "memory of the running child",
+                };
+                self.record(tree, node, path.clone(), abstracted("memory"), p);
+                let mut how = format!(
+                    "{memory}: on each tick the children before a hidden index are skipped as \
+                     {word} (child@done)"
+                );
+                let mut p = p;
+                if id.starts_with("Async") {
+                    let name = format!("{path}@wait");
+                    p = self.wrap(tree, node, p, &name, Recall::Running);
+                    fresh.push(name);
+                    how.push_str("; may return RUNNING between children (@wait, guarantee true)");
+                }
+                (p, all_skip, how)
+            }
+            "PipelineSequence" => {
+                if count == 0 {
+                    return Err(arity("at least one child"));
+                }
+                remember(
+                    self,
+                    &mut kids,
+                    0..count - 1,
+                    "pipe",
+                    false,
+                    Recall::RunningAsSuccess,
+                );
+                let p = self
+                    .composition
+                    .apply(self.store, Operator::Sequence, kids)
+                    .expect("children");
+                self.record(tree, node, path.clone(), abstracted("pipeline"), p);
+                let how = "remembers the furthest child ticked: a RUNNING child before it counts \
+                           as SUCCESS (child@pipe)"
+                    .to_string();
+                (p, all_skip, how)
+            }
+            "RoundRobin" => {
+                if count == 0 {
+                    return Err(arity("at least one child"));
+                }
+                remember(self, &mut kids, 0..count, "done", false, Recall::Failure);
+                let p = self
+                    .composition
+                    .apply(self.store, Operator::Fallback, kids)
+                    .expect("children");
+                self.record(tree, node, path.clone(), abstracted("round robin"), p);
+                let how = "hidden start index and failure count: the result is one child's \
+                           SUCCESS or RUNNING, or FAILURE; every other child is skipped as \
+                           FAILURE (child@done)"
+                    .to_string();
+                (p, false, how)
+            }
+            "RecoveryNode" => {
+                if count != 2 {
+                    return Err(arity("exactly two children"));
+                }
+                let name = format!("{}@recovery", kid_paths[1]);
+                let ff = self
+                    .composition
+                    .apply(self.store, Operator::ForceFailure, vec![kids[1]])
+                    .expect("one child");
+                self.record(tree, n.children[1], name, Origin::Synthetic, ff);
+                let last = format!("{path}@last");
+                let guard = self.store.ap(&last);
+                let p = self
+                    .composition
+                    .apply(self.store, Operator::Choose { guard }, vec![kids[0], ff])
+                    .expect("two children");
+                self.record(tree, node, path.clone(), abstracted("recovery"), p);
+                fresh.push(last);
+                let how = "retries within a tick: the result is the last child ticked, the first \
+                           (when @last) or the recovery with its SUCCESS turned to FAILURE"
+                    .to_string();
+                (p, kid_skips[0], how)
+            }
+            "IfThenElse" | "WhileDoElse" => {
+                if count != 2 && count != 3 {
+                    return Err(arity("two or three children"));
+                }
+                if any_skip {
+                    return Err(InputError::at(
+                        n.pos.clone(),
+                        format!(
+                            "{id} at {path}: a child may return SKIPPED, which is not modelled \
+                             here (give that child a contract)"
+                        ),
+                    )
+                    .into());
+                }
+                let memory = id == "IfThenElse";
+                if memory {
+                    remember(self, &mut kids, 0..1, "done", true, Recall::Success);
+                }
+                let p = self
+                    .composition
+                    .apply(self.store, Operator::IfThenElse, kids)
+                    .expect("two or three children");
+                let mut p = p;
+                let mut how = if memory {
+                    "remembers the branch taken: the condition's result may be recalled \
+                     (cond@done, cond@done.s) instead of ticked"
+                        .to_string()
+                } else {
+                    "condition re-evaluated every tick (exact)".to_string()
+                };
+                self.record(tree, node, path.clone(), abstracted("if-then-else"), p);
+                if !memory && count == 2 {
+                    let name = format!("{path}@else");
+                    let s_name = format!("{name}.s");
+                    let success = self.store.ap(&s_name);
+                    p = self.wrap(tree, node, p, &name, Recall::Outcome { success });
+                    fresh.extend([name, s_name]);
+                    how = "without an else branch, the result on a false condition is left free"
+                        .to_string();
+                }
+                (p, false, how)
+            }
+            "Parallel" => return self.parallel(tree, node, path, kids, kid_paths, any_skip),
+            _ => {
+                one(true)?;
+                let (suffix, recall, how): (&str, Recall, &str) = match id.as_str() {
+                    "RetryUntilSuccessful" | "RetryUntilSuccesful" => (
+                        "wait",
+                        Recall::Running,
+                        "re-ticks its child within a tick: returns the child's last result, or \
+                         RUNNING with no child running (@wait, guarantee true)",
+                    ),
+                    "Repeat" => (
+                        "wait",
+                        Recall::Running,
+                        "counts the child's successes: returns the child's last result, or \
+                         RUNNING with no child running (@wait, guarantee true)",
+                    ),
+                    "Delay" => (
+                        "wait",
+                        Recall::Running,
+                        "waits before ticking the child: RUNNING with no child running \
+                         (@wait, guarantee true), then the child's result",
+                    ),
+                    "Timeout" => (
+                        "timeout",
+                        Recall::Failure,
+                        "a timer may halt the child and return FAILURE (@timeout)",
+                    ),
+                    "Precondition" => match n.attribute("else").map(str::trim) {
+                        None | Some("FAILURE") => (
+                            "else",
+                            Recall::Failure,
+                            "its script (not modelled) may return FAILURE instead (@else)",
+                        ),
+                        Some("SUCCESS") => (
+                            "else",
+                            Recall::Success,
+                            "its script (not modelled) may return SUCCESS instead (@else)",
+                        ),
+                        Some("RUNNING") => (
+                            "else",
+                            Recall::Running,
+                            "its script (not modelled) may return RUNNING instead (@else, \
+                             guarantee true)",
+                        ),
+                        Some(_) => ("else", Recall::Running, ""),
+                    },
+                    "RunOnce" => ("once", Recall::Running, ""),
+                    _ => ("hold", Recall::Running, ""),
+                };
+                let name = format!("{path}@{suffix}");
+                let (recall, how, skips) = if how.is_empty() {
+                    // Outcomes left free: RunOnce's remembered (or skipped)
+                    // result, a Precondition's non-literal `else`, and the
+                    // Nav2/v3 decorators that answer without ticking.
+                    let s_name = format!("{name}.s");
+                    let success = self.store.ap(&s_name);
+                    fresh.push(s_name);
+                    match id.as_str() {
+                        "RunOnce" => (
+                            Recall::Outcome { success },
+                            "after its child completed, returns the remembered result or \
+                             SKIPPED without ticking it (@once)",
+                            n.attribute("then_skip").map(str::trim) != Some("false"),
+                        ),
+                        "Precondition" => (
+                            Recall::Outcome { success },
+                            "its script (not modelled) may return its `else` status instead \
+                             (@else)",
+                            true,
+                        ),
+                        _ => {
+                            let f_name = format!("{name}.f");
+                            let failure = self.store.ap(&f_name);
+                            fresh.push(f_name);
+                            (
+                                Recall::Any { success, failure },
+                                "may answer any status without ticking its child (period, \
+                                 distance, speed, trigger or blackboard state not modelled; \
+                                 @hold, guarantee true)",
+                                false,
+                            )
+                        }
+                    }
+                } else {
+                    (recall, how, false)
+                };
+                let guard = self.store.ap(&name);
+                fresh.push(name);
+                let p = self
+                    .composition
+                    .apply(self.store, Operator::Recall { guard, recall }, kids)
+                    .expect("one child");
+                self.record(tree, node, path.clone(), abstracted("decorator"), p);
+                (p, skips || child_skip, how.to_string())
+            }
+        };
+        self.note(tree, node, &path, how, fresh);
+        Ok((part, skips))
+    }
+
+    /// BehaviorTree.CPP's Parallel: thresholds as integer literals (negative
+    /// counts from the number of children; defaults: all must succeed, one
+    /// failure fails), finished children remembered.
+    fn parallel(
+        &mut self,
+        tree: &Tree,
+        node: NodeId,
+        path: String,
+        mut kids: Vec<PartId>,
+        kid_paths: Vec<String>,
+        any_skip: bool,
+    ) -> Result<(PartId, bool), InputErrors> {
+        let n = tree.node(node);
+        let count = kids.len() as i64;
+        let err = |msg: String| -> InputErrors { InputError::at(n.pos.clone(), msg).into() };
+        if count == 0 {
+            return Err(err(format!(
+                "Parallel needs at least one child, and {path} has 0"
+            )));
+        }
+        if any_skip {
+            return Err(err(format!(
+                "Parallel at {path}: a child may return SKIPPED, which is not modelled here \
+                 (give that child a contract)"
+            )));
+        }
+        let threshold = |names: &[&str], default: i64| -> Result<i64, InputErrors> {
+            match names.iter().find_map(|a| n.attribute(a).map(|v| (a, v))) {
+                None => Ok(default),
+                Some((a, v)) => {
+                    let t: i64 = v.trim().parse().map_err(|_| {
+                        err(format!(
+                            "Parallel at {path}: {a}=\"{v}\" is not an integer literal (a \
+                             blackboard threshold is not modelled; give the node a literal)"
+                        ))
+                    })?;
+                    Ok(if t < 0 { count + t + 1 } else { t })
+                }
+            }
+        };
+        let m = threshold(&["success_count", "success_threshold", "threshold"], -1)?;
+        let ft = threshold(&["failure_count", "failure_threshold"], 1)?;
+        if m < 1 || m > count {
+            return Err(err(format!(
+                "Parallel at {path}: success threshold {m} is outside 1..={count}"
+            )));
+        }
+        let subsets = binomial(count as u64, m as u64);
+        if subsets > MAX_PARALLEL_SUBSETS {
+            return Err(err(format!(
+                "Parallel at {path}: {count} children with threshold {m} make {subsets} \
+                 subsets (limit {MAX_PARALLEL_SUBSETS})"
+            )));
+        }
+        let mut fresh = Vec::new();
+        for (j, kp) in kid_paths.iter().enumerate() {
+            let name = format!("{kp}@done");
+            let s_name = format!("{name}.s");
+            let success = self.store.ap(&s_name);
+            kids[j] = self.wrap(
+                tree,
+                n.children[j],
+                kids[j],
+                &name,
+                Recall::Outcome { success },
+            );
+            fresh.extend([name, s_name]);
+        }
+        let m = m as usize;
+        let p = self
+            .composition
+            .apply(self.store, Operator::ParallelMOfN { m }, kids)
+            .expect("1 <= m <= n");
+        self.record(
+            tree,
+            node,
+            path.clone(),
+            Origin::Abstracted { how: "parallel" },
+            p,
+        );
+        let mut how = format!(
+            "remembers finished children: each may be recalled with its result (child@done, \
+             child@done.s) instead of ticked; SUCCESS at {m} successes"
+        );
+        let mut p = p;
+        if ft >= 1 && ft < count - m as i64 + 1 {
+            let name = format!("{path}@fail");
+            p = self.wrap(tree, node, p, &name, Recall::Failure);
+            fresh.push(name);
+            how.push_str(&format!(
+                "; FAILURE at {ft} failures, before success is impossible, is left free (@fail)"
+            ));
+        }
+        self.note(tree, node, &path, how, fresh);
+        Ok((p, false))
     }
 
     fn leaf_node(
@@ -347,6 +884,7 @@ impl Lowerer<'_> {
             ));
         }
         let condition = role == LeafRole::Condition
+            || SYNCHRONOUS.contains(&id)
             || (role == LeafRole::Unknown
                 && self
                     .forest
@@ -383,12 +921,12 @@ impl Lowerer<'_> {
         path: String,
         target: &str,
         depth: usize,
-    ) -> Result<PartId, InputErrors> {
+    ) -> Result<(PartId, bool), InputErrors> {
         if let Some(&b) = self.contracts.get(target) {
             let origin = Origin::Interface {
                 tree: target.to_string(),
             };
-            return Ok(self.leaf(tree, node, path, b, origin));
+            return Ok((self.leaf(tree, node, path, b, origin), false));
         }
         let pos = tree.node(node).pos.clone();
         let Some(inner) = self.forest.tree(target) else {
@@ -422,7 +960,7 @@ impl Lowerer<'_> {
         let inner_path = format!("{path}{}", &inner.node(root).path[prefix_len..]);
         let result = self.node(inner, root, inner_path, depth + 1);
         self.stack.pop();
-        let child = result?;
+        let (child, skips) = result?;
         let part = self
             .composition
             .apply(self.store, Operator::Identity, vec![child])
@@ -431,51 +969,65 @@ impl Lowerer<'_> {
             tree: target.to_string(),
         };
         self.record(tree, node, path, origin, part);
-        Ok(part)
+        Ok((part, skips))
     }
 }
 
-/// Control nodes and decorators known to keep state between ticks.
-fn is_known_stateful(id: &str) -> bool {
-    const STATEFUL: &[&str] = &[
-        "SequenceWithMemory",
-        "SequenceStar",
-        "ParallelAll",
-        "AsyncSequence",
-        "AsyncFallback",
-        "PipelineSequence",
-        "RoundRobin",
-        "RecoveryNode",
-        "IfThenElse",
-        "WhileDoElse",
-        "ManualSelector",
-        "RetryUntilSuccessful",
-        "RetryUntilSuccesful",
-        "Repeat",
-        "Timeout",
-        "Delay",
-        "RunOnce",
-        "RateController",
-        "DistanceController",
-        "SpeedController",
-        "SingleTrigger",
-        "LoopInt",
-        "LoopDouble",
-        "LoopString",
-        "LoopBool",
-        "ConsumeQueue",
-        "SkipUnlessUpdated",
-        "WaitValueUpdate",
-    ];
-    STATEFUL.contains(&id)
-}
+/// Control nodes and decorators (beyond the ones the tree model names) that
+/// have a lowering of their own; every other one is of unknown semantics.
+const MODELLED: &[&str] = &[
+    "SequenceWithMemory",
+    "SequenceStar",
+    "AsyncSequence",
+    "AsyncFallback",
+    "PipelineSequence",
+    "RoundRobin",
+    "RecoveryNode",
+    "IfThenElse",
+    "WhileDoElse",
+    "RetryUntilSuccessful",
+    "RetryUntilSuccesful",
+    "Repeat",
+    "Timeout",
+    "Delay",
+    "RunOnce",
+    "Precondition",
+    "RateController",
+    "DistanceController",
+    "SpeedController",
+    "GoalUpdatedController",
+    "SingleTrigger",
+    "PathLongerOnApproach",
+    "GoalUpdater",
+    "BlackboardCheckInt",
+    "BlackboardCheckDouble",
+    "BlackboardCheckString",
+    "BlackboardCheckBool",
+];
 
-fn unsupported(id: &str, path: &str, pos: &SourcePos, why: &str) -> InputErrors {
-    InputError::at(
-        pos.clone(),
-        format!("unsupported node type {id} at {pos} ({why}; not modelled yet), node {path}"),
-    )
-    .into()
+/// BehaviorTree.CPP built-in leaves that never return RUNNING (synchronous
+/// actions and conditions); without a contract they get the condition default.
+const SYNCHRONOUS: &[&str] = &[
+    "Script",
+    "ScriptCondition",
+    "SetBlackboard",
+    "UnsetBlackboard",
+    "WasEntryUpdated",
+];
+
+/// BehaviorTree.CPP v4 pre-condition attributes (any node).
+const PRECONDITIONS: &[&str] = &["_skipIf", "_successIf", "_failureIf", "_while"];
+
+/// A Parallel's M-of-N behavior grows with the binomial coefficient.
+pub const MAX_PARALLEL_SUBSETS: u64 = 1024;
+
+fn binomial(n: u64, k: u64) -> u64 {
+    let k = k.min(n - k);
+    let mut r: u64 = 1;
+    for i in 0..k {
+        r = r.saturating_mul(n - i) / (i + 1);
+    }
+    r
 }
 
 #[cfg(test)]

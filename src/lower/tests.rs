@@ -279,12 +279,16 @@ fn subtrees_inline_across_files_or_use_their_interface() {
     assert_eq!(&*n.pos.file, "lib.xml");
     assert_eq!(n.pos.line, 3);
     // Lowering the implementation itself inlines it (its interface is for
-    // references), and meets the stateful Sequence.
-    assert_eq!(
-        lower_err(&f, &c, "Abstract"),
-        "lib.xml:4:29: unsupported node type Sequence at lib.xml:4:29 (stateful; not modelled \
-         yet), node Abstract/Sequence"
+    // references), and abstracts the stateful Sequence, saying so.
+    let mut s2 = Store::new();
+    let c2 = contracts(
+        &mut s2,
+        &[("A", "a", "!a", "true"), ("B", "b", "!b", "true")],
     );
+    let l = lower(&mut s2, &f, &c2, "Abstract", &Options::default()).unwrap();
+    assert_eq!(l.abstractions.len(), 1);
+    assert_eq!(l.abstractions[0].path, "Abstract/Sequence");
+    assert_eq!(l.abstractions[0].propositions, ["Abstract/Sequence/A@done"]);
 }
 
 #[test]
@@ -327,53 +331,120 @@ fn recursion_and_missing_trees_are_errors() {
 }
 
 #[test]
-fn stateful_and_unknown_nodes_are_refused() {
-    let cases = [
-        ("<Fallback><A/></Fallback>", "Fallback", "stateful"),
+fn stateful_nodes_are_abstracted_never_reactive() {
+    // (xml, the abstraction's fresh propositions)
+    let cases: &[(&str, &[&str])] = &[
         (
-            "<Parallel success_count=\"1\"><A/><A/></Parallel>",
-            "Parallel",
-            "stateful",
+            "<Fallback><A/><B/></Fallback>",
+            &["M/ReactiveSequence/Fallback/A@done"],
+        ),
+        (
+            "<Parallel success_count=\"1\"><A/><B/></Parallel>",
+            &[
+                "M/ReactiveSequence/Parallel/A@done",
+                "M/ReactiveSequence/Parallel/A@done.s",
+                "M/ReactiveSequence/Parallel/B@done",
+                "M/ReactiveSequence/Parallel/B@done.s",
+                "M/ReactiveSequence/Parallel@fail",
+            ],
         ),
         (
             "<RetryUntilSuccessful num_attempts=\"2\"><A/></RetryUntilSuccessful>",
-            "RetryUntilSuccessful",
-            "stateful",
+            &["M/ReactiveSequence/RetryUntilSuccessful@wait"],
         ),
         (
             "<Repeat num_cycles=\"2\"><A/></Repeat>",
-            "Repeat",
-            "stateful",
+            &["M/ReactiveSequence/Repeat@wait"],
         ),
         (
-            "<SequenceWithMemory><A/></SequenceWithMemory>",
-            "SequenceWithMemory",
-            "stateful",
+            "<SequenceWithMemory><A/><B/></SequenceWithMemory>",
+            &["M/ReactiveSequence/SequenceWithMemory/A@done"],
         ),
         (
-            "<PipelineSequence><A/></PipelineSequence>",
-            "PipelineSequence",
-            "stateful",
+            "<PipelineSequence><A/><B/></PipelineSequence>",
+            &["M/ReactiveSequence/PipelineSequence/A@pipe"],
         ),
-        ("<Custom><A/><A/></Custom>", "Custom", "unknown semantics"),
+        (
+            "<RecoveryNode><A/><B/></RecoveryNode>",
+            &["M/ReactiveSequence/RecoveryNode@last"],
+        ),
+        (
+            "<RateController hz=\"1\"><A/></RateController>",
+            &[
+                "M/ReactiveSequence/RateController@hold.s",
+                "M/ReactiveSequence/RateController@hold.f",
+                "M/ReactiveSequence/RateController@hold",
+            ],
+        ),
+        (
+            "<Custom><A/><A/></Custom>",
+            &["M/ReactiveSequence/Custom@s", "M/ReactiveSequence/Custom@f"],
+        ),
         (
             "<Control ID=\"Mine\"><A/></Control>",
-            "Mine",
-            "unknown semantics",
+            &["M/ReactiveSequence/Mine@s", "M/ReactiveSequence/Mine@f"],
+        ),
+        (
+            "<B _skipIf=\"x &gt; 1\"/>",
+            &["M/ReactiveSequence/B@skip", "M/ReactiveSequence/B@skip.s"],
         ),
     ];
-    for (xml, id, why) in cases {
+    for (xml, fresh) in cases {
         let text = format!(
             "<root><BehaviorTree ID=\"M\">\n<ReactiveSequence>\n  <A/>\n  {xml}\n</ReactiveSequence></BehaviorTree></root>"
         );
         let f = forest(&[("s.xml", &text)]);
-        let got = lower_err(&f, &BTreeMap::new(), "M");
-        let want = format!(
-            "s.xml:4:3: unsupported node type {id} at s.xml:4:3 ({why}; not modelled yet), node \
-             M/ReactiveSequence/{id}"
+        let mut s = Store::new();
+        let c = contracts(&mut s, &[("A", "a", "!a", "F a"), ("B", "b", "!b", "G b")]);
+        let l = lower(&mut s, &f, &c, "M", &Options::default()).unwrap();
+        assert_eq!(l.abstractions.len(), 1, "{xml}: {:?}", l.abstractions);
+        let a = &l.abstractions[0];
+        assert_eq!(a.pos.line, 4, "{xml}");
+        assert_eq!(a.propositions, *fresh, "{xml}");
+        // The reactive reading of the node would be a different behavior.
+        let node = if xml.contains("_skipIf") {
+            l.node(&format!("{}@skip", a.path)).unwrap()
+        } else {
+            l.node(&a.path).unwrap()
+        };
+        assert!(
+            matches!(
+                node.origin,
+                Origin::Abstracted { .. } | Origin::Unconstrained | Origin::Synthetic
+            ),
+            "{xml}: {:?}",
+            node.origin
         );
-        assert_eq!(got, want);
     }
+    // The memory Sequence is exactly `(d ? AlwaysSuccess : A) -> B`.
+    let f = forest(&[(
+        "m.xml",
+        "<root><BehaviorTree ID=\"M\"><Sequence><A/><B/></Sequence></BehaviorTree></root>",
+    )]);
+    let mut s = Store::new();
+    let c = contracts(&mut s, &[("A", "a", "!a", "F a"), ("B", "b", "!b", "G b")]);
+    let l = lower(&mut s, &f, &c, "M", &Options::default()).unwrap();
+    let d = s.ap("M/Sequence/A@done");
+    let want = {
+        let a = c["A"];
+        let chosen = behavior::choose(&mut s, d, behavior::always_success(), a);
+        sequence(&mut s, chosen, c["B"])
+    };
+    assert_eq!(l.behavior(), want);
+    // Unknown controls: a contract keyed by their ID, or an error under --strict.
+    let f = forest(&[(
+        "u.xml",
+        "<root><BehaviorTree ID=\"M\"><Custom><A/><B/></Custom></BehaviorTree></root>",
+    )]);
+    let mut s = Store::new();
+    let c = contracts(&mut s, &[("Custom", "k", "!k", "F k")]);
+    let l = lower(&mut s, &f, &c, "M", &Options::default()).unwrap();
+    assert_eq!(l.behavior(), c["Custom"]);
+    assert!(l.abstractions.is_empty());
+    let err = lower(&mut s, &f, &BTreeMap::new(), "M", &Options { strict: true })
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("node \"Custom\" at M/Custom has children, unknown semantics and no contract (strict mode)"), "{err}");
     let f = forest(&[(
         "s.xml",
         "<root><BehaviorTree ID=\"M\"><Inverter><A/><B/></Inverter></BehaviorTree></root>",

@@ -63,6 +63,16 @@ fn spec_obligation(
             leaf.pos
         ));
     }
+    for a in &lowered.abstractions {
+        ob.notes.push(format!(
+            "abstraction: {} {} ({}): {}; fresh propositions {}",
+            a.id,
+            a.path,
+            a.pos,
+            a.how,
+            a.propositions.join(", ")
+        ));
+    }
     for node in &lowered.nodes {
         if let Origin::Interface { tree } = &node.origin {
             let kind = interfaces

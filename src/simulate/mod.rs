@@ -16,7 +16,7 @@
 //! The simulator works on a [`Composition`], whose operators are the reactive
 //! ones, so it applies to anything `lower` produces.
 
-use crate::behavior::composition::{Composition, Operator, PartId, PartKind};
+use crate::behavior::composition::{Composition, Operator, PartId, PartKind, Recall};
 use crate::lower::Lowered;
 use crate::ltl::lasso::evaluate_all;
 use crate::ltl::{F, Lasso, Store};
@@ -66,6 +66,7 @@ pub fn simulate(store: &Store, comp: &Composition, word: &Lasso) -> Trace {
     let eval = |f: F| evaluate_all(store, f, word);
     let mut leaf_values = vec![None; comp.len()];
     let mut guards = vec![None; comp.len()];
+    let mut own: Vec<Option<Vec<Status>>> = vec![None; comp.len()];
     for (id, part) in comp.parts().iter().enumerate() {
         match part.kind {
             PartKind::Leaf => {
@@ -73,8 +74,35 @@ pub fn simulate(store: &Store, comp: &Composition, word: &Lasso) -> Trace {
                 leaf_values[id] = Some((eval(b.success), eval(b.failure), eval(b.guarantee)));
             }
             PartKind::Op(Operator::Choose { guard }) => guards[id] = Some(eval(guard)),
+            PartKind::Op(Operator::Recall { guard, .. }) => guards[id] = Some(eval(guard)),
             PartKind::Op(_) => {}
         }
+        // What an operator answers without a child (a recalled outcome, or
+        // an unconstrained node's own propositions), per position.
+        let st = |s: &[bool], f: &[bool]| -> Vec<Status> {
+            (0..n)
+                .map(|i| {
+                    if s[i] {
+                        Status::Success
+                    } else if f[i] {
+                        Status::Failure
+                    } else {
+                        Status::Running
+                    }
+                })
+                .collect()
+        };
+        own[id] = match part.kind {
+            PartKind::Op(Operator::Recall { recall, .. }) => match recall {
+                Recall::Success => Some(vec![Status::Success; n]),
+                Recall::Failure => Some(vec![Status::Failure; n]),
+                Recall::Running => Some(vec![Status::Running; n]),
+                Recall::Outcome { success } => Some(st(&eval(success), &vec![true; n])),
+                Recall::Any { success, failure } => Some(st(&eval(success), &eval(failure))),
+                Recall::RunningAsSuccess => None,
+            },
+            _ => None,
+        };
     }
     let mut steps = Vec::with_capacity(n);
     let mut guarantees_hold = Vec::with_capacity(n);
@@ -83,6 +111,7 @@ pub fn simulate(store: &Store, comp: &Composition, word: &Lasso) -> Trace {
             comp,
             leaf_values: &leaf_values,
             guards: &guards,
+            own: &own,
             i,
             status: vec![None; comp.len()],
             running: Vec::new(),
@@ -112,6 +141,7 @@ struct Tick<'a> {
     comp: &'a Composition,
     leaf_values: &'a [Option<LeafValues>],
     guards: &'a [Option<Vec<bool>>],
+    own: &'a [Option<Vec<Status>>],
     i: usize,
     status: Vec<Option<Status>>,
     running: Vec<PartId>,
@@ -210,6 +240,27 @@ impl Tick<'_> {
                 let g = self.guards[id].as_ref().expect("a choice")[self.i];
                 self.tick(if g { children[0] } else { children[1] })
             }
+            Operator::Recall { recall, .. } => {
+                let g = self.guards[id].as_ref().expect("a recall")[self.i];
+                if !g {
+                    return self.tick(children[0]);
+                }
+                if recall == Recall::RunningAsSuccess {
+                    return match self.tick(children[0]) {
+                        Status::Running => Status::Success,
+                        st => st,
+                    };
+                }
+                self.own[id].as_ref().expect("a recalled outcome")[self.i]
+            }
+            Operator::IfThenElse => match self.tick(children[0]) {
+                Status::Running => Status::Running,
+                Status::Success => self.tick(children[1]),
+                Status::Failure => match children.get(2) {
+                    Some(&e) => self.tick(e),
+                    None => Status::Failure,
+                },
+            },
         }
     }
 }
@@ -243,6 +294,17 @@ pub fn alphabet(store: &Store, comp: &Composition) -> Vec<u32> {
                 }
             }
             PartKind::Op(Operator::Choose { guard }) => aps.extend(store.aps_of(guard)),
+            PartKind::Op(Operator::Recall { guard, recall }) => {
+                aps.extend(store.aps_of(guard));
+                match recall {
+                    Recall::Outcome { success } => aps.extend(store.aps_of(success)),
+                    Recall::Any { success, failure } => {
+                        aps.extend(store.aps_of(success));
+                        aps.extend(store.aps_of(failure));
+                    }
+                    _ => {}
+                }
+            }
             PartKind::Op(_) => {}
         }
     }
