@@ -644,7 +644,7 @@ impl Lowerer<'_> {
                 }
                 (p, false, how)
             }
-            "Parallel" => return self.parallel(tree, node, path, kids, kid_paths, any_skip),
+            "Parallel" => return self.parallel(tree, node, path, kids, kid_paths, &kid_skips),
             _ => {
                 one(true)?;
                 let (suffix, recall, how): (&str, Recall, &str) = match id.as_str() {
@@ -754,20 +754,15 @@ impl Lowerer<'_> {
         path: String,
         mut kids: Vec<PartId>,
         kid_paths: Vec<String>,
-        any_skip: bool,
+        kid_skips: &[bool],
     ) -> Result<(PartId, bool), InputErrors> {
+        let all_skip = kid_skips.iter().all(|&x| x);
         let n = tree.node(node);
         let count = kids.len() as i64;
         let err = |msg: String| -> InputErrors { InputError::at(n.pos.clone(), msg).into() };
         if count == 0 {
             return Err(err(format!(
                 "Parallel needs at least one child, and {path} has 0"
-            )));
-        }
-        if any_skip {
-            return Err(err(format!(
-                "Parallel at {path}: a child may return SKIPPED, which is not modelled here \
-                 (give that child a contract)"
             )));
         }
         let threshold = |names: &[&str], default: i64| -> Result<i64, InputErrors> {
@@ -799,7 +794,21 @@ impl Lowerer<'_> {
             )));
         }
         let mut fresh = Vec::new();
+        // A SKIPPED child is neither a success nor a failure, except that
+        // with a negative success threshold BT.CPP counts it as a success.
+        let counts_skip = names_value(n, &["success_count", "success_threshold", "threshold"])
+            .is_none_or(|v| v.trim().starts_with('-'));
         for (j, kp) in kid_paths.iter().enumerate() {
+            if kid_skips[j] {
+                let name = format!("{kp}@skipped");
+                let r = if counts_skip {
+                    Recall::Success
+                } else {
+                    Recall::Running
+                };
+                kids[j] = self.wrap(tree, n.children[j], kids[j], &name, r);
+                fresh.push(name);
+            }
             let name = format!("{kp}@done");
             let s_name = format!("{name}.s");
             let success = self.store.ap(&s_name);
@@ -837,8 +846,11 @@ impl Lowerer<'_> {
                 "; FAILURE at {ft} failures, before success is impossible, is left free (@fail)"
             ));
         }
+        if kid_skips.iter().any(|&x| x) {
+            how.push_str("; a child that may be SKIPPED is recalled as such (child@skipped)");
+        }
         self.note(tree, node, &path, how, fresh);
-        Ok((p, false))
+        Ok((p, all_skip))
     }
 
     fn leaf_node(
@@ -1020,6 +1032,10 @@ const PRECONDITIONS: &[&str] = &["_skipIf", "_successIf", "_failureIf", "_while"
 
 /// A Parallel's M-of-N behavior grows with the binomial coefficient.
 pub const MAX_PARALLEL_SUBSETS: u64 = 1024;
+
+fn names_value<'a>(n: &'a crate::tree::Node, names: &[&str]) -> Option<&'a str> {
+    names.iter().find_map(|a| n.attribute(a))
+}
 
 fn binomial(n: u64, k: u64) -> u64 {
     let k = k.min(n - k);
