@@ -314,4 +314,6 @@ pub fn alphabet(store: &Store, comp: &Composition) -> Vec<u32> {
 }
 
 #[cfg(test)]
+mod btcpp;
+#[cfg(test)]
 mod tests;
