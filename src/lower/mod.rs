@@ -14,10 +14,14 @@
 //!   otherwise tree `X` inlined, from whichever file defines it. A tree that
 //!   reaches itself through inlined SubTrees is an error naming the cycle;
 //!   through an interface contract it is fine;
-//! - every other node (`Sequence`, `Fallback`, `Parallel`, `Retry...`,
-//!   `Repeat`, any unknown control or decorator) is refused with an error at
-//!   its position: these keep state between ticks (or have unknown semantics)
-//!   and are never treated as reactive.
+//! - nodes that keep state between ticks (`Sequence`, `Fallback`,
+//!   `Parallel`, `Retry...`, `Repeat`, Nav2's `PipelineSequence`, ...) are
+//!   never treated as reactive: their hidden state becomes fresh
+//!   propositions (a sound over-approximation, listed in
+//!   [`Lowered::abstractions`]); unknown controls and decorators take the
+//!   contract keyed by their ID or an unconstrained behavior. The table and
+//!   the soundness argument are in ARCHITECTURE.md, "Lowering
+//!   BehaviorTree.CPP".
 //!
 //! # The default for a leaf without a contract
 //!

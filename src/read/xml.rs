@@ -102,6 +102,15 @@ pub fn parse_document(text: &str, file: &Arc<str>) -> Result<Document, InputErro
         if let Some(stripped) = message.strip_suffix(&format!(" at {p}")) {
             message = stripped.to_string();
         }
+        // BehaviorTree.CPP's own parser accepts a raw `<` inside an
+        // attribute value (`code="x < 3"`); strict XML does not, and neither
+        // do we: the file is rejected with a hint.
+        if message.contains("not '<'") {
+            message.push_str(
+                " (a raw '<' inside an attribute value, which BehaviorTree.CPP tolerates but \
+                 XML forbids: write &lt;)",
+            );
+        }
         InputError::at(
             SourcePos::new(file, p.row as usize, p.col as usize),
             format!("malformed XML: {message}"),

@@ -331,3 +331,13 @@ fn reads_the_shared_corpus() {
     assert!(files > 50, "only {files} corpus files");
     eprintln!("read {files} corpus files, {nodes} nodes");
 }
+
+#[test]
+fn raw_less_than_in_an_attribute_is_rejected_with_a_hint() {
+    let text = r#"<root BTCPP_format="4"><BehaviorTree ID="M"><Script code="x < 3"/></BehaviorTree></root>"#;
+    let err = parse_document(text, &Arc::from("lt.xml"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.starts_with("lt.xml:1:61: malformed XML"), "{err}");
+    assert!(err.contains("write &lt;"), "{err}");
+}
