@@ -12,6 +12,7 @@ use common::oracle::{
     Gba, lbt_available, lbt_notes, lbt_sat, lbt_stats, sccs_reachable_from, spin_available,
     spin_notes, spin_sat, spin_stats,
 };
+use std::io::Write;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
@@ -106,8 +107,16 @@ fn tool_present(name: &str, available: bool) -> bool {
         std::env::var_os("CI").is_none(),
         "{name} is not installed but CI is set: CI must install it (see .ci/run)"
     );
-    eprintln!("\n******** SKIPPED: {name} not installed ********\n");
+    loud(&format!(
+        "\n******** SKIPPED: {name} not installed ********\n"
+    ));
     false
+}
+
+/// Straight to the stderr stream, so that it shows in a plain `cargo test`:
+/// libtest swallows the `eprintln!` output of passing tests.
+fn loud(line: &str) {
+    let _ = writeln!(std::io::stderr(), "{line}");
 }
 
 #[derive(Debug, Default)]
@@ -177,7 +186,7 @@ fn verdict(sat: bool) -> &'static str {
 /// Log the tally; fail on any disagreement, on too many unanswered formulas, and
 /// on a sample that did not exercise both verdicts.
 fn check(name: &str, tally: &Tally, started: Instant, max_unanswered_percent: usize) {
-    eprintln!(
+    loud(&format!(
         "{name}: {} formulas, {} answered ({} sat, {} unsat), {} unanswered, {} agreed, \
          {} disagreed, {:.1} s",
         tally.asked,
@@ -188,7 +197,7 @@ fn check(name: &str, tally: &Tally, started: Instant, max_unanswered_percent: us
         tally.agreed,
         tally.disagreements.len(),
         started.elapsed().as_secs_f64()
-    );
+    ));
     for f in tally.unanswered_formulas.iter().take(10) {
         eprintln!("{name}: no answer on {f}");
     }
@@ -250,6 +259,17 @@ const X_FREE_CASES: &[(&str, bool)] = &[
     ("(a M b) & G !a", false),
     ("(a M b) & !b", false),
     ("a M b", true),
+    // W and M are rewritten by copying the smaller operand: both ways.
+    ("((a U c) W b) & G !b", true),
+    ("((a U c) W b) & G !b & FG !c", false),
+    ("(a W (b & c)) & G !a & G !b", false),
+    ("((c & d) M b) & G !c", false),
+    ("((c & d) M b) & !b", false),
+    ("(c & d) M b", true),
+    ("(a M (b & c)) & G !a", false),
+    ("(a M (b & c)) & !c", false),
+    ("(a M (b & c)) & G(a -> !b)", false),
+    ("(a M (b & c)) & G(b <-> c)", true),
     ("!(a R b) & G b", false),
     ("(a -> b) & a & !b", false),
     ("(a <-> G b) & a & F !b", false),
