@@ -4,6 +4,8 @@
 
 #![allow(dead_code)]
 
+pub mod oracle;
+
 use btltl::ltl::lasso::evaluate_all;
 use btltl::ltl::random::OpSet;
 use btltl::ltl::{F, Lasso, Store};
