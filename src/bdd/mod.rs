@@ -77,6 +77,11 @@ pub struct Manager {
     unique: FxHashMap<(Var, Bdd, Bdd), Bdd>,
     cache: FxHashMap<(Op, Bdd, Bdd), Bdd>,
     limit: usize,
+    /// Polled every [`INTERRUPT_PERIOD`] node requests; see
+    /// [`Manager::set_interrupt`].
+    interrupt: Option<Box<dyn Fn() -> bool>>,
+    requests: u32,
+    interrupted: bool,
 }
 
 impl Default for Manager {
@@ -88,6 +93,9 @@ impl Default for Manager {
 /// Operation caches are dropped when they grow past this many entries; they are
 /// only caches, so this bounds memory without changing any result.
 const CACHE_CAP: usize = 1 << 22;
+
+/// Node requests between two polls of the interrupt.
+const INTERRUPT_PERIOD: u32 = 1 << 14;
 
 impl Manager {
     /// A manager that refuses to hold more than `limit` nodes.
@@ -102,7 +110,23 @@ impl Manager {
             unique: FxHashMap::default(),
             cache: FxHashMap::default(),
             limit: limit.max(2),
+            interrupt: None,
+            requests: 0,
+            interrupted: false,
         }
+    }
+
+    /// Install a check, polled every few thousand node requests, that stops
+    /// long operations: once it returns true, this and every later operation
+    /// that needs a node fails with [`NodeLimit`] (the caller tells the two
+    /// causes apart by asking its own clock). For deadlines and cancellation.
+    pub fn set_interrupt(&mut self, check: Box<dyn Fn() -> bool>) {
+        self.interrupt = Some(check);
+    }
+
+    /// Whether the interrupt has fired.
+    pub fn is_interrupted(&self) -> bool {
+        self.interrupted
     }
 
     /// Number of nodes allocated (including the two terminals).
@@ -137,6 +161,15 @@ impl Manager {
     fn mk(&mut self, var: Var, lo: Bdd, hi: Bdd) -> BddResult {
         if lo == hi {
             return Ok(lo);
+        }
+        if let Some(check) = &self.interrupt {
+            self.requests = self.requests.wrapping_add(1);
+            if self.requests.is_multiple_of(INTERRUPT_PERIOD) && check() {
+                self.interrupted = true;
+            }
+            if self.interrupted {
+                return Err(NodeLimit);
+            }
         }
         if let Some(&b) = self.unique.get(&(var, lo, hi)) {
             return Ok(b);
@@ -529,6 +562,59 @@ impl Manager {
         }
         seen.len()
     }
+
+    /// The number of assignments to `vars` that satisfy `f`, as a float
+    /// (exact up to 2^53). `f` must depend on no variable outside `vars`.
+    pub fn sat_count(&self, f: Bdd, vars: &[Var]) -> f64 {
+        let mut vars = vars.to_vec();
+        vars.sort_unstable();
+        vars.dedup();
+        // Position of each node's variable among `vars` (terminals at the end).
+        let position = |m: &Manager, g: Bdd| -> usize {
+            if g.is_const() {
+                vars.len()
+            } else {
+                vars.binary_search(&m.level(g))
+                    .expect("sat_count: f depends on a variable outside vars")
+            }
+        };
+        // Assignments to the variables from `g`'s own position down.
+        let mut memo: FxHashMap<Bdd, f64> = FxHashMap::default();
+        let mut stack = vec![f];
+        while let Some(&g) = stack.last() {
+            if g.is_const() || memo.contains_key(&g) {
+                stack.pop();
+                continue;
+            }
+            let (lo, hi) = (self.low(g), self.high(g));
+            let pending: Vec<Bdd> = [lo, hi]
+                .into_iter()
+                .filter(|x| !x.is_const() && !memo.contains_key(x))
+                .collect();
+            if !pending.is_empty() {
+                stack.extend(pending);
+                continue;
+            }
+            stack.pop();
+            let p = position(self, g);
+            let below = |x: Bdd| -> f64 {
+                let count = if x.is_const() {
+                    if x.is_true() { 1.0 } else { 0.0 }
+                } else {
+                    memo[&x]
+                };
+                count * 2f64.powi((position(self, x) - p - 1) as i32)
+            };
+            let c = below(lo) + below(hi);
+            memo.insert(g, c);
+        }
+        let top = if f.is_const() {
+            if f.is_true() { 1.0 } else { 0.0 }
+        } else {
+            memo[&f]
+        };
+        top * 2f64.powi(position(self, f) as i32)
+    }
 }
 
 #[cfg(test)]
@@ -605,6 +691,64 @@ mod tests {
         assert_eq!(m.support(g), vec![0, 1, 2]);
         let path = m.sat_one(g).unwrap();
         assert!(m.eval(g, &|v| path.iter().any(|&(w, val)| w == v && val)));
+    }
+
+    #[test]
+    fn sat_count_counts_over_the_given_variables() {
+        let mut m = Manager::default();
+        let a = m.var(1).unwrap();
+        let c = m.var(5).unwrap();
+        let ac = m.or(a, c).unwrap();
+        // Over {1, 3, 5}: a | c has 3 of 4 assignments to (a, c), times 2 for v3.
+        assert_eq!(m.sat_count(ac, &[5, 3, 1]), 6.0);
+        assert_eq!(m.sat_count(Bdd::TRUE, &[0, 1, 2]), 8.0);
+        assert_eq!(m.sat_count(Bdd::FALSE, &[0, 1, 2]), 0.0);
+        let x = m.xor(a, c).unwrap();
+        assert_eq!(m.sat_count(x, &[1, 5]), 2.0);
+        // Agrees with brute force on a random-looking function.
+        let mut f = Bdd::FALSE;
+        for (i, j) in [(0, 2), (1, 3), (2, 4), (0, 4)] {
+            let (x, y) = (m.var(i).unwrap(), m.nvar(j).unwrap());
+            let xy = m.and(x, y).unwrap();
+            f = m.xor(f, xy).unwrap();
+        }
+        let brute = (0..32u32)
+            .filter(|bits| m.eval(f, &|v| bits >> v & 1 == 1))
+            .count();
+        assert_eq!(m.sat_count(f, &[0, 1, 2, 3, 4]), brute as f64);
+    }
+
+    #[test]
+    fn an_interrupt_stops_operations() {
+        use std::cell::Cell;
+        use std::rc::Rc;
+        let mut m = Manager::default();
+        let stop = Rc::new(Cell::new(false));
+        let flag = stop.clone();
+        m.set_interrupt(Box::new(move || flag.get()));
+        // Before the interrupt fires, work goes on as usual.
+        let mut f = Bdd::FALSE;
+        for i in 0..200 {
+            // Adjacent pairs keep the disjunction linear in size.
+            let x = m.var(2 * i).unwrap();
+            let y = m.var(2 * i + 1).unwrap();
+            let xy = m.xor(x, y).unwrap();
+            f = m.or(f, xy).unwrap();
+        }
+        assert!(!m.is_interrupted());
+        stop.set(true);
+        // A long computation now fails within one polling period.
+        let mut result = Ok(f);
+        for i in 0..(2 * INTERRUPT_PERIOD) {
+            let v = 400 + i;
+            result = m.var(v).and_then(|x| m.and(x, f));
+            if result.is_err() {
+                break;
+            }
+        }
+        assert_eq!(result, Err(NodeLimit));
+        assert!(m.is_interrupted());
+        assert_eq!(m.var(10_000), Err(NodeLimit));
     }
 
     #[test]
