@@ -192,9 +192,8 @@ fn bfs(
     let mut queue = VecDeque::from([start]);
     let mut visited = FxHashSet::from_iter([start]);
     while let Some(u) = queue.pop_front() {
-        if !cache.contains_key(&u) {
-            let edges = aut.successors(u)?;
-            cache.insert(u, edges);
+        if let std::collections::hash_map::Entry::Vacant(slot) = cache.entry(u) {
+            slot.insert(aut.successors(u)?);
         }
         for e in cache[&u].clone() {
             if !scc.contains(&e.target) {
