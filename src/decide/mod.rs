@@ -10,9 +10,11 @@
 pub mod automaton;
 pub mod emptiness;
 pub mod limits;
+pub mod symbolic;
 pub mod tableau;
 
 pub use limits::{Budget, Limits};
+pub use symbolic::Symbolic;
 
 use crate::bdd::{Bdd, Manager, NodeLimit};
 use crate::ltl::{F, Lasso, Node, Store, evaluate};

@@ -1,0 +1,908 @@
+//! The symbolic engine: the LTL tableau of Clarke, Grumberg and Hamaguchi
+//! ("Another look at LTL model checking", CAV'94), as NuSMV builds it, held in
+//! BDDs, with the Emerson–Lei fair-states fixpoint.
+//!
+//! A state is an assignment to one Boolean variable per formula `X g` of the
+//! closure: every `X g` subformula, and the expansion `X g` of every
+//! `F/G/U/R/W/M` subformula `g`. Letters are not part of the state: a state's
+//! future depends only on its `X` variables, so the letter is read on the edge
+//! that enters a state and has a single copy of variables. `sat(g)`, over the
+//! letter and the entered state, is `g` read through its expansion
+//! (`sat(a U b) = sat(b) | sat(a) & x[a U b]`, ...), and the transition
+//! relation is `⋀ x[g] <-> sat'(g)`, kept as a list of clusters for images and
+//! preimages with early quantification. Each eventuality `g` (`F`, `U`, `M`)
+//! gives the fairness set `!sat(g) | sat(goal)`.
+//!
+//! The formula is satisfiable iff some initial state is fair: the fair states
+//! are the Emerson–Lei greatest fixpoint `νZ. ⋀_i EX E[Z U (Z ∧ J_i)]`, started
+//! from the reachable states.
+
+use super::limits::Budget;
+use super::{DecideError, Engine, Stats};
+use crate::bdd::{Bdd, Manager, Var};
+use crate::ltl::{F, Lasso, Node, Store};
+use rustc_hash::{FxHashMap, FxHashSet};
+
+/// The symbolic engine with its default configuration.
+pub struct Symbolic;
+
+impl Engine for Symbolic {
+    fn name(&self) -> &'static str {
+        "symbolic"
+    }
+
+    fn run(
+        &self,
+        store: &mut Store,
+        f: F,
+        budget: &Budget,
+        stats: &mut Stats,
+    ) -> Result<Option<Lasso>, DecideError> {
+        run(&Config::default(), store, f, budget, stats)
+    }
+}
+
+/// The symbolic engine with a chosen configuration: for measurements.
+pub struct SymbolicWith(pub Config);
+
+impl Engine for SymbolicWith {
+    fn name(&self) -> &'static str {
+        "symbolic"
+    }
+
+    fn run(
+        &self,
+        store: &mut Store,
+        f: F,
+        budget: &Budget,
+        stats: &mut Stats,
+    ) -> Result<Option<Lasso>, DecideError> {
+        run(&self.0, store, f, budget, stats)
+    }
+}
+
+/// How the state variables are ordered.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Order {
+    /// One group per atomic proposition, in the store's proposition order: the
+    /// proposition's letter variable, then the state variables of the
+    /// subformulas that mention only that proposition. State variables of
+    /// subformulas over several propositions come first.
+    Groups,
+    /// Like `Groups`, but the state variable of a subformula over several
+    /// propositions goes into the group of the last of them.
+    GroupsLast,
+    /// First visit in a depth-first walk of the formula.
+    Dfs,
+}
+
+/// How a state variable `x` for `X g` is tied to the next state.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Relation {
+    /// `x <-> sat'(g)`, as in the original construction.
+    Iff,
+    /// `x -> sat'(g)`: enough for formulas in negation normal form.
+    Implies,
+}
+
+/// Tuning knobs of the symbolic engine.
+#[derive(Copy, Clone, Debug)]
+pub struct Config {
+    pub order: Order,
+    pub relation: Relation,
+    /// Top-level `G φ` conjuncts become a constraint on every state instead of
+    /// a state variable.
+    pub invariants: bool,
+    /// Conjuncts of the transition relation are merged while the merged BDD
+    /// stays under this many nodes.
+    pub cluster_nodes: usize,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            order: Order::GroupsLast,
+            relation: Relation::Iff,
+            invariants: true,
+            cluster_nodes: 1000,
+        }
+    }
+}
+
+fn run(
+    config: &Config,
+    store: &mut Store,
+    f: F,
+    budget: &Budget,
+    stats: &mut Stats,
+) -> Result<Option<Lasso>, DecideError> {
+    // A disjunction is satisfiable when one of its disjuncts is: each gets a
+    // tableau of its own, smallest first, instead of one product tableau that
+    // tracks the obligations of all of them at once.
+    let mut disjuncts = match store.node(f) {
+        Node::Or(xs) => xs.to_vec(),
+        _ => vec![f],
+    };
+    disjuncts.sort_by_key(|&g| (store.size(g), g));
+    for g in disjuncts {
+        let outcome = decide_one(config, store, g, budget, stats);
+        match outcome {
+            Ok(Some(lasso)) => return Ok(Some(lasso)),
+            Ok(None) => {}
+            // The manager reports an interrupt as a node limit: the clock
+            // tells which it was.
+            Err(DecideError::NodeLimit) => {
+                budget.check_time()?;
+                return Err(DecideError::NodeLimit);
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(None)
+}
+
+fn decide_one(
+    config: &Config,
+    store: &Store,
+    f: F,
+    budget: &Budget,
+    stats: &mut Stats,
+) -> Result<Option<Lasso>, DecideError> {
+    let mut mgr = Manager::new(budget.max_bdd_nodes);
+    let clock = budget.clone();
+    mgr.set_interrupt(Box::new(move || clock.check_time().is_err()));
+    let mut model = Model::build(config, store, f, budget, mgr)?;
+    let result = model.decide();
+    stats.states = stats.states.saturating_add(model.reachable_states);
+    stats.edges += model.steps;
+    stats.bdd_nodes = stats.bdd_nodes.max(model.mgr.node_count());
+    result
+}
+
+/// What a BDD variable stands for.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+enum Role {
+    /// The letter read on entering a state: atomic proposition number `.0` of
+    /// the store, at position `.1` in [`Model::aps`].
+    Letter(u32, usize),
+    /// State variable `k`, current copy.
+    Cur(usize),
+    /// State variable `k`, next copy.
+    Next(usize),
+}
+
+/// A conjunct of the partitioned transition relation, with the cubes of the
+/// variables quantified right after it in images and preimages.
+struct Cluster {
+    bdd: Bdd,
+    pre_cube: Bdd,
+    img_cube: Bdd,
+}
+
+struct Model<'a> {
+    store: &'a Store,
+    budget: &'a Budget,
+    mgr: Manager,
+    roles: Vec<Role>,
+    /// Atomic propositions of the formula (store indices) and their letter
+    /// variables.
+    aps: Vec<(u32, Var)>,
+    letter_of: FxHashMap<u32, Var>,
+    /// The current-copy variable of each state variable; its next copy is the
+    /// variable right after it.
+    cur: Vec<Var>,
+    /// State variable standing for `X g`, by `g`.
+    xvar: FxHashMap<F, usize>,
+    /// `sat(g)` over letter and next-copy variables.
+    sat_memo: FxHashMap<F, Bdd>,
+    /// Initial states with their first letter, over letter and current copy.
+    init: Bdd,
+    /// Initial states (letters quantified), current copy.
+    init_x: Bdd,
+    clusters: Vec<Cluster>,
+    /// Fairness sets, over the letter entering a state and that state (next
+    /// copy).
+    fair: Vec<Bdd>,
+    reachable_states: usize,
+    steps: usize,
+}
+
+impl<'a> Model<'a> {
+    fn build(
+        config: &Config,
+        store: &'a Store,
+        f: F,
+        budget: &'a Budget,
+        mgr: Manager,
+    ) -> Result<Self, DecideError> {
+        // Top-level conjuncts; `G φ` among them becomes the invariant `φ`.
+        let mut conjuncts = vec![f];
+        let mut tops = Vec::new();
+        let mut invariants = Vec::new();
+        while let Some(g) = conjuncts.pop() {
+            match store.node(g) {
+                Node::And(xs) => conjuncts.extend_from_slice(xs),
+                Node::Globally(a) if config.invariants => invariants.push(*a),
+                _ => tops.push(g),
+            }
+        }
+        // Every subformula `g` whose `X g` needs a state variable, children
+        // before parents.
+        let roots: Vec<F> = tops.iter().chain(&invariants).copied().collect();
+        let mut needs: Vec<F> = Vec::new();
+        let mut needed: FxHashSet<F> = FxHashSet::default();
+        let mut seen: FxHashSet<F> = FxHashSet::default();
+        let mut visit_order: Vec<F> = Vec::new();
+        for &r in &roots {
+            for g in store.subformulas(r) {
+                if !seen.insert(g) {
+                    continue;
+                }
+                visit_order.push(g);
+                let want = match store.node(g) {
+                    Node::Next(h) => Some(*h),
+                    Node::Finally(_)
+                    | Node::Globally(_)
+                    | Node::Until(..)
+                    | Node::Release(..)
+                    | Node::WeakUntil(..)
+                    | Node::StrongRelease(..) => Some(g),
+                    _ => None,
+                };
+                if let Some(h) = want
+                    && needed.insert(h)
+                {
+                    needs.push(h);
+                }
+            }
+        }
+        // `X h` for `h` met only under `X` may appear before `h` itself; sort
+        // children before parents by depth.
+        needs.sort_by_key(|&h| store.depth(h));
+
+        let mut aps: Vec<u32> = roots.iter().flat_map(|&r| store.aps_of(r)).collect();
+        aps.sort_unstable();
+        aps.dedup();
+
+        // The variable order: a list of letters and state variables.
+        enum Item {
+            Letter(u32),
+            State(F),
+        }
+        let mut items: Vec<Item> = Vec::new();
+        match config.order {
+            Order::Groups | Order::GroupsLast => {
+                let position: FxHashMap<u32, usize> =
+                    aps.iter().enumerate().map(|(i, &p)| (p, i)).collect();
+                let mut groups: Vec<Vec<F>> = vec![Vec::new(); aps.len()];
+                let mut top = Vec::new();
+                for &h in &needs {
+                    let support = store.aps_of(h);
+                    let last = support.iter().map(|p| position[p]).max();
+                    match (config.order, support.len(), last) {
+                        (_, 1, Some(i)) | (Order::GroupsLast, _, Some(i)) => groups[i].push(h),
+                        _ => top.push(h),
+                    }
+                }
+                items.extend(top.into_iter().map(Item::State));
+                for (i, &ap) in aps.iter().enumerate() {
+                    items.push(Item::Letter(ap));
+                    items.extend(groups[i].iter().map(|&h| Item::State(h)));
+                }
+            }
+            Order::Dfs => {
+                let mut placed: FxHashSet<F> = FxHashSet::default();
+                for &g in &visit_order {
+                    if let Node::Ap(p) = store.node(g) {
+                        items.push(Item::Letter(*p));
+                    }
+                    // A state variable goes where its formula is first met.
+                    let owner = match store.node(g) {
+                        Node::Next(h) => Some(*h),
+                        _ if needed.contains(&g) => Some(g),
+                        _ => None,
+                    };
+                    if let Some(h) = owner
+                        && placed.insert(h)
+                    {
+                        items.push(Item::State(h));
+                    }
+                }
+            }
+        }
+
+        let mut model = Model {
+            store,
+            budget,
+            mgr,
+            roles: Vec::new(),
+            aps: Vec::new(),
+            letter_of: FxHashMap::default(),
+            cur: Vec::new(),
+            xvar: FxHashMap::default(),
+            sat_memo: FxHashMap::default(),
+            init: Bdd::TRUE,
+            init_x: Bdd::TRUE,
+            clusters: Vec::new(),
+            fair: Vec::new(),
+            reachable_states: 0,
+            steps: 0,
+        };
+        let mut state_formulas = Vec::new();
+        for item in items {
+            match item {
+                Item::Letter(ap) => {
+                    let v = model.roles.len() as Var;
+                    model.roles.push(Role::Letter(ap, model.aps.len()));
+                    model.aps.push((ap, v));
+                    model.letter_of.insert(ap, v);
+                }
+                Item::State(h) => {
+                    let k = model.cur.len();
+                    let v = model.roles.len() as Var;
+                    model.roles.push(Role::Cur(k));
+                    model.roles.push(Role::Next(k));
+                    model.cur.push(v);
+                    model.xvar.insert(h, k);
+                    state_formulas.push(h);
+                }
+            }
+        }
+
+        // The relation: one conjunct per state variable, one per invariant.
+        let mut parts: Vec<Bdd> = Vec::new();
+        for (k, &h) in state_formulas.iter().enumerate() {
+            let x = model.mgr.var(model.cur[k])?;
+            let s = model.sat(h)?;
+            let t = match config.relation {
+                Relation::Iff => model.mgr.equiv(x, s)?,
+                Relation::Implies => model.mgr.implies(x, s)?,
+            };
+            parts.push(t);
+        }
+        let mut inv = Bdd::TRUE;
+        for &a in &invariants {
+            let s = model.sat(a)?;
+            inv = model.mgr.and(inv, s)?;
+        }
+        if !inv.is_true() {
+            parts.push(inv);
+        }
+        // Initial states: the top-level conjuncts and invariants at position 0.
+        let mut init = inv;
+        for &g in &tops {
+            let s = model.sat(g)?;
+            init = model.mgr.and(init, s)?;
+        }
+        model.init = model.cur_copy(init)?;
+        let letters = model.letter_cube()?;
+        model.init_x = model.mgr.exists(model.init, letters)?;
+
+        // Fairness: each eventuality is infinitely often fulfilled or not
+        // pending.
+        let mut fair_seen: FxHashSet<Bdd> = FxHashSet::default();
+        for &h in &state_formulas {
+            let goal = match *store.node(h) {
+                Node::Finally(b) | Node::Until(_, b) => model.sat(b)?,
+                Node::StrongRelease(a, b) => {
+                    let (sa, sb) = (model.sat(a)?, model.sat(b)?);
+                    model.mgr.and(sa, sb)?
+                }
+                _ => continue,
+            };
+            let pending = model.sat(h)?;
+            let not_pending = model.mgr.not(pending)?;
+            let j = model.mgr.or(not_pending, goal)?;
+            if !j.is_true() && fair_seen.insert(j) {
+                model.fair.push(j);
+            }
+        }
+
+        model.cluster(parts, config.cluster_nodes)?;
+        Ok(model)
+    }
+
+    /// `sat(g)`: the states (with the letter entering them) where `g` holds by
+    /// the tableau's reading, over letter and next-copy variables.
+    fn sat(&mut self, g: F) -> Result<Bdd, DecideError> {
+        if let Some(&b) = self.sat_memo.get(&g) {
+            return Ok(b);
+        }
+        let node = self.store.node(g).clone();
+        let r = match node {
+            Node::True => Bdd::TRUE,
+            Node::False => Bdd::FALSE,
+            Node::Ap(p) => {
+                let v = self.letter_var(p)?;
+                self.mgr.var(v)?
+            }
+            Node::Not(a) => match *self.store.node(a) {
+                Node::Ap(p) => {
+                    let v = self.letter_var(p)?;
+                    self.mgr.nvar(v)?
+                }
+                _ => return Err(not_nnf()),
+            },
+            Node::And(xs) => {
+                let mut acc = Bdd::TRUE;
+                for &x in xs.iter() {
+                    let s = self.sat(x)?;
+                    acc = self.mgr.and(acc, s)?;
+                }
+                acc
+            }
+            Node::Or(xs) => {
+                let mut acc = Bdd::FALSE;
+                for &x in xs.iter() {
+                    let s = self.sat(x)?;
+                    acc = self.mgr.or(acc, s)?;
+                }
+                acc
+            }
+            Node::Next(a) => self.next_of(a)?,
+            Node::Finally(b) => {
+                let (sb, x) = (self.sat(b)?, self.next_of(g)?);
+                self.mgr.or(sb, x)?
+            }
+            Node::Globally(a) => {
+                let (sa, x) = (self.sat(a)?, self.next_of(g)?);
+                self.mgr.and(sa, x)?
+            }
+            Node::Until(a, b) | Node::WeakUntil(a, b) => {
+                let (sa, sb, x) = (self.sat(a)?, self.sat(b)?, self.next_of(g)?);
+                let wait = self.mgr.and(sa, x)?;
+                self.mgr.or(sb, wait)?
+            }
+            Node::Release(a, b) | Node::StrongRelease(a, b) => {
+                let (sa, sb, x) = (self.sat(a)?, self.sat(b)?, self.next_of(g)?);
+                let stop = self.mgr.or(sa, x)?;
+                self.mgr.and(sb, stop)?
+            }
+            Node::Xor(..) | Node::Implies(..) | Node::Equiv(..) => return Err(not_nnf()),
+        };
+        self.sat_memo.insert(g, r);
+        Ok(r)
+    }
+
+    fn letter_var(&self, ap: u32) -> Result<Var, DecideError> {
+        self.letter_of
+            .get(&ap)
+            .copied()
+            .ok_or_else(|| DecideError::Internal("proposition without a variable".into()))
+    }
+
+    /// The state variable of `X g`, as a next-copy literal: "`X g` holds in
+    /// the state entered" is "`g` holds from the one after".
+    fn next_of(&mut self, g: F) -> Result<Bdd, DecideError> {
+        let k = *self
+            .xvar
+            .get(&g)
+            .ok_or_else(|| DecideError::Internal("subformula without a state variable".into()))?;
+        Ok(self.mgr.var(self.cur[k] + 1)?)
+    }
+
+    fn letter_cube(&mut self) -> Result<Bdd, DecideError> {
+        let vars: Vec<Var> = self.aps.iter().map(|&(_, v)| v).collect();
+        Ok(self.mgr.cube(&vars)?)
+    }
+
+    /// Rename next copies to current copies (an order-preserving renaming:
+    /// the two copies are adjacent).
+    fn cur_copy(&mut self, f: Bdd) -> Result<Bdd, DecideError> {
+        let roles = &self.roles;
+        let map = |v: Var| match roles[v as usize] {
+            Role::Next(_) => v - 1,
+            _ => v,
+        };
+        Ok(self.mgr.rename(f, &map)?)
+    }
+
+    /// Rename current copies to next copies.
+    fn next_copy(&mut self, f: Bdd) -> Result<Bdd, DecideError> {
+        let roles = &self.roles;
+        let map = |v: Var| match roles[v as usize] {
+            Role::Cur(_) => v + 1,
+            _ => v,
+        };
+        Ok(self.mgr.rename(f, &map)?)
+    }
+
+    /// Merge the relation's conjuncts into clusters and schedule the early
+    /// quantification of each variable after the last cluster that mentions it.
+    fn cluster(&mut self, mut parts: Vec<Bdd>, limit: usize) -> Result<(), DecideError> {
+        // Conjuncts in the order of their topmost variable: neighbours in the
+        // order share variables, so merging them keeps clusters small.
+        let tops: FxHashMap<Bdd, Var> = parts
+            .iter()
+            .map(|&p| (p, self.mgr.var_of(p).unwrap_or(Var::MAX)))
+            .collect();
+        parts.sort_by_key(|p| tops[p]);
+        let mut merged: Vec<Bdd> = Vec::new();
+        for p in parts {
+            if let Some(&last) = merged.last() {
+                let m = self.mgr.and(last, p)?;
+                if self.mgr.size(m) <= limit {
+                    *merged.last_mut().expect("non-empty") = m;
+                    continue;
+                }
+            }
+            merged.push(p);
+        }
+        if merged.is_empty() {
+            merged.push(Bdd::TRUE);
+        }
+        let supports: Vec<Vec<Var>> = merged.iter().map(|&c| self.mgr.support(c)).collect();
+        // The last cluster that mentions each variable (0 for none: such a
+        // variable occurs at most in the set the product starts from).
+        let mut last = vec![0usize; self.roles.len()];
+        for (i, s) in supports.iter().enumerate() {
+            for &v in s {
+                last[v as usize] = i;
+            }
+        }
+        for (i, &bdd) in merged.iter().enumerate() {
+            let mut pre_vars = Vec::new();
+            let mut img_vars = Vec::new();
+            for (v, role) in self.roles.iter().enumerate() {
+                if last[v] != i {
+                    continue;
+                }
+                match role {
+                    Role::Letter(..) => {
+                        pre_vars.push(v as Var);
+                        img_vars.push(v as Var);
+                    }
+                    Role::Next(_) => pre_vars.push(v as Var),
+                    Role::Cur(_) => img_vars.push(v as Var),
+                }
+            }
+            let pre_cube = self.mgr.cube(&pre_vars)?;
+            let img_cube = self.mgr.cube(&img_vars)?;
+            self.clusters.push(Cluster {
+                bdd,
+                pre_cube,
+                img_cube,
+            });
+        }
+        Ok(())
+    }
+
+    /// The states (current copy) with an edge into `target`, a set of letters
+    /// and entered states (next copy).
+    fn pre(&mut self, target: Bdd) -> Result<Bdd, DecideError> {
+        self.steps += 1;
+        let mut acc = target;
+        for i in 0..self.clusters.len() {
+            if acc.is_false() {
+                break;
+            }
+            let c = &self.clusters[i];
+            let (bdd, cube) = (c.bdd, c.pre_cube);
+            acc = self.mgr.and_exists(acc, bdd, cube)?;
+        }
+        Ok(acc)
+    }
+
+    /// The states (next copy) entered from `from` (current copy) by an edge
+    /// whose letter and target satisfy `edge` (letter and next copy).
+    fn image(&mut self, from: Bdd, edge: Bdd) -> Result<Bdd, DecideError> {
+        self.steps += 1;
+        let mut acc = self.mgr.and(from, edge)?;
+        for i in 0..self.clusters.len() {
+            if acc.is_false() {
+                break;
+            }
+            let c = &self.clusters[i];
+            let (bdd, cube) = (c.bdd, c.img_cube);
+            acc = self.mgr.and_exists(acc, bdd, cube)?;
+        }
+        Ok(acc)
+    }
+
+    /// Successors of `from`, current copy.
+    fn post(&mut self, from: Bdd) -> Result<Bdd, DecideError> {
+        let n = self.image(from, Bdd::TRUE)?;
+        self.cur_copy(n)
+    }
+
+    fn and_not(&mut self, a: Bdd, b: Bdd) -> Result<Bdd, DecideError> {
+        let nb = self.mgr.not(b)?;
+        Ok(self.mgr.and(a, nb)?)
+    }
+
+    fn decide(&mut self) -> Result<Option<Lasso>, DecideError> {
+        let reach = self.reachable()?;
+        let fair = self.fair_states(reach)?;
+        let start = self.mgr.and(fair, self.init_x)?;
+        if start.is_false() {
+            return Ok(None);
+        }
+        self.witness(fair).map(Some)
+    }
+
+    /// Forward breadth-first search from the initial states.
+    fn reachable(&mut self) -> Result<Bdd, DecideError> {
+        let mut reach = self.init_x;
+        let mut frontier = reach;
+        while !frontier.is_false() {
+            self.budget.check_time()?;
+            let succ = self.post(frontier)?;
+            frontier = self.and_not(succ, reach)?;
+            reach = self.mgr.or(reach, frontier)?;
+        }
+        self.reachable_states = self.count_states(reach);
+        Ok(reach)
+    }
+
+    /// The number of states of `set` (current copy), saturating.
+    fn count_states(&self, set: Bdd) -> usize {
+        let n = self.mgr.sat_count(set, &self.cur);
+        if n >= usize::MAX as f64 {
+            usize::MAX
+        } else {
+            n as usize
+        }
+    }
+
+    /// The Emerson–Lei fixpoint `νZ. ⋀_i EX E[Z U (Z ∧ J_i)]` inside `reach`,
+    /// over states without their letter: a state's future does not depend on
+    /// the letter that entered it, so the fairness set is checked on the letter
+    /// and state an edge enters.
+    fn fair_states(&mut self, reach: Bdd) -> Result<Bdd, DecideError> {
+        let sets: Vec<Bdd> = if self.fair.is_empty() {
+            vec![Bdd::TRUE]
+        } else {
+            self.fair.clone()
+        };
+        let mut z = reach;
+        // Fairness sets in a row that left `z` unchanged: when all have, `z`
+        // is the fixpoint.
+        let mut stable = 0;
+        let mut i = 0;
+        while stable < sets.len() {
+            self.budget.check_time()?;
+            let v = self.reach_fair_set(z, sets[i])?;
+            if v == z {
+                stable += 1;
+            } else {
+                // `z` only shrinks: once no initial state is left, none will be.
+                stable = 0;
+                z = v;
+                let live = self.mgr.and(z, self.init_x)?;
+                if live.is_false() {
+                    return Ok(Bdd::FALSE);
+                }
+            }
+            i = (i + 1) % sets.len();
+        }
+        Ok(z)
+    }
+
+    /// `Z ∧ EX E[Z U (Z ∧ J)]`: the states of `z` from which a path of one
+    /// edge or more inside `z` enters `z` by an edge in the fairness set `j`.
+    fn reach_fair_set(&mut self, z: Bdd, j: Bdd) -> Result<Bdd, DecideError> {
+        let zn = self.next_copy(z)?;
+        let goal = self.mgr.and(zn, j)?;
+        let first = self.pre(goal)?;
+        let mut v = self.mgr.and(first, z)?;
+        let mut frontier = v;
+        while !frontier.is_false() {
+            self.budget.check_time()?;
+            let fnext = self.next_copy(frontier)?;
+            let p = self.pre(fnext)?;
+            let p = self.mgr.and(p, z)?;
+            frontier = self.and_not(p, v)?;
+            v = self.mgr.or(v, frontier)?;
+        }
+        Ok(v)
+    }
+
+    // ---- witnesses -----------------------------------------------------------
+
+    /// One state of `set` (current copy): unconstrained variables false.
+    fn pick_state(&self, set: Bdd) -> Result<Vec<bool>, DecideError> {
+        let path = self
+            .mgr
+            .sat_one(set)
+            .ok_or_else(|| DecideError::Internal("picking a state of an empty set".into()))?;
+        let mut values = vec![false; self.cur.len()];
+        for (v, b) in path {
+            match self.roles[v as usize] {
+                Role::Cur(k) => values[k] = b,
+                _ => {
+                    return Err(DecideError::Internal(
+                        "state set over other variables".into(),
+                    ));
+                }
+            }
+        }
+        Ok(values)
+    }
+
+    /// One letter of `set` (over letter variables only): as proposition values
+    /// in [`Model::aps`] order.
+    fn pick_letter(&self, set: Bdd) -> Result<Vec<bool>, DecideError> {
+        let path = self
+            .mgr
+            .sat_one(set)
+            .ok_or_else(|| DecideError::Internal("edge without a letter".into()))?;
+        let mut values = vec![false; self.aps.len()];
+        for (v, b) in path {
+            match self.roles[v as usize] {
+                Role::Letter(_, i) => values[i] = b,
+                _ => {
+                    return Err(DecideError::Internal(
+                        "letter set over other variables".into(),
+                    ));
+                }
+            }
+        }
+        Ok(values)
+    }
+
+    fn state_literals(&self, state: &[bool], next: bool) -> Vec<(Var, bool)> {
+        state
+            .iter()
+            .enumerate()
+            .map(|(k, &b)| (self.cur[k] + next as Var, b))
+            .collect()
+    }
+
+    fn state_cube(&mut self, state: &[bool], next: bool) -> Result<Bdd, DecideError> {
+        let lits = self.state_literals(state, next);
+        Ok(self.mgr.literal_cube(&lits)?)
+    }
+
+    /// A letter on an edge from `s` to `t` that also satisfies `edge` (over
+    /// letter and next copy).
+    fn edge_letter(&mut self, s: &[bool], t: &[bool], edge: Bdd) -> Result<Vec<bool>, DecideError> {
+        let mut lits = self.state_literals(s, false);
+        lits.extend(self.state_literals(t, true));
+        let both = self.mgr.literal_cube(&lits)?;
+        let mut letters = self.mgr.restrict(edge, both)?;
+        for i in 0..self.clusters.len() {
+            let c = self.mgr.restrict(self.clusters[i].bdd, both)?;
+            letters = self.mgr.and(letters, c)?;
+        }
+        self.pick_letter(letters)
+    }
+
+    /// Whether the edge entering `t` with `letter` satisfies `set` (letter and
+    /// next copy).
+    fn edge_in(&self, set: Bdd, letter: &[bool], t: &[bool]) -> bool {
+        self.mgr.eval(set, &|v| match self.roles[v as usize] {
+            Role::Letter(_, i) => letter[i],
+            Role::Next(k) => t[k],
+            Role::Cur(_) => false,
+        })
+    }
+
+    /// A shortest path of at least one edge from `from` through states of
+    /// `within` whose last edge satisfies `goal` (letter and next copy; it
+    /// should imply `within` for the target): the states entered and their
+    /// letters. `None` if there is none.
+    fn path_to(
+        &mut self,
+        from: &[bool],
+        within: Bdd,
+        goal: Bdd,
+    ) -> Result<Option<Path>, DecideError> {
+        let start = self.state_cube(from, false)?;
+        let mut layers = vec![start];
+        let mut visited = start;
+        loop {
+            self.budget.check_time()?;
+            let layer = *layers.last().expect("non-empty");
+            let hit = self.image(layer, goal)?;
+            if !hit.is_false() {
+                // Walk back through the layers.
+                let hit = self.cur_copy(hit)?;
+                let mut t = self.pick_state(hit)?;
+                let mut edge = goal;
+                let mut path = Vec::new();
+                for k in (0..layers.len()).rev() {
+                    let tc = self.state_cube(&t, true)?;
+                    let into = self.mgr.and(tc, edge)?;
+                    let preds = self.pre(into)?;
+                    let preds = self.mgr.and(preds, layers[k])?;
+                    let s = self.pick_state(preds)?;
+                    let letter = self.edge_letter(&s, &t, edge)?;
+                    path.push((t, letter));
+                    t = s;
+                    edge = Bdd::TRUE;
+                }
+                path.reverse();
+                return Ok(Some(path));
+            }
+            let succ = self.post(layer)?;
+            let succ = self.mgr.and(succ, within)?;
+            let fresh = self.and_not(succ, visited)?;
+            if fresh.is_false() {
+                return Ok(None);
+            }
+            visited = self.mgr.or(visited, fresh)?;
+            layers.push(fresh);
+        }
+    }
+
+    /// A lasso through fair states: from an initial state, cycles that visit
+    /// every fairness set are tried; when one cannot be closed, its end lies in
+    /// a lower strongly connected component of `fair`, and the attempt starts
+    /// again from there (so the path so far becomes part of the prefix).
+    fn witness(&mut self, fair: Bdd) -> Result<Lasso, DecideError> {
+        let starts = self.mgr.and(fair, self.init_x)?;
+        let s0 = self.pick_state(starts)?;
+        let s0c = self.state_cube(&s0, false)?;
+        let first = self.mgr.restrict(self.init, s0c)?;
+        let l0 = self.pick_letter(first)?;
+        let mut states = vec![s0];
+        let mut letters = vec![l0];
+        let fair_next = self.next_copy(fair)?;
+        let mut start = 0;
+        loop {
+            self.budget.check_time()?;
+            let mut pending: Vec<Bdd> = self.fair.clone();
+            let mut moved = false;
+            while !pending.is_empty() || !moved {
+                let mut any = Bdd::FALSE;
+                for &j in &pending {
+                    any = self.mgr.or(any, j)?;
+                }
+                if pending.is_empty() {
+                    any = Bdd::TRUE;
+                }
+                let goal = self.mgr.and(any, fair_next)?;
+                let from = states.last().expect("non-empty").clone();
+                let path = self.path_to(&from, fair, goal)?.ok_or_else(|| {
+                    DecideError::Internal("a fair state cannot reach a fairness set".into())
+                })?;
+                for (t, letter) in path {
+                    pending.retain(|&j| !self.edge_in(j, &letter, &t));
+                    states.push(t);
+                    letters.push(letter);
+                }
+                moved = true;
+            }
+            // Close the cycle back to states[start].
+            let last = states.last().expect("non-empty").clone();
+            if last != states[start] {
+                let target = states[start].clone();
+                let tc = self.state_cube(&target, true)?;
+                match self.path_to(&last, fair, tc)? {
+                    Some(path) => {
+                        for (t, letter) in path {
+                            states.push(t);
+                            letters.push(letter);
+                        }
+                    }
+                    None => {
+                        start = states.len() - 1;
+                        continue;
+                    }
+                }
+            }
+            let to_aps = |l: &Vec<bool>| -> Vec<u32> {
+                let mut v: Vec<u32> = l
+                    .iter()
+                    .enumerate()
+                    .filter(|&(_, &b)| b)
+                    .map(|(i, _)| self.aps[i].0)
+                    .collect();
+                v.sort_unstable();
+                v
+            };
+            return Ok(Lasso {
+                prefix: letters[..=start].iter().map(to_aps).collect(),
+                cycle: letters[start + 1..].iter().map(to_aps).collect(),
+            });
+        }
+    }
+}
+
+/// Steps of a path: each state entered (current-copy values of the state
+/// variables) with the letter read on entering it.
+type Path = Vec<(Vec<bool>, Vec<bool>)>;
+
+fn not_nnf() -> DecideError {
+    DecideError::Internal("symbolic engine input is not in NNF".into())
+}
