@@ -4,11 +4,24 @@ use std::time::Instant;
 fn main() {
     let fam = std::env::args().nth(1).unwrap();
     let n: usize = std::env::args().nth(2).unwrap().parse().unwrap();
-    let text = match fam.as_str() { "sticky" => families::sticky(n), "patrol" => families::patrol(n), _ => families::counter(n) };
+    let text = match fam.as_str() {
+        "sticky" => families::sticky(n),
+        "patrol" => families::patrol(n),
+        _ => families::counter(n),
+    };
     let mut s = Store::new();
     let f = parse(&mut s, &text).unwrap();
     let t = Instant::now();
     let o = satisfiable(&mut s, f, &Limits::default());
-    match o { Ok(o) => eprintln!("{fam}({n}) {:?} {:.1} ms states={} edges={} bdd={}", o.verdict.is_sat(), t.elapsed().as_secs_f64()*1e3, o.stats.states, o.stats.edges, o.stats.bdd_nodes),
-    Err(e) => eprintln!("{fam}({n}) error {e} after {:?}", t.elapsed()) }
+    match o {
+        Ok(o) => eprintln!(
+            "{fam}({n}) {:?} {:.1} ms states={} edges={} bdd={}",
+            o.verdict.is_sat(),
+            t.elapsed().as_secs_f64() * 1e3,
+            o.stats.states,
+            o.stats.edges,
+            o.stats.bdd_nodes
+        ),
+        Err(e) => eprintln!("{fam}({n}) error {e} after {:?}", t.elapsed()),
+    }
 }

@@ -6,6 +6,15 @@ fn main() {
     let mut s = Store::new();
     let f = parse(&mut s, &text).unwrap();
     let t = Instant::now();
-    match satisfiable(&mut s, f, &Limits::default()) { Ok(o) => eprintln!("{:?} {:.1} ms states={} edges={} bdd={}", o.verdict.is_sat(), t.elapsed().as_secs_f64()*1e3, o.stats.states, o.stats.edges, o.stats.bdd_nodes),
-    Err(e) => eprintln!("error {e} after {:?}", t.elapsed()) }
+    match satisfiable(&mut s, f, &Limits::default()) {
+        Ok(o) => eprintln!(
+            "{:?} {:.1} ms states={} edges={} bdd={}",
+            o.verdict.is_sat(),
+            t.elapsed().as_secs_f64() * 1e3,
+            o.stats.states,
+            o.stats.edges,
+            o.stats.bdd_nodes
+        ),
+        Err(e) => eprintln!("error {e} after {:?}", t.elapsed()),
+    }
 }

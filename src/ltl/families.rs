@@ -14,7 +14,9 @@ pub fn sticky(n: usize) -> String {
         parts.push(format!("F {}", d(i)));
         cases.push(format!("({})", parts.join(" & ")));
     }
-    let keep: Vec<String> = (0..n).map(|i| format!("({} -> X {})", d(i), d(i))).collect();
+    let keep: Vec<String> = (0..n)
+        .map(|i| format!("({} -> X {})", d(i), d(i)))
+        .collect();
     format!(
         "G({}) & G({}) & !F({all})",
         cases.join(" | "),
