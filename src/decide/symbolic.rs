@@ -906,3 +906,173 @@ type Path = Vec<(Vec<bool>, Vec<bool>)>;
 fn not_nnf() -> DecideError {
     DecideError::Internal("symbolic engine input is not in NNF".into())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::decide::{Limits, Verdict, satisfiable_with};
+    use crate::ltl::{evaluate, families, parse};
+    use std::sync::atomic::Ordering;
+    use std::time::Duration;
+
+    fn decide(engine: &dyn Engine, src: &str) -> Verdict {
+        let mut s = Store::new();
+        let f = parse(&mut s, src).unwrap();
+        let outcome = satisfiable_with(engine, &mut s, f, &Limits::default())
+            .unwrap_or_else(|e| panic!("{src}: {e}"));
+        if let Verdict::Sat(lasso) = &outcome.verdict {
+            assert!(evaluate(&s, f, lasso), "{src}");
+        }
+        outcome.verdict
+    }
+
+    const CASES: &[(&str, bool)] = &[
+        ("G F a & G F !a", true),
+        ("F G a & G F !a", false),
+        ("a U b & G !b", false),
+        ("(a U b) & G(b -> X !b) & G F b", true),
+        ("a R b & F !b & G !a", false),
+        ("a W b & G !b", true),
+        ("a M b & G !a", false),
+        ("b M a & F b & G(b -> X !a)", true),
+        ("X X X (G a & G F b & G F !b)", true),
+        ("G(a -> X !a) & G(!a -> X a) & F G a", false),
+        ("G(a <-> X !a) & a & X X !a", false),
+        ("X(a & !a) | F b", true),
+        ("X(a & !a) | G(b & !b)", false),
+        ("G(a & F !a)", false),
+        ("G(X a | X !a) & G F(a & X a) & G F(!a & X !a)", true),
+    ];
+
+    #[test]
+    fn verdicts_and_witnesses_on_small_formulas() {
+        for &(src, sat) in CASES {
+            assert_eq!(decide(&Symbolic, src).is_sat(), sat, "{src}");
+        }
+    }
+
+    #[test]
+    fn every_configuration_agrees() {
+        for order in [Order::Groups, Order::GroupsLast, Order::Dfs] {
+            for relation in [Relation::Iff, Relation::Implies] {
+                for invariants in [false, true] {
+                    for cluster_nodes in [1, 1000] {
+                        let engine = SymbolicWith(Config {
+                            order,
+                            relation,
+                            invariants,
+                            cluster_nodes,
+                        });
+                        for &(src, sat) in CASES {
+                            assert_eq!(decide(&engine, src).is_sat(), sat, "{src}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn witness_leaves_transient_states_through_the_prefix() {
+        // The initial states lie on no cycle: the first cycle attempts fail,
+        // and the lasso starts its cycle three steps in.
+        let mut s = Store::new();
+        let f = parse(&mut s, "X X X (G a & G F b & G F !b)").unwrap();
+        let outcome = satisfiable_with(&Symbolic, &mut s, f, &Limits::default()).unwrap();
+        let Verdict::Sat(lasso) = outcome.verdict else {
+            panic!("satisfiable")
+        };
+        assert!(lasso.prefix.len() >= 3, "{lasso:?}");
+        assert!(lasso.cycle.len() >= 2, "b and !b both recur: {lasso:?}");
+        assert!(evaluate(&s, f, &lasso));
+    }
+
+    #[test]
+    fn families_are_decided() {
+        for n in [1, 2, 3, 8, 16] {
+            assert!(
+                !decide(&Symbolic, &families::sticky(n)).is_sat(),
+                "sticky({n})"
+            );
+            assert!(
+                !decide(&Symbolic, &families::patrol(n)).is_sat(),
+                "patrol({n})"
+            );
+        }
+        for n in [1, 2, 3] {
+            assert!(
+                decide(&Symbolic, &families::counter(n)).is_sat(),
+                "counter({n})"
+            );
+        }
+    }
+
+    #[test]
+    fn benchmark_sizes_stay_far_from_exponential() {
+        // The floors are sticky(64) and patrol(32) under a second in a release
+        // build; thirty seconds here only catches a blow-up, not a slowdown.
+        let limits = Limits {
+            timeout: Some(Duration::from_secs(30)),
+            ..Limits::default()
+        };
+        for text in [families::sticky(64), families::patrol(32)] {
+            let mut s = Store::new();
+            let f = parse(&mut s, &text).unwrap();
+            let outcome = satisfiable_with(&Symbolic, &mut s, f, &limits).unwrap();
+            assert!(!outcome.verdict.is_sat());
+            // 2^64 reachable states and more, in a few hundred thousand nodes.
+            assert_eq!(outcome.stats.states, usize::MAX);
+            assert!(outcome.stats.bdd_nodes < 5_000_000);
+        }
+    }
+
+    #[test]
+    fn bounds_end_a_run_with_the_right_error() {
+        let text = families::patrol(16);
+        let run = |limits: &Limits, cancel: bool| {
+            let mut s = Store::new();
+            let f = parse(&mut s, &text).unwrap();
+            let g = s.nnf(f);
+            let budget = Budget::start(limits);
+            budget.cancel.store(cancel, Ordering::Relaxed);
+            let mut stats = Stats::default();
+            Symbolic.run(&mut s, g, &budget, &mut stats)
+        };
+        let nodes = Limits {
+            max_bdd_nodes: 5000,
+            ..Limits::default()
+        };
+        assert_eq!(run(&nodes, false), Err(DecideError::NodeLimit));
+        let time = Limits {
+            timeout: Some(Duration::ZERO),
+            ..Limits::default()
+        };
+        assert_eq!(run(&time, false), Err(DecideError::Timeout));
+        assert_eq!(run(&Limits::default(), true), Err(DecideError::Cancelled));
+        assert_eq!(run(&Limits::default(), false), Ok(None));
+    }
+
+    #[test]
+    fn an_expired_deadline_interrupts_a_long_operation() {
+        // The DFS order makes sticky's relation exponential: the run is stuck in
+        // single BDD operations, and the deadline must still end it promptly.
+        let engine = SymbolicWith(Config {
+            order: Order::Dfs,
+            ..Config::default()
+        });
+        let mut s = Store::new();
+        let f = parse(&mut s, &families::sticky(40)).unwrap();
+        let limits = Limits {
+            timeout: Some(Duration::from_millis(300)),
+            ..Limits::default()
+        };
+        let start = std::time::Instant::now();
+        let result = satisfiable_with(&engine, &mut s, f, &limits);
+        assert_eq!(result.err(), Some(DecideError::Timeout));
+        assert!(
+            start.elapsed() < Duration::from_secs(5),
+            "{:?}",
+            start.elapsed()
+        );
+    }
+}
