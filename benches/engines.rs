@@ -2,10 +2,12 @@
 //! labelled corpus, Rozier–Vardi counters, the 55 Dwyer patterns, and the Mars
 //! rover obligations end to end.
 
-use btltl::decide::{Engine, Explicit, Limits, satisfiable_with};
+use btltl::decide::portfolio::Portfolio;
+use btltl::decide::{Engine, Explicit, Limits, Symbolic, satisfiable_with};
 use btltl::ltl::{Store, families, parse};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
+use std::sync::Arc;
 use std::time::Duration;
 
 const LABELLED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/ltl/labelled.tsv");
@@ -20,7 +22,25 @@ fn decide(engine: &dyn Engine, text: &str) -> bool {
 }
 
 fn engines() -> Vec<(&'static str, Box<dyn Engine>)> {
-    vec![("explicit", Box::new(Explicit))]
+    vec![
+        ("explicit", Box::new(Explicit)),
+        ("symbolic", Box::new(Symbolic)),
+        (
+            "portfolio",
+            Box::new(Portfolio {
+                engines: vec![Arc::new(Explicit), Arc::new(Symbolic)],
+            }),
+        ),
+    ]
+}
+
+/// Family sizes per engine: the explicit engine stops where it needs seconds.
+fn sizes(engine: &str, explicit: &[usize], symbolic: &[usize]) -> Vec<usize> {
+    if engine == "explicit" {
+        explicit.to_vec()
+    } else {
+        symbolic.to_vec()
+    }
 }
 
 fn labelled() -> Vec<String> {
@@ -47,7 +67,7 @@ fn families_bench(c: &mut Criterion) {
     for (name, engine) in engines() {
         let mut g = c.benchmark_group(format!("sticky/{name}"));
         g.sample_size(10).measurement_time(Duration::from_secs(5));
-        for n in [4, 8, 12, 14] {
+        for n in sizes(name, &[4, 8, 12, 14], &[4, 8, 14, 16, 32, 64]) {
             let f = families::sticky(n);
             g.bench_with_input(BenchmarkId::from_parameter(n), &f, |b, f| {
                 b.iter(|| assert!(!decide(engine.as_ref(), black_box(f))))
@@ -56,7 +76,7 @@ fn families_bench(c: &mut Criterion) {
         g.finish();
         let mut g = c.benchmark_group(format!("patrol/{name}"));
         g.sample_size(10).measurement_time(Duration::from_secs(5));
-        for n in [2, 4, 5] {
+        for n in sizes(name, &[2, 4, 5], &[2, 4, 6, 8, 16, 32]) {
             let f = families::patrol(n);
             g.bench_with_input(BenchmarkId::from_parameter(n), &f, |b, f| {
                 b.iter(|| assert!(!decide(engine.as_ref(), black_box(f))))
@@ -104,6 +124,7 @@ fn mars_rover_bench(c: &mut Criterion) {
         "/fixtures/mars_rover/btltl.toml"
     );
     let mut g = c.benchmark_group("check");
+    // The obligations are decided with the default engine (the portfolio).
     g.sample_size(20);
     g.bench_function("mars_rover", |b| {
         b.iter(|| {

@@ -1,4 +1,5 @@
-use btltl::decide::{Limits, satisfiable};
+//! One family member, one engine: `family sticky 14 [explicit|symbolic|portfolio]`.
+use btltl::decide::{EngineChoice, Limits, satisfiable};
 use btltl::ltl::{Store, families, parse};
 use std::time::Instant;
 fn main() {
@@ -12,7 +13,17 @@ fn main() {
     let mut s = Store::new();
     let f = parse(&mut s, &text).unwrap();
     let t = Instant::now();
-    let o = satisfiable(&mut s, f, &Limits::default());
+    let engine = match std::env::args().nth(3).as_deref() {
+        Some("explicit") => EngineChoice::Explicit,
+        Some("symbolic") => EngineChoice::Symbolic,
+        _ => EngineChoice::Portfolio,
+    };
+    let limits = Limits {
+        engine,
+        timeout: Some(std::time::Duration::from_secs(30)),
+        ..Limits::default()
+    };
+    let o = satisfiable(&mut s, f, &limits);
     match o {
         Ok(o) => eprintln!(
             "{fam}({n}) {:?} {:.1} ms states={} edges={} bdd={}",

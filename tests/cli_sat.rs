@@ -164,7 +164,7 @@ fn a_ten_megabyte_formula_is_decided_or_refused_without_a_crash() {
 
 #[test]
 fn timeout_is_exit_3() {
-    let f = btltl::ltl::families::sticky(17);
+    let f = btltl::ltl::families::counter(16);
     let out = btltl(&["sat", "--timeout", "0.2", "--format", "json", &f]);
     assert_eq!(out.status.code(), Some(3), "{out:?}");
     assert_eq!(json_lines(&out)[0]["result"], "timeout");

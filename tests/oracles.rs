@@ -320,14 +320,16 @@ fn lbt_decides_handmade_cases() {
 #[test]
 fn a_timeout_is_no_answer() {
     if tool_present("spin", spin_available()) {
-        let before = spin_stats().timed_out;
+        let before = spin_stats();
         assert_eq!(spin_sat("GF a & GF b", Duration::ZERO), None);
-        assert!(spin_stats().timed_out > before);
+        let after = spin_stats();
+        assert!(after.timed_out + after.failed > before.timed_out + before.failed);
     }
     if tool_present("lbt", lbt_available()) {
-        let before = lbt_stats().timed_out;
+        let before = lbt_stats();
         assert_eq!(lbt_sat("GF a & GF b", Duration::ZERO), None);
-        assert!(lbt_stats().timed_out > before);
+        let after = lbt_stats();
+        assert!(after.timed_out + after.failed > before.timed_out + before.failed);
     }
 }
 

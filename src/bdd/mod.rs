@@ -225,7 +225,7 @@ impl Manager {
         if let Some(&b) = self.unique.get(&(var, lo, hi)) {
             return Ok(b);
         }
-        if self.nodes.len() >= self.limit {
+        if self.nodes.len() >= self.limit || self.interrupted {
             return Err(NodeLimit);
         }
         if self.nodes.len().is_multiple_of(4096) {
@@ -622,6 +622,59 @@ impl Manager {
         }
         seen.len()
     }
+
+    /// The number of assignments to `vars` that satisfy `f`, as a float
+    /// (exact up to 2^53). `f` must depend on no variable outside `vars`.
+    pub fn sat_count(&self, f: Bdd, vars: &[Var]) -> f64 {
+        let mut vars = vars.to_vec();
+        vars.sort_unstable();
+        vars.dedup();
+        // Position of each node's variable among `vars` (terminals at the end).
+        let position = |m: &Manager, g: Bdd| -> usize {
+            if g.is_const() {
+                vars.len()
+            } else {
+                vars.binary_search(&m.level(g))
+                    .expect("sat_count: f depends on a variable outside vars")
+            }
+        };
+        // Assignments to the variables from `g`'s own position down.
+        let mut memo: FxHashMap<Bdd, f64> = FxHashMap::default();
+        let mut stack = vec![f];
+        while let Some(&g) = stack.last() {
+            if g.is_const() || memo.contains_key(&g) {
+                stack.pop();
+                continue;
+            }
+            let (lo, hi) = (self.low(g), self.high(g));
+            let pending: Vec<Bdd> = [lo, hi]
+                .into_iter()
+                .filter(|x| !x.is_const() && !memo.contains_key(x))
+                .collect();
+            if !pending.is_empty() {
+                stack.extend(pending);
+                continue;
+            }
+            stack.pop();
+            let p = position(self, g);
+            let below = |x: Bdd| -> f64 {
+                let count = if x.is_const() {
+                    if x.is_true() { 1.0 } else { 0.0 }
+                } else {
+                    memo[&x]
+                };
+                count * 2f64.powi((position(self, x) - p - 1) as i32)
+            };
+            let c = below(lo) + below(hi);
+            memo.insert(g, c);
+        }
+        let top = if f.is_const() {
+            if f.is_true() { 1.0 } else { 0.0 }
+        } else {
+            memo[&f]
+        };
+        top * 2f64.powi(position(self, f) as i32)
+    }
 }
 
 #[cfg(test)]
@@ -698,6 +751,61 @@ mod tests {
         assert_eq!(m.support(g), vec![0, 1, 2]);
         let path = m.sat_one(g).unwrap();
         assert!(m.eval(g, &|v| path.iter().any(|&(w, val)| w == v && val)));
+    }
+
+    #[test]
+    fn sat_count_counts_over_the_given_variables() {
+        let mut m = Manager::default();
+        let a = m.var(1).unwrap();
+        let c = m.var(5).unwrap();
+        let ac = m.or(a, c).unwrap();
+        // Over {1, 3, 5}: a | c has 3 of 4 assignments to (a, c), times 2 for v3.
+        assert_eq!(m.sat_count(ac, &[5, 3, 1]), 6.0);
+        assert_eq!(m.sat_count(Bdd::TRUE, &[0, 1, 2]), 8.0);
+        assert_eq!(m.sat_count(Bdd::FALSE, &[0, 1, 2]), 0.0);
+        let x = m.xor(a, c).unwrap();
+        assert_eq!(m.sat_count(x, &[1, 5]), 2.0);
+        // Agrees with brute force on a random-looking function.
+        let mut f = Bdd::FALSE;
+        for (i, j) in [(0, 2), (1, 3), (2, 4), (0, 4)] {
+            let (x, y) = (m.var(i).unwrap(), m.nvar(j).unwrap());
+            let xy = m.and(x, y).unwrap();
+            f = m.xor(f, xy).unwrap();
+        }
+        let brute = (0..32u32)
+            .filter(|bits| m.eval(f, &|v| bits >> v & 1 == 1))
+            .count();
+        assert_eq!(m.sat_count(f, &[0, 1, 2, 3, 4]), brute as f64);
+    }
+
+    #[test]
+    fn an_interrupt_stops_operations() {
+        let mut m = Manager::default();
+        let stop = Arc::new(AtomicBool::new(false));
+        m.set_interrupt(None, Some(stop.clone()));
+        // Before the interrupt fires, work goes on as usual.
+        let mut f = Bdd::FALSE;
+        for i in 0..200 {
+            // Adjacent pairs keep the disjunction linear in size.
+            let x = m.var(2 * i).unwrap();
+            let y = m.var(2 * i + 1).unwrap();
+            let xy = m.xor(x, y).unwrap();
+            f = m.or(f, xy).unwrap();
+        }
+        assert!(!m.interrupted());
+        stop.store(true, Ordering::Relaxed);
+        // A long computation now fails within one polling period.
+        let mut result = Ok(f);
+        for i in 0..(2 * 4096) {
+            let v = 400 + i;
+            result = m.var(v).and_then(|x| m.and(x, f));
+            if result.is_err() {
+                break;
+            }
+        }
+        assert_eq!(result, Err(NodeLimit));
+        assert!(m.interrupted());
+        assert_eq!(m.var(100_000), Err(NodeLimit), "an interrupt sticks");
     }
 
     #[test]

@@ -3,7 +3,7 @@
 mod check;
 mod sat;
 
-use crate::decide::Limits;
+use crate::decide::{EngineChoice, Limits};
 use crate::report::exit;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
@@ -36,6 +36,13 @@ pub enum Color {
     Never,
 }
 
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum EngineArg {
+    Explicit,
+    Symbolic,
+    Portfolio,
+}
+
 #[derive(Args, Debug, Clone)]
 pub struct Global {
     /// Output format.
@@ -52,6 +59,10 @@ pub struct Global {
     /// Wall-clock limit per obligation, in seconds; hitting it is exit 3.
     #[arg(long, global = true, value_name = "SECONDS")]
     pub timeout: Option<f64>,
+    /// Which LTL engine decides: explicit automata, symbolic (BDD) fixpoints,
+    /// or both racing (the default).
+    #[arg(long, global = true, value_enum, default_value_t = EngineArg::Portfolio)]
+    pub engine: EngineArg,
     /// Most automaton states one decision may create (a memory ceiling).
     #[arg(long, global = true, value_name = "N")]
     pub max_states: Option<usize>,
@@ -63,7 +74,14 @@ pub struct Global {
 impl Global {
     /// The resource limits the flags ask for.
     pub fn limits(&self) -> Result<Limits, String> {
-        let mut limits = Limits::default();
+        let mut limits = Limits {
+            engine: match self.engine {
+                EngineArg::Explicit => EngineChoice::Explicit,
+                EngineArg::Symbolic => EngineChoice::Symbolic,
+                EngineArg::Portfolio => EngineChoice::Portfolio,
+            },
+            ..Limits::default()
+        };
         if let Some(t) = self.timeout {
             if !(t.is_finite() && t > 0.0) {
                 return Err(format!(

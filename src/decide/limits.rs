@@ -6,9 +6,20 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-/// What a caller allows one decision to use.
+/// Which engine decides.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Default)]
+pub enum EngineChoice {
+    Explicit,
+    Symbolic,
+    /// Both, first answer wins (the explicit one gets a short head start).
+    #[default]
+    Portfolio,
+}
+
+/// What a caller allows one decision to use, and which engine it uses.
 #[derive(Clone, Debug)]
 pub struct Limits {
+    pub engine: EngineChoice,
     pub timeout: Option<Duration>,
     /// Most automaton states an explicit engine may create.
     pub max_states: usize,
@@ -21,6 +32,7 @@ impl Default for Limits {
     /// unless one is asked for.
     fn default() -> Self {
         Limits {
+            engine: EngineChoice::Portfolio,
             timeout: None,
             max_states: 5_000_000,
             max_bdd_nodes: 10_000_000,

@@ -11,14 +11,17 @@ pub mod automaton;
 pub mod emptiness;
 pub mod limits;
 pub mod portfolio;
+pub mod symbolic;
 pub mod tableau;
 
-pub use limits::{Budget, Limits};
+pub use limits::{Budget, EngineChoice, Limits};
+pub use symbolic::Symbolic;
 
 use crate::bdd::{Bdd, Manager, NodeLimit};
 use crate::ltl::{F, Lasso, Node, Store, evaluate};
 use rustc_hash::FxHashMap;
 use std::fmt;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Why no verdict was reached.
@@ -132,9 +135,19 @@ impl Engine for Explicit {
     }
 }
 
-/// Is `f` satisfiable? Uses the default engine.
+/// Is `f` satisfiable? Uses the engine `limits` names (by default the
+/// portfolio of both engines).
 pub fn satisfiable(store: &mut Store, f: F, limits: &Limits) -> Result<Outcome, DecideError> {
-    satisfiable_with(&Explicit, store, f, limits)
+    match limits.engine {
+        EngineChoice::Explicit => satisfiable_with(&Explicit, store, f, limits),
+        EngineChoice::Symbolic => satisfiable_with(&Symbolic, store, f, limits),
+        EngineChoice::Portfolio => {
+            let portfolio = portfolio::Portfolio {
+                engines: vec![Arc::new(Explicit), Arc::new(Symbolic)],
+            };
+            satisfiable_with(&portfolio, store, f, limits)
+        }
+    }
 }
 
 /// Is `f` satisfiable, by `engine`? Every witness is checked against `f`.
