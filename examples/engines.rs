@@ -2,7 +2,7 @@
 //!
 //! `cargo run --release --example engines -- FAMILY N... [--explicit] [--timeout S]
 //!  [--repeat K] [--order groups|last|dfs] [--relation iff|implies] [--no-invariants]
-//!  [--cluster NODES]`
+//!  [--cluster NODES] [--no-split]`
 //!
 //! FAMILY is `sticky`, `patrol` or `counter`. The symbolic engine always runs
 //! (with its default configuration unless flags change it); `--explicit` adds
@@ -51,6 +51,11 @@ fn main() {
             }
             "--no-invariants" => {
                 config.invariants = false;
+                i += 1;
+                continue;
+            }
+            "--no-split" => {
+                config.split_disjunctions = false;
                 i += 1;
                 continue;
             }

@@ -1,21 +1,141 @@
 //! The symbolic engine: the LTL tableau of Clarke, Grumberg and Hamaguchi
-//! ("Another look at LTL model checking", CAV'94), as NuSMV builds it, held in
-//! BDDs, with the Emerson–Lei fair-states fixpoint.
+//! ("Another look at LTL model checking", CAV'94), the construction NuSMV
+//! uses, held in BDDs, with the Emerson–Lei fixpoint for the fair states.
 //!
-//! A state is an assignment to one Boolean variable per formula `X g` of the
-//! closure: every `X g` subformula, and the expansion `X g` of every
-//! `F/G/U/R/W/M` subformula `g`. Letters are not part of the state: a state's
-//! future depends only on its `X` variables, so the letter is read on the edge
-//! that enters a state and has a single copy of variables. `sat(g)`, over the
-//! letter and the entered state, is `g` read through its expansion
-//! (`sat(a U b) = sat(b) | sat(a) & x[a U b]`, ...), and the transition
-//! relation is `⋀ x[g] <-> sat'(g)`, kept as a list of clusters for images and
-//! preimages with early quantification. Each eventuality `g` (`F`, `U`, `M`)
-//! gives the fairness set `!sat(g) | sat(goal)`.
+//! A passing verification is an unsatisfiable formula, and then every state
+//! must be ruled out. In behavior-tree obligations the states are sets of
+//! independent facts: the explicit engine enumerates 2^n of them, a BDD holds
+//! them in a few hundred nodes (see "Measurements").
 //!
-//! The formula is satisfiable iff some initial state is fair: the fair states
-//! are the Emerson–Lei greatest fixpoint `νZ. ⋀_i EX E[Z U (Z ∧ J_i)]`, started
-//! from the reachable states.
+//! # The tableau
+//!
+//! *State variables.* One Boolean variable `x[g]`, read "`X g` holds", for
+//! every subformula `X g` and for every `F/G/U/R/W/M` subformula `g` (its
+//! expansion `X g`). Propositions and Boolean combinations need none, nor
+//! does `g` in a top-level conjunct `G g` (below).
+//!
+//! *Letters on edges.* A state's future depends only on its `x` variables,
+//! never on the letter read in it, so the letter is not part of the state: it
+//! is read on the edge that enters a state. A proposition therefore has one
+//! variable, not a current and a next copy, and sets of states never
+//! mention propositions.
+//!
+//! *`sat(g)`*, over a letter and the state it enters, reads `g` through its
+//! expansion: `sat(p) = p`, `sat(X g) = x[g]`,
+//! `sat(a U b) = sat(b) | sat(a) & x[a U b]`,
+//! `sat(a R b) = sat(b) & (sat(a) | x[a R b])`, and alike for `F`, `G` (as
+//! `true U`, `false R`), `W` (as `U`) and `M` (as `R`).
+//!
+//! *Transition relation:* `⋀_g (x[g] <-> sat'(g))` from the current copy to
+//! the letter and next copy, and `sat'(φ)` for each top-level conjunct `G φ`:
+//! an invariant of every entered state instead of a state variable that
+//! would be true in every reachable state. It stays partitioned: conjuncts
+//! are merged in the order of their top variables while a cluster stays under
+//! [`Config::cluster_nodes`] nodes, and each cluster carries the cube of the
+//! variables no later cluster mentions, so images and preimages (relational
+//! products, [`Manager::and_exists`]) quantify every variable right after its
+//! last cluster.
+//!
+//! *Initial states:* `sat(f)` at position 0 (invariants included), letters
+//! quantified. *Fairness:* one set per eventuality `g` (`F b`, `a U b` with
+//! goal `b`; `a M b` with goal `a & b`): `!sat(g) | sat(goal)`, checked on the
+//! letter and the state that an edge enters.
+//!
+//! # Deciding
+//!
+//! 1. Reachable states: breadth-first images from the initial states, each
+//!    image of the new states only.
+//! 2. Fair states: the Emerson–Lei greatest fixpoint
+//!    `νZ. ⋀_i EX E[Z U (Z ∧ J_i)]`, from the reachable states. For each
+//!    fairness set in turn, `Z` becomes its states with a path of one edge or
+//!    more inside `Z` that enters `Z` by an edge in `J_i` (a least fixpoint of
+//!    preimages of the new states only, stopped early once it is all of `Z`);
+//!    rounds go on until every set in a row leaves `Z` unchanged.
+//! 3. Satisfiable iff an initial state is fair. `Z` only shrinks, so the
+//!    fixpoint stops as soon as it holds no initial state: sticky and patrol
+//!    end that way, before the full fixpoint.
+//!
+//! A top-level disjunction is decided one disjunct at a time (smallest
+//! first, stopping at the first satisfiable one), each with its own tableau:
+//! the product tableau of all disjuncts tracks every disjunct's obligations
+//! at once, and its reachable set can be everything: lines 2899 and 2901 of
+//! the labelled corpus, negated behavior-tree specifications `!(c & …)`,
+//! take 0.54 s and 11.3 s as one tableau, 0.1 ms each split
+//! ([`Config::split_disjunctions`]).
+//!
+//! # Witnesses
+//!
+//! From an initial fair state, a cycle is attempted: for the fairness sets not
+//! yet visited, a breadth-first search forward inside the fair states, layer
+//! by layer, to the nearest edge into one of them, walked back through the
+//! layers to a concrete path; then a search back to the state the attempt
+//! started from. If that state cannot be reached again, the attempt ended in
+//! a lower strongly connected component of the fair states; the path so far
+//! becomes part of the prefix and the attempt starts again from its end (as
+//! NuSMV iterates). Every fair state has a fair path inside the fair states,
+//! so every search succeeds, and the descent through components ends. Letters
+//! are chosen on each edge (with the fairness set where one is aimed for);
+//! the lasso is over the store's proposition indices, and `satisfiable_with`
+//! checks it with the lasso evaluator like any witness.
+//!
+//! # Variable order
+//!
+//! Static, from the formula ([`Order::GroupsLast`]): one group per
+//! proposition, in the store's proposition order (the order of first
+//! occurrence for parsed text): the proposition's letter variable, then the
+//! state variables of subformulas whose last proposition (in that order) it
+//! is, children before parents. Each state variable's current and next copies
+//! are adjacent, so renaming between them preserves the order. The
+//! measurements that chose it (release build, median of 3; the corpus is
+//! `../shared/ltl/labelled.tsv`, 3038 formulas):
+//!
+//! | order | sticky(16) | sticky(64) | patrol(8) | patrol(32) | corpus |
+//! |---|---|---|---|---|---|
+//! | `GroupsLast` (default) | 1.4 ms | 28 ms | 8.6 ms | 325 ms | 1.12 s |
+//! | `Groups`: multi-proposition variables first | 1.1 ms | 30 ms | 8.8 ms | 319 ms | 10.7 s |
+//! | `Dfs`: first visit in the formula | > 10 s | > 10 s | 1017 ms | > 10 s | 2.02 s |
+//!
+//! Grouping is what matters for the families: `G ⋀ (d_i -> X d_i)` is linear
+//! with `x[d_i]` next to `d_i` and exponential when the store's operand order
+//! (sorted by content hash, unrelated to `i`) scatters them, which is what the
+//! depth-first order does. Where a subformula spans several propositions
+//! decides the corpus: with those variables at the top of the order, line
+//! 2902 (a behavior tree with eight `F(d & F a_i)`) alone takes 5.7 s; in
+//! the group of their last proposition, 0.13 s.
+//!
+//! # Measurements
+//!
+//! The other choices, on the same runs:
+//!
+//! | configuration | sticky(16) | sticky(64) | patrol(8) | patrol(32) | corpus |
+//! |---|---|---|---|---|---|
+//! | default | 1.4 ms | 28 ms | 8.6 ms | 325 ms | 1.12 s |
+//! | `Relation::Implies` (`x -> sat'`) | 8.2 ms | 2216 ms | 8.5 ms | 342 ms | 1.09 s |
+//! | no invariants (`G φ` as a state variable) | 3.7 ms | 98 ms | 17 ms | 601 ms | 2.44 s |
+//! | no clustering (`cluster_nodes = 1`) | 1.9 ms | 126 ms | 42 ms | 4783 ms | 2.46 s |
+//! | `cluster_nodes = 1000` | 1.2 ms | 29 ms | 10.5 ms | 413 ms | 1.13 s |
+//! | no disjunct splitting | (no top-level disjunction) | | | | 13.0 s |
+//!
+//! Clustering stops paying at 5000 nodes, where patrol(32)'s relation is one
+//! cluster (308 ms; 1000 nodes: 413 ms). `<->` keeps the reachable states exact: with `->` every subset of
+//! obligations is a state, and the fixpoint needs 6113 preimages on
+//! sticky(64) instead of 191. Other things tried and left out: simplifying
+//! frontiers against the visited states (Coudert–Madre restrict) changed no
+//! frontier, they are a few hundred nodes; conjoining the restricting set
+//! into the relational product doubled patrol(32); processing fairness sets
+//! in reverse order halves patrol (231 ms) but doubles sticky(64) (56 ms)
+//! and slows the corpus (1.35 s); a sweep alternating direction, sets
+//! ordered by distance from the root, and iterating each set to its own
+//! fixpoint were no better. What is left is the BDD package: nearly all the
+//! time is in the hash tables of its unique table and caches.
+//!
+//! # Bounds
+//!
+//! The manager gets `budget.max_bdd_nodes` as its node limit, and an
+//! interrupt that polls `budget.check_time()` every few thousand node
+//! requests, so a deadline or a cancellation also ends a single long
+//! operation; every fixpoint loop checks the budget as well. A run ends with
+//! `NodeLimit`, `Timeout` or `Cancelled`, never by exhausting memory.
 
 use super::limits::Budget;
 use super::{DecideError, Engine, Stats};
@@ -96,6 +216,8 @@ pub struct Config {
     /// Conjuncts of the transition relation are merged while the merged BDD
     /// stays under this many nodes.
     pub cluster_nodes: usize,
+    /// A top-level disjunction is decided one disjunct at a time.
+    pub split_disjunctions: bool,
 }
 
 impl Default for Config {
@@ -104,7 +226,8 @@ impl Default for Config {
             order: Order::GroupsLast,
             relation: Relation::Iff,
             invariants: true,
-            cluster_nodes: 1000,
+            cluster_nodes: 5000,
+            split_disjunctions: true,
         }
     }
 }
@@ -120,7 +243,7 @@ fn run(
     // tableau of its own, smallest first, instead of one product tableau that
     // tracks the obligations of all of them at once.
     let mut disjuncts = match store.node(f) {
-        Node::Or(xs) => xs.to_vec(),
+        Node::Or(xs) if config.split_disjunctions => xs.to_vec(),
         _ => vec![f],
     };
     disjuncts.sort_by_key(|&g| (store.size(g), g));
@@ -686,7 +809,8 @@ impl<'a> Model<'a> {
         let first = self.pre(goal)?;
         let mut v = self.mgr.and(first, z)?;
         let mut frontier = v;
-        while !frontier.is_false() {
+        // `v` never leaves `z`: once it is all of `z`, nothing can be added.
+        while !frontier.is_false() && v != z {
             self.budget.check_time()?;
             let fnext = self.next_copy(frontier)?;
             let p = self.pre(fnext)?;
@@ -962,6 +1086,7 @@ mod tests {
                             relation,
                             invariants,
                             cluster_nodes,
+                            split_disjunctions: cluster_nodes == 1,
                         });
                         for &(src, sat) in CASES {
                             assert_eq!(decide(&engine, src).is_sat(), sat, "{src}");
