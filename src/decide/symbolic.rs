@@ -143,7 +143,10 @@ use crate::bdd::{Bdd, Manager, Var};
 use crate::ltl::{F, Lasso, Node, Store};
 use rustc_hash::{FxHashMap, FxHashSet};
 
-/// The symbolic engine with its default configuration.
+/// The symbolic engine with its default configuration. Its [`Stats`]:
+/// `states` counts reachable tableau states (saturating; summed over
+/// disjuncts), `edges` counts images and preimages, `bdd_nodes` is the
+/// largest node count of a manager.
 pub struct Symbolic;
 
 impl Engine for Symbolic {
@@ -383,7 +386,13 @@ impl<'a> Model<'a> {
         // children before parents by depth.
         needs.sort_by_key(|&h| store.depth(h));
 
-        let mut aps: Vec<u32> = roots.iter().flat_map(|&r| store.aps_of(r)).collect();
+        let mut aps: Vec<u32> = visit_order
+            .iter()
+            .filter_map(|&g| match store.node(g) {
+                Node::Ap(p) => Some(*p),
+                _ => None,
+            })
+            .collect();
         aps.sort_unstable();
         aps.dedup();
 
@@ -397,13 +406,28 @@ impl<'a> Model<'a> {
             Order::Groups | Order::GroupsLast => {
                 let position: FxHashMap<u32, usize> =
                     aps.iter().enumerate().map(|(i, &p)| (p, i)).collect();
+                // The first and last proposition of each subformula, in that
+                // order, bottom-up.
+                let mut span: FxHashMap<F, (usize, usize)> = FxHashMap::default();
+                for &g in &visit_order {
+                    let range = match store.node(g) {
+                        Node::Ap(p) => Some((position[p], position[p])),
+                        node => store
+                            .children_of(node)
+                            .iter()
+                            .filter_map(|c| span.get(c).copied())
+                            .reduce(|(a, b), (c, d)| (a.min(c), b.max(d))),
+                    };
+                    if let Some(r) = range {
+                        span.insert(g, r);
+                    }
+                }
                 let mut groups: Vec<Vec<F>> = vec![Vec::new(); aps.len()];
                 let mut top = Vec::new();
                 for &h in &needs {
-                    let support = store.aps_of(h);
-                    let last = support.iter().map(|p| position[p]).max();
-                    match (config.order, support.len(), last) {
-                        (_, 1, Some(i)) | (Order::GroupsLast, _, Some(i)) => groups[i].push(h),
+                    match (config.order, span.get(&h).copied()) {
+                        (Order::GroupsLast, Some((_, last))) => groups[last].push(h),
+                        (_, Some((first, last))) if first == last => groups[last].push(h),
                         _ => top.push(h),
                     }
                 }
@@ -472,6 +496,8 @@ impl<'a> Model<'a> {
             }
         }
 
+        model.compute_sat(&visit_order)?;
+
         // The relation: one conjunct per state variable, one per invariant.
         let mut parts: Vec<Bdd> = Vec::new();
         for (k, &h) in state_formulas.iter().enumerate() {
@@ -526,65 +552,77 @@ impl<'a> Model<'a> {
     }
 
     /// `sat(g)`: the states (with the letter entering them) where `g` holds by
-    /// the tableau's reading, over letter and next-copy variables.
-    fn sat(&mut self, g: F) -> Result<Bdd, DecideError> {
-        if let Some(&b) = self.sat_memo.get(&g) {
-            return Ok(b);
-        }
-        let node = self.store.node(g).clone();
-        let r = match node {
-            Node::True => Bdd::TRUE,
-            Node::False => Bdd::FALSE,
-            Node::Ap(p) => {
-                let v = self.letter_var(p)?;
-                self.mgr.var(v)?
+    /// the tableau's reading, over letter and next-copy variables; computed
+    /// for every subformula by [`Model::compute_sat`].
+    fn sat(&self, g: F) -> Result<Bdd, DecideError> {
+        self.sat_memo
+            .get(&g)
+            .copied()
+            .ok_or_else(|| DecideError::Internal("subformula outside the closure".into()))
+    }
+
+    /// `sat` of every formula of `order`, children before parents (bottom-up,
+    /// without recursion: formulas can be deep).
+    fn compute_sat(&mut self, order: &[F]) -> Result<(), DecideError> {
+        for &g in order {
+            if self.sat_memo.contains_key(&g) {
+                continue;
             }
-            Node::Not(a) => match *self.store.node(a) {
+            let node = self.store.node(g).clone();
+            let r = match node {
+                Node::True => Bdd::TRUE,
+                Node::False => Bdd::FALSE,
                 Node::Ap(p) => {
                     let v = self.letter_var(p)?;
-                    self.mgr.nvar(v)?
+                    self.mgr.var(v)?
                 }
-                _ => return Err(not_nnf()),
-            },
-            Node::And(xs) => {
-                let mut acc = Bdd::TRUE;
-                for &x in xs.iter() {
-                    let s = self.sat(x)?;
-                    acc = self.mgr.and(acc, s)?;
+                Node::Not(a) => match *self.store.node(a) {
+                    Node::Ap(p) => {
+                        let v = self.letter_var(p)?;
+                        self.mgr.nvar(v)?
+                    }
+                    _ => return Err(not_nnf()),
+                },
+                Node::And(xs) => {
+                    let mut acc = Bdd::TRUE;
+                    for &x in xs.iter() {
+                        let s = self.sat(x)?;
+                        acc = self.mgr.and(acc, s)?;
+                    }
+                    acc
                 }
-                acc
-            }
-            Node::Or(xs) => {
-                let mut acc = Bdd::FALSE;
-                for &x in xs.iter() {
-                    let s = self.sat(x)?;
-                    acc = self.mgr.or(acc, s)?;
+                Node::Or(xs) => {
+                    let mut acc = Bdd::FALSE;
+                    for &x in xs.iter() {
+                        let s = self.sat(x)?;
+                        acc = self.mgr.or(acc, s)?;
+                    }
+                    acc
                 }
-                acc
-            }
-            Node::Next(a) => self.next_of(a)?,
-            Node::Finally(b) => {
-                let (sb, x) = (self.sat(b)?, self.next_of(g)?);
-                self.mgr.or(sb, x)?
-            }
-            Node::Globally(a) => {
-                let (sa, x) = (self.sat(a)?, self.next_of(g)?);
-                self.mgr.and(sa, x)?
-            }
-            Node::Until(a, b) | Node::WeakUntil(a, b) => {
-                let (sa, sb, x) = (self.sat(a)?, self.sat(b)?, self.next_of(g)?);
-                let wait = self.mgr.and(sa, x)?;
-                self.mgr.or(sb, wait)?
-            }
-            Node::Release(a, b) | Node::StrongRelease(a, b) => {
-                let (sa, sb, x) = (self.sat(a)?, self.sat(b)?, self.next_of(g)?);
-                let stop = self.mgr.or(sa, x)?;
-                self.mgr.and(sb, stop)?
-            }
-            Node::Xor(..) | Node::Implies(..) | Node::Equiv(..) => return Err(not_nnf()),
-        };
-        self.sat_memo.insert(g, r);
-        Ok(r)
+                Node::Next(a) => self.next_of(a)?,
+                Node::Finally(b) => {
+                    let (sb, x) = (self.sat(b)?, self.next_of(g)?);
+                    self.mgr.or(sb, x)?
+                }
+                Node::Globally(a) => {
+                    let (sa, x) = (self.sat(a)?, self.next_of(g)?);
+                    self.mgr.and(sa, x)?
+                }
+                Node::Until(a, b) | Node::WeakUntil(a, b) => {
+                    let (sa, sb, x) = (self.sat(a)?, self.sat(b)?, self.next_of(g)?);
+                    let wait = self.mgr.and(sa, x)?;
+                    self.mgr.or(sb, wait)?
+                }
+                Node::Release(a, b) | Node::StrongRelease(a, b) => {
+                    let (sa, sb, x) = (self.sat(a)?, self.sat(b)?, self.next_of(g)?);
+                    let stop = self.mgr.or(sa, x)?;
+                    self.mgr.and(sb, stop)?
+                }
+                Node::Xor(..) | Node::Implies(..) | Node::Equiv(..) => return Err(not_nnf()),
+            };
+            self.sat_memo.insert(g, r);
+        }
+        Ok(())
     }
 
     fn letter_var(&self, ap: u32) -> Result<Var, DecideError> {
@@ -772,19 +810,24 @@ impl<'a> Model<'a> {
     /// the letter that entered it, so the fairness set is checked on the letter
     /// and state an edge enters.
     fn fair_states(&mut self, reach: Bdd) -> Result<Bdd, DecideError> {
-        let sets: Vec<Bdd> = if self.fair.is_empty() {
-            vec![Bdd::TRUE]
-        } else {
-            self.fair.clone()
-        };
+        // Each round trims the states without an infinite path inside `z`
+        // (`νY. z ∧ EX Y`) before the fairness sets. Fair states survive it,
+        // so the fixpoint is the same; without it, states whose obligations
+        // die out after k steps (`X^k a` under `G !a`) go one layer per round,
+        // each round a backward search as deep as the formula.
+        let mut steps: Vec<Option<Bdd>> = vec![None];
+        steps.extend(self.fair.iter().copied().map(Some));
         let mut z = reach;
-        // Fairness sets in a row that left `z` unchanged: when all have, `z`
-        // is the fixpoint.
+        // Steps in a row that left `z` unchanged: when all have, `z` is the
+        // fixpoint.
         let mut stable = 0;
         let mut i = 0;
-        while stable < sets.len() {
+        while stable < steps.len() {
             self.budget.check_time()?;
-            let v = self.reach_fair_set(z, sets[i])?;
+            let v = match steps[i] {
+                None => self.trim(z)?,
+                Some(j) => self.reach_fair_set(z, j)?,
+            };
             if v == z {
                 stable += 1;
             } else {
@@ -796,9 +839,24 @@ impl<'a> Model<'a> {
                     return Ok(Bdd::FALSE);
                 }
             }
-            i = (i + 1) % sets.len();
+            i = (i + 1) % steps.len();
         }
         Ok(z)
+    }
+
+    /// `νY. z ∧ EX Y`: the states of `z` with an infinite path inside `z`.
+    fn trim(&mut self, z: Bdd) -> Result<Bdd, DecideError> {
+        let mut y = z;
+        loop {
+            self.budget.check_time()?;
+            let yn = self.next_copy(y)?;
+            let p = self.pre(yn)?;
+            let next = self.mgr.and(p, y)?;
+            if next == y {
+                return Ok(y);
+            }
+            y = next;
+        }
     }
 
     /// `Z ∧ EX E[Z U (Z ∧ J)]`: the states of `z` from which a path of one
@@ -1110,6 +1168,32 @@ mod tests {
         assert!(lasso.prefix.len() >= 3, "{lasso:?}");
         assert!(lasso.cycle.len() >= 2, "b and !b both recur: {lasso:?}");
         assert!(evaluate(&s, f, &lasso));
+    }
+
+    #[test]
+    fn deep_formulas_are_fine() {
+        // X^300 a with G !a (unsatisfiable) and with F G !a (satisfiable, by a
+        // lasso whose prefix is the whole chain).
+        let mut s = Store::new();
+        let a = s.ap("a");
+        let mut chain = a;
+        for _ in 0..300 {
+            chain = s.next(chain);
+        }
+        let na = s.not(a);
+        let never = s.globally(na);
+        let unsat = s.and2(chain, never);
+        let eventually = s.finally(never);
+        let sat = s.and2(chain, eventually);
+        let limits = Limits::default();
+        let outcome = satisfiable_with(&Symbolic, &mut s, unsat, &limits).unwrap();
+        assert!(!outcome.verdict.is_sat());
+        let outcome = satisfiable_with(&Symbolic, &mut s, sat, &limits).unwrap();
+        let Verdict::Sat(lasso) = outcome.verdict else {
+            panic!("satisfiable")
+        };
+        assert!(lasso.len() > 300);
+        assert!(evaluate(&s, sat, &lasso));
     }
 
     #[test]
