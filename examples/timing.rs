@@ -1,37 +1,45 @@
-use btltl::decide::{Limits, satisfiable};
+//! Total and median time per formula of a `label<TAB>formula` file, per engine,
+//! with the slowest formulas: `cargo run --release --example timing -- FILE
+//! [explicit|symbolic|portfolio]`.
+
+use btltl::decide::{EngineChoice, Limits, satisfiable};
 use btltl::ltl::{Store, parse};
 use std::time::Instant;
+
 fn main() {
-    let path = std::env::args().nth(1).unwrap();
-    let text = std::fs::read_to_string(path).unwrap();
+    let path = std::env::args().nth(1).expect("a label<TAB>formula file");
+    let engine = match std::env::args().nth(2).as_deref() {
+        Some("explicit") => EngineChoice::Explicit,
+        Some("symbolic") => EngineChoice::Symbolic,
+        _ => EngineChoice::Portfolio,
+    };
+    let limits = Limits {
+        engine,
+        ..Limits::default()
+    };
+    let text = std::fs::read_to_string(path).expect("readable");
     let mut times = vec![];
     let total = Instant::now();
     for line in text.lines() {
-        let (_, formula) = line.split_once('\t').unwrap();
+        let Some((_, formula)) = line.split_once('\t') else {
+            continue;
+        };
         let mut s = Store::new();
-        let f = parse(&mut s, formula).unwrap();
+        let f = parse(&mut s, formula).expect("parses");
         let t = Instant::now();
-        let o = satisfiable(&mut s, f, &Limits::default()).unwrap();
-        times.push((
-            t.elapsed().as_secs_f64() * 1e3,
-            o.stats.states,
-            o.stats.edges,
-            o.stats.bdd_nodes,
-            formula.to_string(),
-        ));
+        let o = satisfiable(&mut s, f, &limits).expect("decided");
+        times.push((t.elapsed().as_secs_f64() * 1e3, o.stats.engine, formula.to_string()));
     }
-    eprintln!("total {:?}", total.elapsed());
-    times.sort_by(|a, b| b.0.partial_cmp(&a.0).unwrap());
-    let med = times[times.len() / 2].0;
-    eprintln!("median {med:.3} ms");
-    for t in times.iter().take(15) {
-        eprintln!(
-            "{:9.1} ms st={} ed={} bdd={} {}",
-            t.0,
-            t.1,
-            t.2,
-            t.3,
-            &t.4[..t.4.len().min(150)]
-        );
+    let total = total.elapsed();
+    times.sort_by(|a, b| b.0.partial_cmp(&a.0).expect("finite"));
+    let median = times[times.len() / 2].0;
+    println!(
+        "{engine:?}: {} formulas, total {:.3} s, median {:.4} ms",
+        times.len(),
+        total.as_secs_f64(),
+        median
+    );
+    for (ms, by, f) in times.iter().take(5) {
+        println!("{ms:9.1} ms  {by:<9} {}", &f[..f.len().min(110)]);
     }
 }
