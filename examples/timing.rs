@@ -28,7 +28,11 @@ fn main() {
         let f = parse(&mut s, formula).expect("parses");
         let t = Instant::now();
         let o = satisfiable(&mut s, f, &limits).expect("decided");
-        times.push((t.elapsed().as_secs_f64() * 1e3, o.stats.engine, formula.to_string()));
+        times.push((
+            t.elapsed().as_secs_f64() * 1e3,
+            o.stats.engine,
+            formula.to_string(),
+        ));
     }
     let total = total.elapsed();
     times.sort_by(|a, b| b.0.partial_cmp(&a.0).expect("finite"));

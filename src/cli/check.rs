@@ -1,6 +1,6 @@
 //! `btltl check`, `btltl verify` and `btltl behavior`.
 
-use super::{Format, Global};
+use super::{Format, Global, out, outln};
 use crate::behavior::Behavior;
 use crate::decide::Limits;
 use crate::lower::{self, Options};
@@ -39,9 +39,9 @@ fn report_plan(global: &Global, limits: &Limits, store: &Store, plan: &Plan) -> 
     let results = run_all(store, &plan.obligations, limits);
     match global.format {
         Format::Json | Format::Sarif => {
-            println!("{}", report::check::json(store, &results));
+            outln!("{}", report::check::json(store, &results));
         }
-        Format::Text => print!("{}", report::check::text(store, &results, global.quiet)),
+        Format::Text => out!("{}", report::check::text(store, &results, global.quiet)),
     }
     report::check::exit_code(&results)
 }
@@ -198,25 +198,25 @@ pub fn run_behavior(
         )
         .collect();
     match global.format {
-        Format::Json | Format::Sarif => println!(
+        Format::Json | Format::Sarif => outln!(
             "{}",
             json!({"tree": tree, "success": s, "failure": f, "guarantee": g,
                    "defaulted_leaves": defaulted, "abstractions": abstractions})
         ),
         Format::Text => {
-            println!("tree:      {tree}");
-            println!("success:   {s}");
-            println!("failure:   {f}");
-            println!("guarantee: {g}");
+            outln!("tree:      {tree}");
+            outln!("success:   {s}");
+            outln!("failure:   {f}");
+            outln!("guarantee: {g}");
             for d in &lowered.defaulted {
-                println!(
+                outln!(
                     "note: leaf {} has no contract; default over {}",
                     d.path,
                     d.propositions.join(", ")
                 );
             }
             for a in &lowered.abstractions {
-                println!(
+                outln!(
                     "note: {} {} is abstracted: {}; fresh {}",
                     a.id,
                     a.path,

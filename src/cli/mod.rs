@@ -3,6 +3,35 @@
 mod check;
 mod sat;
 
+/// Write to standard output; when the reader has gone away (`btltl ... | head`),
+/// stop quietly instead of panicking as `println!` would.
+fn write_out(args: std::fmt::Arguments<'_>) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_fmt(args) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: writing the output: {e}");
+        std::process::exit(crate::report::exit::NO_VERDICT);
+    }
+}
+
+/// `println!` through [`write_out`].
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::cli::write_out(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// `print!` through [`write_out`].
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::cli::write_out(format_args!($($arg)*))
+    };
+}
+use {out, outln};
+
 use crate::decide::{EngineChoice, Limits};
 use crate::report::exit;
 use clap::{Args, Parser, Subcommand, ValueEnum};

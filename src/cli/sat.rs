@@ -1,7 +1,7 @@
 //! `btltl sat` and `btltl entails`: one query from the arguments, or one per line
 //! of a file, decided in parallel and reported in input order.
 
-use super::{Format, Global};
+use super::{Format, Global, out, outln};
 use crate::decide::{DecideError, Limits, Outcome, Verdict, entails, satisfiable};
 use crate::ltl::{F, ParseError, Store, parse};
 use crate::report::{exit, lasso_json, lasso_table};
@@ -212,7 +212,7 @@ fn run_queries(
                 if batch {
                     v["line"] = json!(line);
                 }
-                println!("{v}");
+                outln!("{v}");
             }
             Format::Text => print_text(answer, is_entails, batch.then_some(line), global.quiet),
         }
@@ -277,15 +277,15 @@ fn print_text(answer: &Answer, is_entails: bool, line: Option<usize>, quiet: boo
             store,
             aps,
         } => {
-            println!("{at}{}", result_word(&outcome.verdict, is_entails));
+            outln!("{at}{}", result_word(&outcome.verdict, is_entails));
             if let (Verdict::Sat(lasso), false) = (&outcome.verdict, quiet) {
                 let what = if is_entails {
                     "counterexample (a word of LHS that violates RHS)"
                 } else {
                     "witness"
                 };
-                println!("{what}:");
-                print!("{}", lasso_table(store, aps, lasso));
+                outln!("{what}:");
+                out!("{}", lasso_table(store, aps, lasso));
             }
         }
         Answer::BadInput(msg) => eprintln!("{at}error: {msg}"),
