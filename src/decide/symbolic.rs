@@ -50,7 +50,11 @@
 //!    fairness set in turn, `Z` becomes its states with a path of one edge or
 //!    more inside `Z` that enters `Z` by an edge in `J_i` (a least fixpoint of
 //!    preimages of the new states only, stopped early once it is all of `Z`);
-//!    rounds go on until every set in a row leaves `Z` unchanged.
+//!    rounds go on until every set in a row leaves `Z` unchanged. Each round
+//!    starts by trimming `Z` to its states with an infinite path inside `Z`
+//!    (`νY. Z ∧ EX Y`), which every fair state has: dead ends then go in one
+//!    cheap pass instead of one layer per round (`X^300 a & F G !a`: node
+//!    limit after 37 s without the trim, 0.5 s with it).
 //! 3. Satisfiable iff an initial state is fair. `Z` only shrinks, so the
 //!    fixpoint stops as soon as it holds no initial state: sticky and patrol
 //!    end that way, before the full fixpoint.
@@ -60,7 +64,7 @@
 //! the product tableau of all disjuncts tracks every disjunct's obligations
 //! at once, and its reachable set can be everything: lines 2899 and 2901 of
 //! the labelled corpus, negated behavior-tree specifications `!(c & …)`,
-//! take 0.54 s and 11.3 s as one tableau, 0.1 ms each split
+//! take 0.77 s and 14.9 s as one tableau, 0.1 ms each split
 //! ([`Config::split_disjunctions`]).
 //!
 //! # Witnesses
@@ -85,23 +89,30 @@
 //! occurrence for parsed text): the proposition's letter variable, then the
 //! state variables of subformulas whose last proposition (in that order) it
 //! is, children before parents. Each state variable's current and next copies
-//! are adjacent, so renaming between them preserves the order. The
-//! measurements that chose it (release build, median of 3; the corpus is
-//! `../shared/ltl/labelled.tsv`, 3038 formulas):
+//! are adjacent, so renaming between them preserves the order.
+//!
+//! The measurements that chose it, and the other choices below: release
+//! build, `examples/engines.rs --repeat 3` (median) and `examples/corpus.rs`
+//! on `../shared/ltl/labelled.tsv` (3038 formulas), on a 2-core machine
+//! shared with other builds (load 4 to 5; unloaded, the default runs
+//! sticky(64) in 23 ms and patrol(32) in 284 ms, median of 5):
 //!
 //! | order | sticky(16) | sticky(64) | patrol(8) | patrol(32) | corpus |
 //! |---|---|---|---|---|---|
-//! | `GroupsLast` (default) | 1.4 ms | 28 ms | 8.6 ms | 325 ms | 1.12 s |
-//! | `Groups`: multi-proposition variables first | 1.1 ms | 30 ms | 8.8 ms | 319 ms | 10.7 s |
-//! | `Dfs`: first visit in the formula | > 10 s | > 10 s | 1017 ms | > 10 s | 2.02 s |
+//! | `GroupsLast` (default) | 1.3 ms | 24 ms | 8.0 ms | 466 ms | 1.73 s |
+//! | `Groups`: multi-proposition variables first | 1.2 ms | 39 ms | 13.8 ms | 330 ms | 14.3 s |
+//! | `Dfs`: first visit in the formula | > 10 s | > 10 s | 1505 ms | > 10 s | 2.86 s |
 //!
-//! Grouping is what matters for the families: `G ⋀ (d_i -> X d_i)` is linear
+//! On sticky and patrol the two group orders are the same order (every state
+//! variable there mentions one proposition; node counts are identical): the
+//! differences in those columns are the machine's load. Grouping is what
+//! matters for the families: `G ⋀ (d_i -> X d_i)` is linear
 //! with `x[d_i]` next to `d_i` and exponential when the store's operand order
 //! (sorted by content hash, unrelated to `i`) scatters them, which is what the
 //! depth-first order does. Where a subformula spans several propositions
 //! decides the corpus: with those variables at the top of the order, line
-//! 2902 (a behavior tree with eight `F(d & F a_i)`) alone takes 5.7 s; in
-//! the group of their last proposition, 0.13 s.
+//! 2902 (a behavior tree with eight `F(d & F a_i)`) alone takes 7.5 s; in the
+//! group of their last proposition, 0.17 s.
 //!
 //! # Measurements
 //!
@@ -109,25 +120,30 @@
 //!
 //! | configuration | sticky(16) | sticky(64) | patrol(8) | patrol(32) | corpus |
 //! |---|---|---|---|---|---|
-//! | default | 1.4 ms | 28 ms | 8.6 ms | 325 ms | 1.12 s |
-//! | `Relation::Implies` (`x -> sat'`) | 8.2 ms | 2216 ms | 8.5 ms | 342 ms | 1.09 s |
-//! | no invariants (`G φ` as a state variable) | 3.7 ms | 98 ms | 17 ms | 601 ms | 2.44 s |
-//! | no clustering (`cluster_nodes = 1`) | 1.9 ms | 126 ms | 42 ms | 4783 ms | 2.46 s |
-//! | `cluster_nodes = 1000` | 1.2 ms | 29 ms | 10.5 ms | 413 ms | 1.13 s |
-//! | no disjunct splitting | (no top-level disjunction) | | | | 13.0 s |
+//! | default | 1.3 ms | 24 ms | 8.0 ms | 466 ms | 1.73 s |
+//! | `Relation::Implies` (`x -> sat'`) | 11.1 ms | 3534 ms | 13.3 ms | 488 ms | 1.49 s |
+//! | no invariants (`G φ` as a state variable) | 5.7 ms | 150 ms | 27.7 ms | 894 ms | 2.68 s |
+//! | no clustering (`cluster_nodes = 1`) | 2.1 ms | 132 ms | 58 ms | 7463 ms | 3.93 s |
+//! | `cluster_nodes = 1000` | 1.1 ms | 44 ms | 12.3 ms | 597 ms | 1.69 s |
+//! | no disjunct splitting | (no top-level disjunction) | | | | 17.4 s |
 //!
-//! Clustering stops paying at 5000 nodes, where patrol(32)'s relation is one
-//! cluster (308 ms; 1000 nodes: 413 ms). `<->` keeps the reachable states exact: with `->` every subset of
-//! obligations is a state, and the fixpoint needs 6113 preimages on
-//! sticky(64) instead of 191. Other things tried and left out: simplifying
-//! frontiers against the visited states (Coudert–Madre restrict) changed no
-//! frontier, they are a few hundred nodes; conjoining the restricting set
-//! into the relational product doubled patrol(32); processing fairness sets
-//! in reverse order halves patrol (231 ms) but doubles sticky(64) (56 ms)
-//! and slows the corpus (1.35 s); a sweep alternating direction, sets
-//! ordered by distance from the root, and iterating each set to its own
-//! fixpoint were no better. What is left is the BDD package: nearly all the
-//! time is in the hash tables of its unique table and caches.
+//! `<->` keeps the reachable states exact: with `->` every subset of
+//! obligations is a state, and the fixpoint needs 6178 preimages on
+//! sticky(64) instead of 193 (it is slightly faster on the corpus, whose
+//! formulas are small). Clustering stops paying at 5000 nodes, where
+//! patrol(32)'s relation is one cluster. Without splitting, lines 2901 and
+//! 2899 take 14.9 s and 0.77 s of the 17.4. Other things tried and left out:
+//! simplifying frontiers against the visited states (Coudert–Madre restrict)
+//! changed no frontier, they are a few hundred nodes; conjoining the
+//! restricting set into the relational product doubled patrol(32);
+//! processing fairness sets in reverse order halves patrol's preimages (257
+//! instead of 475) but doubles sticky(64)'s time and slows the corpus by a
+//! fifth (an earlier run: 231 against 317 ms, 56 against 28 ms, 1.35 against
+//! 1.09 s); a sweep
+//! alternating direction, sets ordered by distance from the root, iterating
+//! each set to its own fixpoint, and the letter after its group's state
+//! variables were no better. What is left is the BDD package: nearly all
+//! the time is in the hash tables of its unique table and caches.
 //!
 //! # Bounds
 //!
