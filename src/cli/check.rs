@@ -188,7 +188,11 @@ pub fn run_behavior(
         Err(e) => return print_input_errors(&e),
     };
     let b = lowered.behavior();
-    let [s, f, g] = [b.success, b.failure, b.guarantee].map(|x| store.to_text(x));
+    // Printed simplified: lowering leaves `p | !p` and the like behind.
+    let [s, f, g] = [b.success, b.failure, b.guarantee].map(|x| {
+        let simple = store.simplify(x);
+        store.to_text(simple)
+    });
     let defaulted: Vec<&str> = lowered.defaulted.iter().map(|d| d.path.as_str()).collect();
     let abstractions: Vec<serde_json::Value> = lowered
         .abstractions
