@@ -25,22 +25,6 @@ pub struct Portfolio {
 
 type Answer = (Result<Option<Lasso>, DecideError>, Stats);
 
-/// Map a witness over `local`'s propositions back to `store`'s.
-fn map_back(store: &Store, local: &Store, lasso: Lasso) -> Lasso {
-    let map = |letter: &Vec<u32>| -> Vec<u32> {
-        let mut l: Vec<u32> = letter
-            .iter()
-            .filter_map(|&p| store.ap_lookup(local.ap_name(p)))
-            .collect();
-        l.sort_unstable();
-        l
-    };
-    Lasso {
-        prefix: lasso.prefix.iter().map(map).collect(),
-        cycle: lasso.cycle.iter().map(map).collect(),
-    }
-}
-
 /// A budget that ends at `head` from now (or earlier, with the outer deadline),
 /// with a cancel flag of its own.
 fn head_budget(budget: &Budget, head: Duration) -> Budget {
@@ -113,7 +97,7 @@ impl Engine for Portfolio {
             match result {
                 Ok(answer) => {
                     cancel.store(true, Ordering::Relaxed);
-                    let answer = answer.map(|l| map_back(store, &local, l));
+                    let answer = answer.map(|l| l.translate(&local, store));
                     // Do not wait for the loser, but if it has already answered
                     // too, the two answers must agree.
                     while let Ok(((Ok(other), other_stats), _)) = rx.try_recv() {

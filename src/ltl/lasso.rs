@@ -34,6 +34,23 @@ impl Lasso {
         }
     }
 
+    /// The same word over the propositions of store `to`, for a lasso over the
+    /// propositions of `from` (matched by name; names `to` lacks are dropped).
+    pub fn translate(&self, from: &Store, to: &Store) -> Lasso {
+        let map = |letter: &Vec<u32>| -> Vec<u32> {
+            let mut l: Vec<u32> = letter
+                .iter()
+                .filter_map(|&p| to.ap_lookup(from.ap_name(p)))
+                .collect();
+            l.sort_unstable();
+            l
+        };
+        Lasso {
+            prefix: self.prefix.iter().map(map).collect(),
+            cycle: self.cycle.iter().map(map).collect(),
+        }
+    }
+
     /// Whether proposition `ap` holds at position `i`.
     pub fn holds(&self, i: usize, ap: u32) -> bool {
         self.letter(i).binary_search(&ap).is_ok()

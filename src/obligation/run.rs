@@ -80,20 +80,7 @@ fn decide_isolated(
     let outcome = satisfiable(&mut local, g, limits)?;
     Ok(match outcome.verdict {
         Verdict::Unsat => Verdict::Unsat,
-        Verdict::Sat(lasso) => {
-            let map = |letter: &Vec<u32>| -> Vec<u32> {
-                let mut l: Vec<u32> = letter
-                    .iter()
-                    .filter_map(|&p| store.ap_lookup(local.ap_name(p)))
-                    .collect();
-                l.sort_unstable();
-                l
-            };
-            Verdict::Sat(Lasso {
-                prefix: lasso.prefix.iter().map(map).collect(),
-                cycle: lasso.cycle.iter().map(map).collect(),
-            })
-        }
+        Verdict::Sat(lasso) => Verdict::Sat(lasso.translate(&local, store)),
     })
 }
 
