@@ -1,13 +1,26 @@
 //! Every verdict of `../shared/ltl/labelled.tsv` (Spot 2.12) must be ours too.
 
-use btltl::decide::{Limits, Verdict, satisfiable};
+use btltl::decide::{EngineChoice, Limits, Verdict, satisfiable};
 use btltl::ltl::{Store, parse};
 use std::time::Instant;
 
 const LABELLED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/ltl/labelled.tsv");
 
 #[test]
-fn labelled_corpus_agrees_with_spot() {
+fn labelled_corpus_agrees_with_spot_explicit_engine() {
+    agrees(EngineChoice::Explicit);
+}
+
+#[test]
+fn labelled_corpus_agrees_with_spot_portfolio() {
+    agrees(EngineChoice::Portfolio);
+}
+
+fn agrees(engine: EngineChoice) {
+    let limits = Limits {
+        engine,
+        ..Limits::default()
+    };
     let text = std::fs::read_to_string(LABELLED).expect("../shared/ltl/labelled.tsv is readable");
     let start = Instant::now();
     let mut disagreements = Vec::new();
@@ -26,7 +39,7 @@ fn labelled_corpus_agrees_with_spot() {
         let mut store = Store::new();
         let f = parse(&mut store, formula).unwrap_or_else(|e| panic!("line {}: {e}", n + 1));
         count += 1;
-        match satisfiable(&mut store, f, &Limits::default()) {
+        match satisfiable(&mut store, f, &limits) {
             Ok(outcome) => {
                 if outcome.verdict.is_sat() != expected {
                     disagreements.push(format!("line {}: {label} {formula}", n + 1));
@@ -39,7 +52,7 @@ fn labelled_corpus_agrees_with_spot() {
         }
     }
     eprintln!(
-        "labelled corpus: {count} formulas in {:.2?}, {} disagreements, {} errors",
+        "labelled corpus ({engine:?}): {count} formulas in {:.2?}, {} disagreements, {} errors",
         start.elapsed(),
         disagreements.len(),
         errors.len()
