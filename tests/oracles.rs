@@ -259,7 +259,7 @@ const X_FREE_CASES: &[(&str, bool)] = &[
     ("(a M b) & G !a", false),
     ("(a M b) & !b", false),
     ("a M b", true),
-    // W and M are rewritten by copying the smaller operand: both ways.
+    // W and M with compound operands on either side.
     ("((a U c) W b) & G !b", true),
     ("((a U c) W b) & G !b & FG !c", false),
     ("(a W (b & c)) & G !a & G !b", false),

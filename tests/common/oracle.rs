@@ -468,32 +468,21 @@ fn spin_ltl(store: &Store, f: F, names: &HashMap<u32, String>, out: &mut String)
         Node::Equiv(a, b) => binary(*a, " <-> ", *b, out)?,
         Node::Until(a, b) => binary(*a, " U ", *b, out)?,
         Node::Release(a, b) => binary(*a, " V ", *b, out)?,
-        // Each rewrite copies one operand; copy the smaller one (copying the
-        // right one of `!p W (p W (!p W (p W G!p)))` makes SPIN's translator run
-        // for minutes, copying the left one takes it 0.1 s).
-        Node::WeakUntil(a, b) if copy_left(store, *a, *b) => {
-            // a W b == (a U b) | G a
-            out.push('(');
-            binary(*a, " U ", *b, out)?;
-            out.push_str(") || []");
-            sub(*a, out)?;
-        }
+        // Each rewrite copies one operand. Copying the right one, as here, keeps
+        // one temporal operator; copying the left one instead ((a U b) | G a,
+        // (a R b) & F a) made SPIN's translator time out on more of the labelled
+        // formulas (24 against 14 of the 177 small ones with W or M, at 20 s),
+        // though it is much faster on right-nested chains like
+        // !p W (p W (!p W (p W G!p))).
+        // a W b == b R (a | b)
         Node::WeakUntil(a, b) => {
-            // a W b == b R (a | b)
             sub(*b, out)?;
             out.push_str(" V (");
             binary(*a, " || ", *b, out)?;
             out.push(')');
         }
-        Node::StrongRelease(a, b) if copy_left(store, *a, *b) => {
-            // a M b == (a R b) & F a
-            out.push('(');
-            binary(*a, " V ", *b, out)?;
-            out.push_str(") && <>");
-            sub(*a, out)?;
-        }
+        // a M b == b U (a & b)
         Node::StrongRelease(a, b) => {
-            // a M b == b U (a & b)
             sub(*b, out)?;
             out.push_str(" U (");
             binary(*a, " && ", *b, out)?;
@@ -501,11 +490,6 @@ fn spin_ltl(store: &Store, f: F, names: &HashMap<u32, String>, out: &mut String)
         }
     }
     Ok(())
-}
-
-/// Whether rewriting `a W b` or `a M b` should copy `a` rather than `b`.
-fn copy_left(store: &Store, a: F, b: F) -> bool {
-    store.size(a) <= store.size(b)
 }
 
 /// The Promela model: one global `v` whose low `n` bits are the propositions and
@@ -699,27 +683,12 @@ fn lbt_prefix(store: &Store, f: F, names: &HashMap<u32, String>, out: &mut Strin
         Node::Equiv(a, b) => op("e", &[*a, *b], out),
         Node::Until(a, b) => op("U", &[*a, *b], out),
         Node::Release(a, b) => op("V", &[*a, *b], out),
-        // As for SPIN, copy the smaller operand.
-        Node::WeakUntil(a, b) if copy_left(store, *a, *b) => {
-            // a W b == (a U b) | G a
-            out.push_str("| ");
-            op("U", &[*a, *b], out);
-            out.push(' ');
-            op("G", &[*a], out);
-        }
         Node::WeakUntil(a, b) => {
             // a W b == b V (a | b)
             out.push_str("V ");
             lbt_prefix(store, *b, names, out);
             out.push(' ');
             op("|", &[*a, *b], out);
-        }
-        Node::StrongRelease(a, b) if copy_left(store, *a, *b) => {
-            // a M b == (a V b) & F a
-            out.push_str("& ");
-            op("V", &[*a, *b], out);
-            out.push(' ');
-            op("F", &[*a], out);
         }
         Node::StrongRelease(a, b) => {
             // a M b == b U (a & b)
