@@ -271,6 +271,9 @@ const X_FREE_CASES: &[(&str, bool)] = &[
     ("(a M (b & c)) & G(a -> !b)", false),
     ("(a M (b & c)) & G(b <-> c)", true),
     ("!(a R b) & G b", false),
+    ("(a R b) & !b", false),
+    ("(a R b) & G !a & F !b", false),
+    ("(a R b) & G !a", true),
     ("(a -> b) & a & !b", false),
     ("(a <-> G b) & a & F !b", false),
 ];
