@@ -21,7 +21,7 @@ const LABELLED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/ltl/label
 
 /// Per formula, for the whole pipeline, in the default tests. A timeout is no
 /// answer, not a verdict.
-const TIMEOUT: Duration = Duration::from_secs(10);
+const TIMEOUT: Duration = Duration::from_secs(20);
 
 /// Per formula in the long (ignored) runs.
 const LONG_TIMEOUT: Duration = Duration::from_secs(30);
@@ -371,7 +371,9 @@ fn spin_agrees_with_spot_on_a_sample() {
         let cases = spin_cases(Some(SPIN_DEFAULT_SAMPLE));
         let tally = differential(spin_sat, &cases, TIMEOUT);
         report_stats();
-        check("spin (sample)", &tally, started, 5);
+        // SPIN's translator needs more than 20 s on about 3% of these formulas,
+        // more on a loaded machine.
+        check("spin (sample)", &tally, started, 10);
     }
 }
 
@@ -457,6 +459,35 @@ fn gba_emptiness() {
     ] {
         assert!(Gba::parse(bad).is_err(), "{bad:?} parsed");
     }
+}
+
+#[test]
+fn gba_accepted_words() {
+    let word = |text: &str| Gba::parse(text).unwrap().accepted_word().unwrap();
+    // 0 --t--> 1, 1 --p0--> 1: the word {} ({p0})^w.
+    let w = word("2 0  0 1 -1 1 t -1  1 0 -1 1 p0 -1").expect("nonempty");
+    assert_eq!((w.prefix, w.cycle), (vec![vec![]], vec![vec![0]]));
+    // Two sets met by states 1 and 2 only: the cycle must pass both.
+    let w = word(
+        "4 2  0 1 -1 1 p0 3 t -1  1 0 0 -1 2 ! p0 -1  2 0 1 -1 1 & p0 p1 -1  \
+         3 0 0 -1 3 t -1",
+    )
+    .expect("nonempty");
+    // Whatever state the cycle starts from, the word unrolls to {p0} then
+    // {} and {p0, p1} alternately.
+    let unrolled: Vec<Vec<u32>> = w
+        .prefix
+        .iter()
+        .chain(w.cycle.iter().cycle())
+        .take(7)
+        .cloned()
+        .collect();
+    let (e, pp) = (vec![], vec![0, 1]);
+    assert_eq!(
+        unrolled,
+        vec![vec![0], e.clone(), pp.clone(), e.clone(), pp.clone(), e, pp]
+    );
+    assert_eq!(word("2 1  0 1 -1 1 t -1  1 0 -1 1 t -1"), None);
 }
 
 #[test]

@@ -14,14 +14,18 @@
 //! * [`lbt_sat`]: `lbt` translates the formula (prefix notation) into a
 //!   generalised Büchi automaton with acceptance on states; this module parses it
 //!   and checks emptiness itself (Tarjan's SCCs over the edges whose guard is
-//!   satisfiable). Covers `X`.
+//!   satisfiable). Covers `X`. lbt is not always right (on one labelled formula
+//!   its automaton accepts a word that is no model; it segfaults on variants of
+//!   that formula), so a "sat" is only given after the accepted word has been
+//!   checked by `btltl::ltl::evaluate` on the formula as written; a word that
+//!   fails the check is no answer. An "unsat" cannot be checked this way.
 //!
 //! A timeout, a crash or any output we do not recognise is "no answer" (`None`),
 //! never a verdict. Every call is counted; [`spin_stats`] and [`lbt_stats`] say how
 //! often there was no answer, and [`spin_notes`] / [`lbt_notes`] keep the first
 //! few reasons.
 
-use btltl::ltl::{F, Node, Store, parse};
+use btltl::ltl::{F, Lasso, Node, Store, evaluate, parse};
 use std::collections::HashMap;
 use std::fmt;
 use std::fs::{self, File};
@@ -714,7 +718,40 @@ fn lbt_decide(store: &Store, f: F, timeout: Duration) -> Decided {
         .map_err(|e| failed(format!("writing formula: {e}")))?;
     let text = step(dir, "lbt", &[], Some("formula.txt"), "gba.txt", deadline)?;
     let gba = Gba::parse(&text).map_err(|e| failed(format!("lbt output: {e}")))?;
-    gba.nonempty().map_err(failed)
+    let Some(word) = gba.accepted_word().map_err(failed)? else {
+        return Ok(false);
+    };
+    // A "sat" is only given with a model: the accepted word, checked by the
+    // lasso evaluator on the formula as written.
+    let aps = store.aps_of(f);
+    let to_letter = |letter: &Vec<u32>| -> Result<Vec<u32>, (NoAnswer, String)> {
+        let mut on = letter
+            .iter()
+            .map(|&p| {
+                aps.get(p as usize)
+                    .copied()
+                    .ok_or_else(|| failed(format!("lbt's guard mentions p{p}")))
+            })
+            .collect::<Result<Vec<u32>, _>>()?;
+        on.sort_unstable();
+        Ok(on)
+    };
+    let lasso = Lasso {
+        prefix: word
+            .prefix
+            .iter()
+            .map(to_letter)
+            .collect::<Result<_, _>>()?,
+        cycle: word.cycle.iter().map(to_letter).collect::<Result<_, _>>()?,
+    };
+    if evaluate(store, f, &lasso) {
+        Ok(true)
+    } else {
+        Err(failed(format!(
+            "the word lbt's automaton accepts is no model: {:?} ({:?})^w",
+            word.prefix, word.cycle
+        )))
+    }
 }
 
 /// A guard on a transition: a Boolean function of the propositions `p<N>`.
@@ -752,9 +789,10 @@ impl Gate {
         }
     }
 
-    /// Some letter satisfies the guard (by trying all valuations of the
-    /// propositions it mentions; lbt's guards are short conjunctions).
-    pub fn satisfiable(&self) -> Result<bool, String> {
+    /// A letter satisfying the guard, as the propositions it makes true (by
+    /// trying all valuations of the propositions it mentions; lbt's guards are
+    /// short conjunctions).
+    pub fn witness(&self) -> Result<Option<Vec<u32>>, String> {
         let mut aps = Vec::new();
         self.propositions(&mut aps);
         aps.sort_unstable();
@@ -768,10 +806,22 @@ impl Gate {
                 letter.insert(*ap, mask >> bit & 1 == 1);
             }
             if self.eval(&letter) {
-                return Ok(true);
+                let mut on: Vec<u32> = aps
+                    .iter()
+                    .enumerate()
+                    .filter(|&(bit, _)| mask >> bit & 1 == 1)
+                    .map(|(_, &ap)| ap)
+                    .collect();
+                on.sort_unstable();
+                return Ok(Some(on));
             }
         }
-        Ok(false)
+        Ok(None)
+    }
+
+    /// Some letter satisfies the guard.
+    pub fn satisfiable(&self) -> Result<bool, String> {
+        Ok(self.witness()?.is_some())
     }
 }
 
@@ -915,36 +965,125 @@ impl Gba {
     /// from the initial state over satisfiable guards, with a cycle, meeting every
     /// acceptance set.
     pub fn nonempty(&self) -> Result<bool, String> {
+        Ok(self.accepted_word()?.is_some())
+    }
+
+    /// An accepted word `prefix · cycle^ω`, each letter the lbt propositions
+    /// (`p<N>`, by `N`) it makes true; `None` when the language is empty.
+    pub fn accepted_word(&self) -> Result<Option<Word>, String> {
         let Some(initial) = self.initial else {
-            return Ok(false);
+            return Ok(None);
         };
-        let mut succ = Vec::with_capacity(self.edges.len());
+        // Edges with a satisfiable guard, each with one letter that takes it.
+        let mut succ: Vec<Vec<(usize, Vec<u32>)>> = Vec::with_capacity(self.edges.len());
         for out in &self.edges {
             let mut next = Vec::new();
             for (target, gate) in out {
-                if gate.satisfiable()? {
-                    next.push(*target);
+                if let Some(letter) = gate.witness()? {
+                    next.push((*target, letter));
                 }
             }
             succ.push(next);
         }
-        for scc in sccs_reachable_from(initial, &succ) {
-            let cyclic = scc.len() > 1 || succ[scc[0]].contains(&scc[0]);
+        let targets: Vec<Vec<usize>> = succ
+            .iter()
+            .map(|out| out.iter().map(|(t, _)| *t).collect())
+            .collect();
+        for scc in sccs_reachable_from(initial, &targets) {
+            let cyclic = scc.len() > 1 || targets[scc[0]].contains(&scc[0]);
             if !cyclic {
                 continue;
             }
-            let mut met = vec![false; self.acceptance_sets];
+            // A member of each acceptance set, if the component meets them all.
+            let mut member = vec![None; self.acceptance_sets];
             for &s in &scc {
                 for &set in &self.sets[s] {
-                    met[set] = true;
+                    member[set].get_or_insert(s);
                 }
             }
-            if met.iter().all(|&m| m) {
-                return Ok(true);
+            let Some(members) = member.into_iter().collect::<Option<Vec<usize>>>() else {
+                continue;
+            };
+            let mut inside = vec![false; succ.len()];
+            for &s in &scc {
+                inside[s] = true;
+            }
+            let anywhere = |_: usize| true;
+            let within = |s: usize| inside[s];
+            let entry = scc[0];
+            let prefix = path(&succ, initial, |s| s == entry, anywhere)
+                .ok_or("no path into a reachable component")?;
+            // Round the component: through one member of every set, back to entry,
+            // over at least one edge.
+            let mut cycle = Vec::new();
+            let mut at = entry;
+            for m in members {
+                cycle.extend(
+                    path(&succ, at, |s| s == m, within)
+                        .ok_or("component not strongly connected")?,
+                );
+                at = m;
+            }
+            cycle.extend(
+                path(&succ, at, |s| s == entry, within)
+                    .ok_or("component not strongly connected")?,
+            );
+            if cycle.is_empty() {
+                let (next, letter) = succ[entry]
+                    .iter()
+                    .find(|(t, _)| inside[*t])
+                    .ok_or("cyclic component without an inner edge")?;
+                cycle.push(letter.clone());
+                cycle.extend(
+                    path(&succ, *next, |s| s == entry, within)
+                        .ok_or("component not strongly connected")?,
+                );
+            }
+            return Ok(Some(Word { prefix, cycle }));
+        }
+        Ok(None)
+    }
+}
+
+/// An ultimately periodic word; letters list the propositions that hold.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Word {
+    pub prefix: Vec<Vec<u32>>,
+    pub cycle: Vec<Vec<u32>>,
+}
+
+/// The letters along a shortest path (possibly empty) from `from` to a state
+/// satisfying `goal`, through states satisfying `allowed` (breadth first).
+fn path(
+    succ: &[Vec<(usize, Vec<u32>)>],
+    from: usize,
+    goal: impl Fn(usize) -> bool,
+    allowed: impl Fn(usize) -> bool,
+) -> Option<Vec<Vec<u32>>> {
+    let mut parent: Vec<Option<(usize, usize)>> = vec![None; succ.len()];
+    let mut seen = vec![false; succ.len()];
+    let mut queue = std::collections::VecDeque::from([from]);
+    seen[from] = true;
+    while let Some(s) = queue.pop_front() {
+        if goal(s) {
+            let mut letters = Vec::new();
+            let mut at = s;
+            while let Some((p, e)) = parent[at] {
+                letters.push(succ[p][e].1.clone());
+                at = p;
+            }
+            letters.reverse();
+            return Some(letters);
+        }
+        for (e, (t, _)) in succ[s].iter().enumerate() {
+            if !seen[*t] && allowed(*t) {
+                seen[*t] = true;
+                parent[*t] = Some((s, e));
+                queue.push_back(*t);
             }
         }
-        Ok(false)
     }
+    None
 }
 
 /// Tarjan's algorithm, iterative, over the states reachable from `root`.
