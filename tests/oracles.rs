@@ -320,6 +320,20 @@ fn lbt_decides_handmade_cases() {
     }
 }
 
+/// lbt's automaton for this unsatisfiable formula (labelled.tsv line 2361)
+/// accepts a word that is no model: the oracle must not say "sat".
+#[test]
+fn lbt_sat_needs_a_model() {
+    const WRONG_IN_LBT: &str = "((!(b & c) xor (a M 1)) xor ((a <-> Xb) W (a & Xa))) & \
+        !(((((a & X!b) | (!a & Xb)) M (!a | X!a)) & (((!b | !c) & G!a) | (b & c & Fa))) | \
+        ((((a & Xb) | (!a & X!b)) W (a & Xa)) & (((!b | !c) & Fa) | (b & c & G!a))))";
+    if tool_present("lbt", lbt_available()) {
+        let before = lbt_stats().failed;
+        assert_ne!(lbt_sat(WRONG_IN_LBT, TIMEOUT), Some(true));
+        assert!(lbt_stats().failed > before, "{:?}", lbt_notes());
+    }
+}
+
 #[test]
 fn a_timeout_is_no_answer() {
     if tool_present("spin", spin_available()) {
