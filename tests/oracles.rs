@@ -336,15 +336,23 @@ fn lbt_sat_needs_a_model() {
 
 #[test]
 fn a_timeout_is_no_answer() {
+    // No budget at all: nothing is started. A short one: the pipeline is killed
+    // (gcc alone takes longer than 50 ms on pan.c; lbt runs for seconds on this
+    // formula).
+    const SLOW_FOR_LBT: &str = "(Fa W F!a) W ((G(Gc W a) R c) xor (!((c R b) W b) R Gc))";
     if tool_present("spin", spin_available()) {
         let before = spin_stats().timed_out;
         assert_eq!(spin_sat("GF a & GF b", Duration::ZERO), None);
-        assert!(spin_stats().timed_out > before);
+        assert_eq!(spin_sat("GF a & GF b", Duration::from_millis(50)), None);
+        assert!(spin_stats().timed_out >= before + 2);
     }
     if tool_present("lbt", lbt_available()) {
         let before = lbt_stats().timed_out;
         assert_eq!(lbt_sat("GF a & GF b", Duration::ZERO), None);
-        assert!(lbt_stats().timed_out > before);
+        let started = Instant::now();
+        assert_eq!(lbt_sat(SLOW_FOR_LBT, Duration::from_millis(200)), None);
+        assert!(started.elapsed() < Duration::from_secs(5));
+        assert!(lbt_stats().timed_out >= before + 2);
     }
 }
 

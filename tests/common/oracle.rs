@@ -260,7 +260,8 @@ enum Ran {
 
 /// Run `program` in `dir` in its own process group, stdin from `stdin` (a file in
 /// `dir`) or empty, stdout to `out` and stderr to `out.err` (files in `dir`).
-/// Past `deadline` the whole group is killed.
+/// Past `deadline` the whole group is killed; it is not started at all if the
+/// deadline has passed already.
 fn run(
     dir: &Path,
     program: &str,
@@ -270,6 +271,9 @@ fn run(
     deadline: Instant,
 ) -> Result<Ran, (NoAnswer, String)> {
     use std::os::unix::process::CommandExt;
+    if Instant::now() >= deadline {
+        return Ok(Ran::TimedOut);
+    }
     let io = |e: std::io::Error| failed(format!("{program}: {e}"));
     let input = match stdin {
         Some(name) => Stdio::from(File::open(dir.join(name)).map_err(io)?),
