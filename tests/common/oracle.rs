@@ -1,8 +1,9 @@
 //! Independent LTL satisfiability oracles for differential testing: SPIN and lbt.
 //!
-//! Neither shares code with `btltl::decide`; they share only our parser (formulas
-//! arrive as Spot text and are translated from the parsed store), which the
-//! self-validation tests in `tests/oracles.rs` check against Spot's verdicts.
+//! Neither shares code with `btltl::decide`. They use our parser (formulas arrive
+//! as Spot text and are translated from the parsed store) and, for lbt's models,
+//! our lasso evaluator; the self-validation tests in `tests/oracles.rs` check the
+//! whole of each oracle against Spot's verdicts.
 //!
 //! * [`spin_sat`]: a Promela model whose single process picks an arbitrary letter
 //!   (a valuation of all propositions) at every step, forever, checked by
