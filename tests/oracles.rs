@@ -21,7 +21,7 @@ const LABELLED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/ltl/label
 
 /// Per formula, for the whole pipeline, in the default tests. A timeout is no
 /// answer, not a verdict.
-const TIMEOUT: Duration = Duration::from_secs(10);
+const TIMEOUT: Duration = Duration::from_secs(20);
 
 /// Per formula in the long (ignored) runs.
 const LONG_TIMEOUT: Duration = Duration::from_secs(30);
@@ -259,7 +259,7 @@ const X_FREE_CASES: &[(&str, bool)] = &[
     ("(a M b) & G !a", false),
     ("(a M b) & !b", false),
     ("a M b", true),
-    // W and M are rewritten by copying the smaller operand: both ways.
+    // W and M with compound operands on either side.
     ("((a U c) W b) & G !b", true),
     ("((a U c) W b) & G !b & FG !c", false),
     ("(a W (b & c)) & G !a & G !b", false),
@@ -271,6 +271,9 @@ const X_FREE_CASES: &[(&str, bool)] = &[
     ("(a M (b & c)) & G(a -> !b)", false),
     ("(a M (b & c)) & G(b <-> c)", true),
     ("!(a R b) & G b", false),
+    ("(a R b) & !b", false),
+    ("(a R b) & G !a & F !b", false),
+    ("(a R b) & G !a", true),
     ("(a -> b) & a & !b", false),
     ("(a <-> G b) & a & F !b", false),
 ];
@@ -317,19 +320,39 @@ fn lbt_decides_handmade_cases() {
     }
 }
 
+/// lbt's automaton for this unsatisfiable formula (labelled.tsv line 2361)
+/// accepts a word that is no model: the oracle must not say "sat".
+#[test]
+fn lbt_sat_needs_a_model() {
+    const WRONG_IN_LBT: &str = "((!(b & c) xor (a M 1)) xor ((a <-> Xb) W (a & Xa))) & \
+        !(((((a & X!b) | (!a & Xb)) M (!a | X!a)) & (((!b | !c) & G!a) | (b & c & Fa))) | \
+        ((((a & Xb) | (!a & X!b)) W (a & Xa)) & (((!b | !c) & Fa) | (b & c & G!a))))";
+    if tool_present("lbt", lbt_available()) {
+        let before = lbt_stats().failed;
+        assert_ne!(lbt_sat(WRONG_IN_LBT, TIMEOUT), Some(true));
+        assert!(lbt_stats().failed > before, "{:?}", lbt_notes());
+    }
+}
+
 #[test]
 fn a_timeout_is_no_answer() {
+    // No budget at all: nothing is started. A short one: the pipeline is killed
+    // (gcc alone takes longer than 50 ms on pan.c; lbt runs for seconds on this
+    // formula).
+    const SLOW_FOR_LBT: &str = "(Fa W F!a) W ((G(Gc W a) R c) xor (!((c R b) W b) R Gc))";
     if tool_present("spin", spin_available()) {
-        let before = spin_stats();
+        let before = spin_stats().timed_out;
         assert_eq!(spin_sat("GF a & GF b", Duration::ZERO), None);
-        let after = spin_stats();
-        assert!(after.timed_out + after.failed > before.timed_out + before.failed);
+        assert_eq!(spin_sat("GF a & GF b", Duration::from_millis(50)), None);
+        assert!(spin_stats().timed_out >= before + 2);
     }
     if tool_present("lbt", lbt_available()) {
-        let before = lbt_stats();
+        let before = lbt_stats().timed_out;
         assert_eq!(lbt_sat("GF a & GF b", Duration::ZERO), None);
-        let after = lbt_stats();
-        assert!(after.timed_out + after.failed > before.timed_out + before.failed);
+        let started = Instant::now();
+        assert_eq!(lbt_sat(SLOW_FOR_LBT, Duration::from_millis(200)), None);
+        assert!(started.elapsed() < Duration::from_secs(5));
+        assert!(lbt_stats().timed_out >= before + 2);
     }
 }
 
@@ -370,7 +393,9 @@ fn spin_agrees_with_spot_on_a_sample() {
         let cases = spin_cases(Some(SPIN_DEFAULT_SAMPLE));
         let tally = differential(spin_sat, &cases, TIMEOUT);
         report_stats();
-        check("spin (sample)", &tally, started, 15);
+        // SPIN's translator needs more than 20 s on about 3% of these formulas,
+        // more on a loaded machine.
+        check("spin (sample)", &tally, started, 10);
     }
 }
 
@@ -456,6 +481,35 @@ fn gba_emptiness() {
     ] {
         assert!(Gba::parse(bad).is_err(), "{bad:?} parsed");
     }
+}
+
+#[test]
+fn gba_accepted_words() {
+    let word = |text: &str| Gba::parse(text).unwrap().accepted_word().unwrap();
+    // 0 --t--> 1, 1 --p0--> 1: the word {} ({p0})^w.
+    let w = word("2 0  0 1 -1 1 t -1  1 0 -1 1 p0 -1").expect("nonempty");
+    assert_eq!((w.prefix, w.cycle), (vec![vec![]], vec![vec![0]]));
+    // Two sets met by states 1 and 2 only: the cycle must pass both.
+    let w = word(
+        "4 2  0 1 -1 1 p0 3 t -1  1 0 0 -1 2 ! p0 -1  2 0 1 -1 1 & p0 p1 -1  \
+         3 0 0 -1 3 t -1",
+    )
+    .expect("nonempty");
+    // Whatever state the cycle starts from, the word unrolls to {p0} then
+    // {} and {p0, p1} alternately.
+    let unrolled: Vec<Vec<u32>> = w
+        .prefix
+        .iter()
+        .chain(w.cycle.iter().cycle())
+        .take(7)
+        .cloned()
+        .collect();
+    let (e, pp) = (vec![], vec![0, 1]);
+    assert_eq!(
+        unrolled,
+        vec![vec![0], e.clone(), pp.clone(), e.clone(), pp.clone(), e, pp]
+    );
+    assert_eq!(word("2 1  0 1 -1 1 t -1  1 0 -1 1 t -1"), None);
 }
 
 #[test]
