@@ -1,7 +1,9 @@
-//! Every verdict of `../shared/ltl/labelled.tsv` (Spot 2.12) must be ours too.
+//! Every verdict of `../shared/ltl/labelled.tsv` (Spot 2.12) must be ours too,
+//! for each engine, and every witness passes the lasso check once more here,
+//! independently of `satisfiable`.
 
 use btltl::decide::{EngineChoice, Limits, Verdict, satisfiable};
-use btltl::ltl::{Store, parse};
+use btltl::ltl::{Store, evaluate, parse};
 use std::time::Instant;
 
 const LABELLED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/ltl/labelled.tsv");
@@ -9,6 +11,11 @@ const LABELLED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/ltl/label
 #[test]
 fn labelled_corpus_agrees_with_spot_explicit_engine() {
     agrees(EngineChoice::Explicit);
+}
+
+#[test]
+fn labelled_corpus_agrees_with_spot_symbolic_engine() {
+    agrees(EngineChoice::Symbolic);
 }
 
 #[test]
@@ -46,6 +53,7 @@ fn agrees(engine: EngineChoice) {
                 }
                 if let Verdict::Sat(lasso) = &outcome.verdict {
                     assert!(!lasso.cycle.is_empty());
+                    assert!(evaluate(&store, f, lasso), "line {}", n + 1);
                 }
             }
             Err(e) => errors.push(format!("line {}: {e}: {formula}", n + 1)),
