@@ -6,10 +6,13 @@
 //! model) → `lower` (tree → `behavior`, the algebra of the paper) → `obligation`
 //! (what must be proved) → `decide` (LTL satisfiability over `ltl` formulas and
 //! `bdd` Boolean functions) → `report` (text and JSON). `simulate` replays a word
-//! on a lowered tree tick by tick; `cli` is the command line over all of it.
+//! on a lowered tree tick by tick; `check` runs the whole pipeline for a
+//! project (with `store`, the content-addressed cache beside it); `cli` is the
+//! command line over all of it.
 
 pub mod bdd;
 pub mod behavior;
+pub mod check;
 pub mod cli;
 pub mod decide;
 pub mod lower;

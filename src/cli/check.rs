@@ -2,10 +2,11 @@
 
 use super::{Format, Global, out, outln};
 use crate::behavior::Behavior;
+use crate::check::{CheckOptions, check_project};
 use crate::decide::Limits;
 use crate::lower::{self, Options};
 use crate::ltl::{Store, parse};
-use crate::obligation::{Plan, plan_project, plan_verify, run_all};
+use crate::obligation::{ObligationResult, Plan, plan_verify, run_all};
 use crate::read::manifest::{ContractSet, Manifest, Project};
 use crate::report::{self, exit};
 use crate::source::InputErrors;
@@ -35,18 +36,22 @@ fn manifest_path(path: Option<&Path>) -> Result<PathBuf, String> {
         .ok_or_else(|| format!("no btltl.toml in {} or any parent folder", start.display()))
 }
 
-fn report_plan(global: &Global, limits: &Limits, store: &Store, plan: &Plan) -> i32 {
-    let results = run_all(store, &plan.obligations, limits);
+fn print_results(global: &Global, store: &Store, results: &[ObligationResult]) {
     match global.format {
         Format::Json | Format::Sarif => {
-            outln!("{}", report::check::json(store, &results));
+            outln!("{}", report::check::json(store, results));
         }
-        Format::Text => out!("{}", report::check::text(store, &results, global.quiet)),
+        Format::Text => out!("{}", report::check::text(store, results, global.quiet)),
     }
+}
+
+fn report_plan(global: &Global, limits: &Limits, store: &Store, plan: &Plan) -> i32 {
+    let results = run_all(store, &plan.obligations, limits);
+    print_results(global, store, &results);
     report::check::exit_code(&results)
 }
 
-pub fn run_check(global: &Global, limits: &Limits, path: Option<&Path>, strict: bool) -> i32 {
+pub fn run_check(global: &Global, path: Option<&Path>, options: &CheckOptions) -> i32 {
     let manifest = match manifest_path(path) {
         Ok(p) => p,
         Err(e) => {
@@ -54,13 +59,15 @@ pub fn run_check(global: &Global, limits: &Limits, path: Option<&Path>, strict: 
             return exit::BAD_INPUT;
         }
     };
-    let mut store = Store::new();
-    let project = match Project::load(&manifest, &mut store) {
-        Ok(p) => p,
+    let run = match check_project(&manifest, options) {
+        Ok(r) => r,
         Err(e) => return print_input_errors(&e),
     };
-    let plan = plan_project(&project, &mut store, &Options { strict });
-    report_plan(global, limits, &store, &plan)
+    for w in &run.warnings {
+        eprintln!("warning: {w}");
+    }
+    print_results(global, &run.store, &run.results);
+    run.exit_code()
 }
 
 /// Trees and contracts for `verify` and `behavior`: from an XML file (with an

@@ -138,10 +138,12 @@ pub enum Command {
         /// A leaf without a contract is an error instead of a default.
         #[arg(long)]
         strict: bool,
-        /// Decide everything afresh (btltl has no cache yet, so this is what
-        /// every run does).
-        #[arg(long)]
+        /// Decide everything afresh; read and write no cache.
+        #[arg(long, conflicts_with = "cache")]
         no_cache: bool,
+        /// The cache folder (default: .btltl/cache beside the manifest).
+        #[arg(long, value_name = "DIR")]
+        cache: Option<PathBuf>,
     },
     /// One-off: does TREE.xml satisfy the spec? No manifest needed.
     Verify {
@@ -211,8 +213,22 @@ pub fn run(cli: Cli) -> i32 {
             .build_global();
     }
     match &cli.command {
-        Command::Check { path, strict, .. } => {
-            check::run_check(&cli.global, &limits, path.as_deref(), *strict)
+        Command::Check {
+            path,
+            strict,
+            no_cache,
+            cache,
+        } => {
+            let options = crate::check::CheckOptions {
+                strict: *strict,
+                limits,
+                cache: match (no_cache, cache) {
+                    (true, _) => crate::check::CacheChoice::Off,
+                    (false, Some(dir)) => crate::check::CacheChoice::Dir(dir.clone()),
+                    (false, None) => crate::check::CacheChoice::Default,
+                },
+            };
+            check::run_check(&cli.global, path.as_deref(), &options)
         }
         Command::Verify {
             tree_file,

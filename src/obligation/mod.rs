@@ -10,7 +10,7 @@ pub mod plan;
 pub mod run;
 
 pub use plan::{Plan, plan_project, plan_verify};
-pub use run::{Counterexample, Result as ObligationResult, Status, run_all};
+pub use run::{Counterexample, Result as ObligationResult, Source, Status, run_all};
 
 use crate::lower::Lowered;
 use crate::ltl::F;

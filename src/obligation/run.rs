@@ -35,6 +35,30 @@ impl Status {
     }
 }
 
+/// Where a result's verdict comes from (INTERFACE.md's `cached`, and the
+/// per-spec "re-proved / carried by refinement / from the cache" of the report).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Source {
+    /// Decided by the LTL engine in this run.
+    Decided,
+    /// Taken from the content-addressed store: the same question was answered
+    /// before.
+    Cache,
+    /// Not re-decided: carried over by a strong refinement that was proved in
+    /// this run (the flexibility theorem); the string names that obligation.
+    Refinement(String),
+}
+
+impl Source {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Source::Decided => "decided",
+            Source::Cache => "cache",
+            Source::Refinement(_) => "refinement",
+        }
+    }
+}
+
 /// A word that violates an obligation, explained on the tree when there is one.
 #[derive(Clone, Debug)]
 pub struct Counterexample {
@@ -66,6 +90,8 @@ pub struct Result {
     pub message: String,
     pub notes: Vec<String>,
     pub counterexample: Option<Counterexample>,
+    /// Decided now, from the cache, or carried by refinement.
+    pub source: Source,
 }
 
 /// Decide `f` in a fresh store; a witness comes back over `store`'s
@@ -146,6 +172,7 @@ pub fn run_one(store: &Store, ob: &Obligation, limits: &Limits) -> Result {
         message: String::new(),
         notes: ob.notes.clone(),
         counterexample: None,
+        source: Source::Decided,
     };
     let finish = |mut r: Result| {
         r.millis = start.elapsed().as_secs_f64() * 1e3;

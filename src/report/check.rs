@@ -3,7 +3,7 @@
 
 use super::lasso_json;
 use crate::ltl::Store;
-use crate::obligation::{ObligationResult, Status};
+use crate::obligation::{ObligationResult, Source, Status};
 use crate::simulate::Status as Tick;
 use serde_json::{Value, json};
 
@@ -30,12 +30,16 @@ pub fn json(store: &Store, results: &[ObligationResult]) -> Value {
                 "id": r.id,
                 "kind": r.kind.name(),
                 "status": r.status.name(),
-                "cached": false,
+                "cached": r.source == Source::Cache,
+                "source": r.source.name(),
                 "millis": (r.millis * 1000.0).round() / 1000.0,
                 "message": r.message,
             });
             if let Some(pos) = &r.pos {
                 v["location"] = json!({"file": &*pos.file, "line": pos.line, "column": pos.column});
+            }
+            if let Source::Refinement(by) = &r.source {
+                v["carried_by"] = json!(by);
             }
             if !r.notes.is_empty() {
                 v["notes"] = json!(r.notes);
@@ -71,7 +75,9 @@ pub fn json(store: &Store, results: &[ObligationResult]) -> Value {
             "vacuous": count(Status::Vacuous),
             "error": count(Status::Error),
             "timeout": count(Status::Timeout),
-            "cached": 0,
+            "cached": results.iter().filter(|r| r.source == Source::Cache).count(),
+            "decided": results.iter().filter(|r| r.source == Source::Decided).count(),
+            "carried": results.iter().filter(|r| matches!(r.source, Source::Refinement(_))).count(),
         }
     })
 }
