@@ -22,6 +22,7 @@ pub mod read;
 pub mod report;
 pub mod simulate;
 pub mod source;
+pub mod store;
 pub mod tree;
 
 #[cfg(test)]

@@ -5,13 +5,25 @@
 //! tests all go through [`check_project`], so they see the same verdicts.
 
 use crate::decide::Limits;
-use crate::lower::Options;
-use crate::ltl::Store;
-use crate::obligation::{ObligationResult, plan_project, run_all};
+use crate::lower::{Options, Origin};
+use crate::ltl::{Store, evaluate};
+use crate::obligation::{
+    Expect, Kind, Obligation, ObligationResult, Outcome, Source, Status, decide, explain,
+    plan_project,
+};
 use crate::read::manifest::Project;
-use crate::report;
+use crate::report::{self, exit};
 use crate::source::InputErrors;
+use crate::store::{Cache, Key, Stored, obligation_key};
+use rayon::prelude::*;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// Called after each decided obligation with (done, total).
+pub type ProgressFn = Arc<dyn Fn(usize, usize) + Send + Sync>;
 
 /// Where verdicts are kept between runs.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -24,12 +36,15 @@ pub enum CacheChoice {
     Dir(PathBuf),
 }
 
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct CheckOptions {
     /// A leaf without a contract is an error (`--strict`).
     pub strict: bool,
     pub limits: Limits,
     pub cache: CacheChoice,
+    /// Told about every obligation decided (not those answered from the
+    /// cache); for progress bars.
+    pub progress: Option<ProgressFn>,
 }
 
 impl Default for CheckOptions {
@@ -38,6 +53,7 @@ impl Default for CheckOptions {
             strict: false,
             limits: Limits::default(),
             cache: CacheChoice::Default,
+            progress: None,
         }
     }
 }
@@ -59,6 +75,21 @@ impl CheckRun {
     }
 }
 
+/// The cache folder a choice means for `manifest`, if any.
+pub fn cache_dir(manifest: &Path, choice: &CacheChoice) -> Option<PathBuf> {
+    match choice {
+        CacheChoice::Off => None,
+        CacheChoice::Default => Some(
+            manifest
+                .parent()
+                .unwrap_or(Path::new("."))
+                .join(".btltl")
+                .join("cache"),
+        ),
+        CacheChoice::Dir(d) => Some(d.clone()),
+    }
+}
+
 /// Check the project whose manifest is `manifest`. Bad input is an `Err`, and
 /// then nothing has been written anywhere.
 pub fn check_project(manifest: &Path, options: &CheckOptions) -> Result<CheckRun, InputErrors> {
@@ -71,10 +102,185 @@ pub fn check_project(manifest: &Path, options: &CheckOptions) -> Result<CheckRun
             strict: options.strict,
         },
     );
-    let results = run_all(&store, &plan.obligations, &options.limits);
+    let mut warnings = Vec::new();
+    // An ill-formed plan is bad input: leave the cache alone entirely.
+    let ill_formed = plan.obligations.iter().any(|o| o.planning_error.is_some());
+    let cache = match cache_dir(manifest, &options.cache) {
+        Some(dir) if !ill_formed => match Cache::open(&dir) {
+            Ok(c) => Some(c),
+            Err(e) => {
+                warnings.push(format!("{}: {e}", dir.display()));
+                None
+            }
+        },
+        _ => None,
+    };
+    let results = decide_all(
+        &store,
+        &plan.obligations,
+        options,
+        cache.as_ref(),
+        &mut warnings,
+    );
     Ok(CheckRun {
         store,
         results,
-        warnings: Vec::new(),
+        warnings,
     })
+}
+
+/// Answer each obligation from the cache where it can, decide the rest in
+/// parallel, record the new verdicts, and explain everything in plan order.
+fn decide_all(
+    store: &Store,
+    obligations: &[Obligation],
+    options: &CheckOptions,
+    cache: Option<&Cache>,
+    warnings: &mut Vec<String>,
+) -> Vec<ObligationResult> {
+    let keys: Vec<Option<Key>> = obligations
+        .iter()
+        .map(|ob| obligation_key(store, ob))
+        .collect();
+    let mut known: Vec<Option<Outcome>> = vec![None; obligations.len()];
+    if let Some(cache) = cache {
+        let present: Vec<(usize, Key)> = keys
+            .iter()
+            .enumerate()
+            .filter_map(|(i, k)| k.map(|k| (i, k)))
+            .collect();
+        let lookup: Vec<Key> = present.iter().map(|&(_, k)| k).collect();
+        let stored = cache.get_many(&lookup, warnings);
+        let mut implausible = 0;
+        for (&(i, _), value) in present.iter().zip(stored) {
+            let Some(value) = value else { continue };
+            match value.to_outcome(store) {
+                Some(outcome) if plausible(store, &obligations[i], &outcome) => {
+                    known[i] = Some(outcome)
+                }
+                _ => implausible += 1,
+            }
+        }
+        if implausible > 0 {
+            warnings.push(format!(
+                "{}: {implausible} cached verdict(s) did not fit their obligation (a witness that does not refute it): decided again",
+                cache.dir().display()
+            ));
+        }
+    }
+    let todo: Vec<usize> = (0..obligations.len())
+        .filter(|&i| known[i].is_none())
+        .collect();
+    let done = AtomicUsize::new(0);
+    let decided: Vec<(usize, Outcome, f64)> = todo
+        .par_iter()
+        .map(|&i| {
+            let start = Instant::now();
+            let outcome = decide(store, &obligations[i], &options.limits);
+            let millis = start.elapsed().as_secs_f64() * 1e3;
+            if let Some(report) = &options.progress {
+                report(done.fetch_add(1, Ordering::Relaxed) + 1, todo.len());
+            }
+            (i, outcome, millis)
+        })
+        .collect();
+    let mut results: Vec<Option<ObligationResult>> = vec![None; obligations.len()];
+    for (i, outcome) in known.iter().enumerate() {
+        if let Some(outcome) = outcome {
+            let mut r = explain(store, &obligations[i], outcome, 0.0);
+            r.source = Source::Cache;
+            results[i] = Some(r);
+        }
+    }
+    let mut fresh = Vec::new();
+    for (i, outcome, millis) in decided {
+        results[i] = Some(explain(store, &obligations[i], &outcome, millis));
+        if let (Some(k), Some(v)) = (keys[i], Stored::from_outcome(store, &outcome)) {
+            fresh.push((k, v));
+        }
+    }
+    let mut results: Vec<ObligationResult> = results
+        .into_iter()
+        .map(|r| r.expect("every obligation is answered or decided"))
+        .collect();
+    credit_refinements(obligations, &mut results);
+    // Bad input anywhere: write nothing (the input must be fixed first).
+    let bad_input = results.iter().any(|r| r.exit == exit::BAD_INPUT);
+    if let Some(cache) = cache
+        && !bad_input
+    {
+        cache.put_many(&fresh, warnings);
+    }
+    results
+}
+
+/// Can this cached outcome be the outcome of this obligation? A refuting
+/// witness must really refute (it is evaluated on the formula); the rest of a
+/// cached value is vouched for by its MAC.
+fn plausible(store: &Store, ob: &Obligation, outcome: &Outcome) -> bool {
+    match outcome {
+        Outcome::Holds => true,
+        Outcome::Vacuous => ob.runs.is_some(),
+        Outcome::Violated { check, witness } => {
+            let Some(c) = ob.checks.get(*check) else {
+                return false;
+            };
+            match (c.expect, witness) {
+                (Expect::Unsat, Some(lasso)) => evaluate(store, c.formula, lasso),
+                (Expect::Sat, None) => true,
+                _ => false,
+            }
+        }
+        Outcome::NoVerdict { .. } | Outcome::IllFormed(_) => false,
+    }
+}
+
+/// The interfaces (`interface:TREE`) a spec's proof relies on: the SubTrees
+/// its tree uses through their contracts.
+fn interfaces_used(ob: &Obligation) -> Vec<String> {
+    let mut ids: Vec<String> = ob
+        .tree
+        .iter()
+        .flat_map(|t| t.nodes.iter())
+        .filter_map(|n| match &n.origin {
+            Origin::Interface { tree } => Some(format!("interface:{tree}")),
+            _ => None,
+        })
+        .collect();
+    ids.sort();
+    ids.dedup();
+    ids
+}
+
+/// The flexibility theorem in the report. A spec proved against a SubTree's
+/// interface contract does not change when only that SubTree's body does; it
+/// then comes from the cache while `interface:TREE` is decided again. When
+/// that refinement holds, the spec is *carried by refinement*; when it does
+/// not, the spec's proof stands only relative to the contract, and says so.
+fn credit_refinements(obligations: &[Obligation], results: &mut [ObligationResult]) {
+    let status: BTreeMap<String, (Status, Source)> = results
+        .iter()
+        .map(|r| (r.id.clone(), (r.status, r.source.clone())))
+        .collect();
+    for (ob, r) in obligations.iter().zip(results.iter_mut()) {
+        if ob.kind != Kind::Spec {
+            continue;
+        }
+        let used = interfaces_used(ob);
+        let mut carried_by = Vec::new();
+        for id in &used {
+            match status.get(id) {
+                Some((Status::Holds, Source::Decided)) => carried_by.push(id.clone()),
+                Some((Status::Holds, _)) => {}
+                Some((st, _)) => r.notes.push(format!(
+                    "relies on {id}, which is {}: this result holds only relative to that contract",
+                    st.name()
+                )),
+                None => {}
+            }
+        }
+        if r.source == Source::Cache && !carried_by.is_empty() {
+            r.source = Source::Refinement(carried_by.join(", "));
+        }
+    }
 }

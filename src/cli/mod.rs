@@ -227,6 +227,7 @@ pub fn run(cli: Cli) -> i32 {
                     (false, Some(dir)) => crate::check::CacheChoice::Dir(dir.clone()),
                     (false, None) => crate::check::CacheChoice::Default,
                 },
+                progress: None,
             };
             check::run_check(&cli.global, path.as_deref(), &options)
         }

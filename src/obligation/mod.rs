@@ -10,7 +10,9 @@ pub mod plan;
 pub mod run;
 
 pub use plan::{Plan, plan_project, plan_verify};
-pub use run::{Counterexample, Result as ObligationResult, Source, Status, run_all};
+pub use run::{
+    Counterexample, Outcome, Result as ObligationResult, Source, Status, decide, explain, run_all,
+};
 
 use crate::lower::Lowered;
 use crate::ltl::F;

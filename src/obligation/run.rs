@@ -148,98 +148,148 @@ fn counterexample(store: &Store, ob: &Obligation, lasso: Lasso) -> Counterexampl
     }
 }
 
-fn no_verdict(e: &DecideError) -> (Status, i32, String) {
-    match e {
-        DecideError::Timeout | DecideError::StateLimit(_) | DecideError::NodeLimit => (
-            Status::Timeout,
-            exit::NO_VERDICT,
-            format!("no verdict: {e}"),
-        ),
-        _ => (Status::Error, exit::NO_VERDICT, e.to_string()),
+/// What deciding an obligation found, before it is explained for a report.
+/// This is what the content-addressed store keeps: it depends only on the
+/// obligation's formulas, never on the tree it is explained on.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// Every check came out as expected, and the runs are not empty.
+    Holds,
+    /// Every check came out as expected, but there is no run at all.
+    Vacuous,
+    /// Check number `check` did not come out as expected; for a proof, the word
+    /// that refutes it (over the project store's propositions).
+    Violated {
+        check: usize,
+        witness: Option<Lasso>,
+    },
+    /// No verdict: a resource limit or an internal error.
+    NoVerdict { timeout: bool, message: String },
+    /// Planning already found the obligation ill-formed.
+    IllFormed(String),
+}
+
+impl Outcome {
+    /// Only verdicts are worth keeping: a timeout may not recur with more time.
+    pub fn is_verdict(&self) -> bool {
+        matches!(
+            self,
+            Outcome::Holds | Outcome::Vacuous | Outcome::Violated { .. }
+        )
     }
 }
 
-/// Decide one obligation.
-pub fn run_one(store: &Store, ob: &Obligation, limits: &Limits) -> Result {
-    let start = Instant::now();
+fn no_verdict(e: &DecideError, context: &str) -> Outcome {
+    Outcome::NoVerdict {
+        timeout: matches!(
+            e,
+            DecideError::Timeout | DecideError::StateLimit(_) | DecideError::NodeLimit
+        ),
+        message: format!("{context}: no verdict: {e}"),
+    }
+}
+
+/// Decide one obligation: its checks in order, then (for specs) vacuity.
+pub fn decide(store: &Store, ob: &Obligation, limits: &Limits) -> Outcome {
+    if let Some(e) = &ob.planning_error {
+        return Outcome::IllFormed(e.clone());
+    }
+    for (i, check) in ob.checks.iter().enumerate() {
+        match decide_isolated(store, check.formula, limits) {
+            Err(e) => return no_verdict(&e, &check.what),
+            Ok(verdict) => {
+                let violated = matches!(
+                    (check.expect, &verdict),
+                    (Expect::Unsat, Verdict::Sat(_)) | (Expect::Sat, Verdict::Unsat)
+                );
+                if violated {
+                    let witness = match verdict {
+                        Verdict::Sat(lasso) => Some(lasso),
+                        Verdict::Unsat => None,
+                    };
+                    return Outcome::Violated { check: i, witness };
+                }
+            }
+        }
+    }
+    if let Some(runs) = ob.runs {
+        match decide_isolated(store, runs, limits) {
+            Err(e) => return no_verdict(&e, "vacuity check"),
+            Ok(Verdict::Unsat) => return Outcome::Vacuous,
+            Ok(Verdict::Sat(_)) => {}
+        }
+    }
+    Outcome::Holds
+}
+
+/// The report of an outcome: status, exit code, message, counterexample.
+pub fn explain(store: &Store, ob: &Obligation, outcome: &Outcome, millis: f64) -> Result {
     let mut result = Result {
         id: ob.id.clone(),
         kind: ob.kind,
         pos: ob.pos.clone(),
         status: Status::Holds,
         exit: exit::HOLDS,
-        millis: 0.0,
+        millis,
         message: String::new(),
         notes: ob.notes.clone(),
         counterexample: None,
         source: Source::Decided,
     };
-    let finish = |mut r: Result| {
-        r.millis = start.elapsed().as_secs_f64() * 1e3;
-        r
-    };
-    if let Some(e) = &ob.planning_error {
-        result.status = Status::Error;
-        result.exit = exit::BAD_INPUT;
-        result.message = e.clone();
-        return finish(result);
-    }
-    for check in &ob.checks {
-        match decide_isolated(store, check.formula, limits) {
-            Err(e) => {
-                (result.status, result.exit, result.message) = no_verdict(&e);
-                result.message = format!("{}: {}", check.what, result.message);
-                return finish(result);
-            }
-            Ok(verdict) => {
-                let violated = matches!(
-                    (check.expect, &verdict),
-                    (Expect::Unsat, Verdict::Sat(_)) | (Expect::Sat, Verdict::Unsat)
-                );
-                if !violated {
-                    continue;
+    match outcome {
+        Outcome::IllFormed(e) => {
+            result.status = Status::Error;
+            result.exit = exit::BAD_INPUT;
+            result.message = e.clone();
+        }
+        Outcome::NoVerdict { timeout, message } => {
+            result.status = if *timeout {
+                Status::Timeout
+            } else {
+                Status::Error
+            };
+            result.exit = exit::NO_VERDICT;
+            result.message = message.clone();
+        }
+        Outcome::Violated { check, witness } => {
+            let check = &ob.checks[*check];
+            (result.status, result.exit) = match check.severity {
+                Severity::Fails => (Status::Fails, exit::FAILS),
+                Severity::BadInput => (Status::Error, exit::BAD_INPUT),
+            };
+            result.message = format!("it is not the case that {}", check.what);
+            if let Some(lasso) = witness {
+                result.counterexample = Some(counterexample(store, ob, lasso.clone()));
+                if ob.kind == Kind::Spec {
+                    result.message.push_str(
+                        "; the counterexample is a logical run: it may be spurious if a leaf contract is too weak",
+                    );
                 }
-                (result.status, result.exit) = match check.severity {
-                    Severity::Fails => (Status::Fails, exit::FAILS),
-                    Severity::BadInput => (Status::Error, exit::BAD_INPUT),
-                };
-                result.message = format!("it is not the case that {}", check.what);
-                if let Verdict::Sat(lasso) = verdict {
-                    result.counterexample = Some(counterexample(store, ob, lasso));
-                    if ob.kind == Kind::Spec {
-                        result.message.push_str(
-                            "; the counterexample is a logical run: it may be spurious if a leaf contract is too weak",
-                        );
-                    }
-                }
-                return finish(result);
             }
         }
-    }
-    if let Some(runs) = ob.runs {
-        match decide_isolated(store, runs, limits) {
-            Err(e) => {
-                (result.status, result.exit, result.message) = no_verdict(&e);
-                result.message = format!("vacuity check: {}", result.message);
-                return finish(result);
-            }
-            Ok(Verdict::Unsat) => {
-                result.status = Status::Vacuous;
-                result.message = "holds only because the tree and its environment admit no run at all: this proves nothing".into();
-                return finish(result);
-            }
-            Ok(Verdict::Sat(_)) => {}
+        Outcome::Vacuous => {
+            result.status = Status::Vacuous;
+            result.message = "holds only because the tree and its environment admit no run at all: this proves nothing".into();
+        }
+        Outcome::Holds => {
+            result.message = match ob.checks.as_slice() {
+                [only] => only.what.clone(),
+                checks => checks
+                    .iter()
+                    .map(|c| c.what.as_str())
+                    .collect::<Vec<_>>()
+                    .join("; "),
+            };
         }
     }
-    result.message = match ob.checks.as_slice() {
-        [only] => only.what.clone(),
-        checks => checks
-            .iter()
-            .map(|c| c.what.as_str())
-            .collect::<Vec<_>>()
-            .join("; "),
-    };
-    finish(result)
+    result
+}
+
+/// Decide one obligation and explain the outcome.
+pub fn run_one(store: &Store, ob: &Obligation, limits: &Limits) -> Result {
+    let start = Instant::now();
+    let outcome = decide(store, ob, limits);
+    explain(store, ob, &outcome, start.elapsed().as_secs_f64() * 1e3)
 }
 
 /// Decide every obligation (in parallel) and return the results in order.

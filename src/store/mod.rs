@@ -1,0 +1,244 @@
+//! The content-addressed store: verdicts kept between runs, by obligation key.
+//!
+//! One redb file (`verdicts.redb`) in the cache folder, opened in redb's
+//! multi-writer mode so that a pre-commit hook, a `watch` and a CI job can use
+//! one cache at once. Values are postcard-encoded [`entry::Stored`] outcomes,
+//! each prefixed with a MAC under this user's [`secret::Secret`].
+//!
+//! The store is never a source of truth. A value that fails its MAC (written
+//! by someone else, moved between keys, flipped bytes) or fails to decode is
+//! dropped with a warning and the obligation is decided again; a file redb
+//! cannot open is replaced. A stored counterexample is re-evaluated on the
+//! formula it refutes before it is believed.
+
+pub mod entry;
+pub mod key;
+pub mod secret;
+
+pub use entry::Stored;
+pub use key::{Key, SEMANTICS_VERSION, obligation_key};
+
+use redb::{ConcurrencyMode, Database, ReadableDatabase, ReadableTable, TableDefinition};
+use secret::Secret;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::{Path, PathBuf};
+
+const VERDICTS: TableDefinition<&[u8], &[u8]> = TableDefinition::new("verdicts");
+
+/// The file name of the database inside the cache folder.
+pub const DB_FILE: &str = "verdicts.redb";
+
+pub struct Cache {
+    secret: Secret,
+    dir: PathBuf,
+}
+
+/// A redb call that neither errors nor panics; a panic (redb may panic on a
+/// file altered behind its back) is turned into an error.
+fn guarded<T>(what: &str, f: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(r) => r.map_err(|e| format!("{what}: {e}")),
+        Err(_) => Err(format!("{what}: the cache file is corrupt")),
+    }
+}
+
+fn builder() -> redb::Builder {
+    let mut b = Database::builder();
+    b.set_concurrency_mode(ConcurrencyMode::MultiWriter);
+    b
+}
+
+/// Mark the folder as a cache: backup tools skip it (CACHEDIR.TAG) and git
+/// ignores it wherever it is (a `.gitignore` of `*` inside it).
+fn mark_cache_dir(dir: &Path) {
+    let tag = dir.join("CACHEDIR.TAG");
+    if !tag.exists() {
+        let _ = std::fs::write(
+            &tag,
+            "Signature: 8a477f597d28d172789f06886806bc55\n# btltl's verdict cache: safe to delete.\n",
+        );
+    }
+    let ignore = dir.join(".gitignore");
+    if !ignore.exists() {
+        let _ = std::fs::write(
+            &ignore,
+            "# btltl's cache is per user and machine: never commit it.\n*\n",
+        );
+    }
+}
+
+/// What a read found.
+enum Read {
+    Values(Vec<Option<Vec<u8>>>),
+    /// The file is missing or has no table yet.
+    Empty,
+}
+
+impl Cache {
+    /// The cache in `dir`. The database file is opened only for the moment
+    /// it is read or written, never while obligations are decided, so other
+    /// processes wait as little as possible. `Err` when no cache can be used
+    /// (no secret to bind entries with).
+    pub fn open(dir: &Path) -> Result<Cache, String> {
+        let secret = Secret::load_or_create()
+            .map_err(|e| format!("no cache secret ({e}); running without a cache"))?;
+        Ok(Cache {
+            secret,
+            dir: dir.to_path_buf(),
+        })
+    }
+
+    fn db_path(&self) -> PathBuf {
+        self.dir.join(DB_FILE)
+    }
+
+    /// Open for writing, creating the folder and the file; a file redb cannot
+    /// open (garbage, truncated, another format) holds nothing we could
+    /// trust, so it is replaced.
+    fn open_writable(&self, warnings: &mut Vec<String>) -> Result<Database, String> {
+        std::fs::create_dir_all(&self.dir).map_err(|e| format!("{}: {e}", self.dir.display()))?;
+        mark_cache_dir(&self.dir);
+        let path = self.db_path();
+        let open = || {
+            guarded("opening the cache", || {
+                builder().create(&path).map_err(|e| e.to_string())
+            })
+        };
+        match open() {
+            Ok(db) => Ok(db),
+            Err(e) if path.exists() => {
+                warnings.push(format!(
+                    "{}: {e}; the cache was deleted and is rebuilt",
+                    path.display()
+                ));
+                std::fs::remove_file(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+                open()
+            }
+            Err(e) => Err(e),
+        }
+    }
+
+    fn read(&self, keys: &[Key], warnings: &mut Vec<String>) -> Result<Read, String> {
+        let path = self.db_path();
+        if !path.exists() {
+            return Ok(Read::Empty);
+        }
+        // Read-only first: it neither writes nor syncs. A file that was not
+        // closed cleanly (a killed run) needs the repair a writable open does.
+        let lookup = |tx: redb::ReadTransaction| -> Result<Read, String> {
+            let table = match tx.open_table(VERDICTS) {
+                Ok(t) => t,
+                Err(redb::TableError::TableDoesNotExist(_)) => return Ok(Read::Empty),
+                Err(e) => return Err(e.to_string()),
+            };
+            keys.iter()
+                .map(|k| {
+                    table
+                        .get(k.0.as_slice())
+                        .map(|v| v.map(|v| v.value().to_vec()))
+                        .map_err(|e| e.to_string())
+                })
+                .collect::<Result<Vec<Option<Vec<u8>>>, String>>()
+                .map(Read::Values)
+        };
+        let read_only = guarded("reading the cache", || {
+            let db = builder().open_read_only(&path).map_err(|e| e.to_string())?;
+            lookup(db.begin_read().map_err(|e| e.to_string())?)
+        });
+        match read_only {
+            Ok(r) => Ok(r),
+            Err(_) => {
+                let db = self.open_writable(warnings)?;
+                guarded("reading the cache", || {
+                    lookup(db.begin_read().map_err(|e| e.to_string())?)
+                })
+            }
+        }
+    }
+
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Look every key up in one read transaction. An entry that fails its
+    /// MAC or does not decode is reported and treated as missing.
+    pub fn get_many(&self, keys: &[Key], warnings: &mut Vec<String>) -> Vec<Option<Stored>> {
+        let raw = match self.read(keys, warnings) {
+            Ok(Read::Values(v)) => v,
+            Ok(Read::Empty) => return keys.iter().map(|_| None).collect(),
+            Err(e) => {
+                warnings.push(format!("{}: {e}; deciding afresh", self.dir.display()));
+                return keys.iter().map(|_| None).collect();
+            }
+        };
+        let mut rejected = 0usize;
+        let values = keys
+            .iter()
+            .zip(raw)
+            .map(|(k, bytes)| {
+                let bytes = bytes?;
+                match self.open_entry(k, &bytes) {
+                    Some(v) => Some(v),
+                    None => {
+                        rejected += 1;
+                        None
+                    }
+                }
+            })
+            .collect();
+        if rejected > 0 {
+            warnings.push(format!(
+                "{}: {rejected} cache entr{} not made by this user on this machine, or damaged: ignored and decided again",
+                self.dir.display(),
+                if rejected == 1 { "y was" } else { "ies were" }
+            ));
+        }
+        values
+    }
+
+    /// The value of an entry if its MAC verifies and it decodes.
+    fn open_entry(&self, key: &Key, bytes: &[u8]) -> Option<Stored> {
+        if bytes.len() < 32 {
+            return None;
+        }
+        let (mac, payload) = bytes.split_at(32);
+        let expected = blake3::Hash::from(self.secret.mac(&key.0, payload));
+        // blake3::Hash compares in constant time.
+        if expected != blake3::Hash::from(<[u8; 32]>::try_from(mac).ok()?) {
+            return None;
+        }
+        Stored::decode(payload)
+    }
+
+    /// Record verdicts in one write transaction (durable when it returns).
+    pub fn put_many(&self, entries: &[(Key, Stored)], warnings: &mut Vec<String>) {
+        if entries.is_empty() {
+            return;
+        }
+        let db = match self.open_writable(warnings) {
+            Ok(db) => db,
+            Err(e) => {
+                warnings.push(format!("{}: {e}; verdicts not kept", self.dir.display()));
+                return;
+            }
+        };
+        let r = guarded("writing the cache", || {
+            let tx = db.begin_write().map_err(|e| e.to_string())?;
+            {
+                let mut table = tx.open_table(VERDICTS).map_err(|e| e.to_string())?;
+                for (k, v) in entries {
+                    let payload = v.encode();
+                    let mut bytes = self.secret.mac(&k.0, &payload).to_vec();
+                    bytes.extend_from_slice(&payload);
+                    table
+                        .insert(k.0.as_slice(), bytes.as_slice())
+                        .map_err(|e| e.to_string())?;
+                }
+            }
+            tx.commit().map_err(|e| e.to_string())
+        });
+        if let Err(e) = r {
+            warnings.push(format!("{}: {e}; verdicts not kept", self.dir.display()));
+        }
+    }
+}
