@@ -203,6 +203,9 @@ fn decide_all(
         .into_iter()
         .map(|r| r.expect("every obligation is answered or decided"))
         .collect();
+    for (r, k) in results.iter_mut().zip(&keys) {
+        r.key = k.map(|k| k.to_hex());
+    }
     credit_refinements(obligations, &mut results);
     // Bad input anywhere: write nothing (the input must be fixed first).
     let bad_input = results.iter().any(|r| r.exit == exit::BAD_INPUT);

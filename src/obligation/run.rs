@@ -92,6 +92,8 @@ pub struct Result {
     pub counterexample: Option<Counterexample>,
     /// Decided now, from the cache, or carried by refinement.
     pub source: Source,
+    /// The cache key of the question (hex), when the run used a store.
+    pub key: Option<String>,
 }
 
 /// Decide `f` in a fresh store; a witness comes back over `store`'s
@@ -235,6 +237,7 @@ pub fn explain(store: &Store, ob: &Obligation, outcome: &Outcome, millis: f64) -
         notes: ob.notes.clone(),
         counterexample: None,
         source: Source::Decided,
+        key: None,
     };
     match outcome {
         Outcome::IllFormed(e) => {

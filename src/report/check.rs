@@ -38,6 +38,9 @@ pub fn json(store: &Store, results: &[ObligationResult]) -> Value {
             if let Some(pos) = &r.pos {
                 v["location"] = json!({"file": &*pos.file, "line": pos.line, "column": pos.column});
             }
+            if let Some(key) = &r.key {
+                v["key"] = json!(key);
+            }
             if let Source::Refinement(by) = &r.source {
                 v["carried_by"] = json!(by);
             }
@@ -163,7 +166,12 @@ pub fn text(store: &Store, results: &[ObligationResult], quiet: bool) -> String 
             Status::Error => "ERROR",
             Status::Timeout => "TIMEOUT",
         };
-        out.push_str(&format!("{status:<8} {}  ({:.1} ms)\n", r.id, r.millis));
+        let how = match &r.source {
+            Source::Decided => format!("{:.1} ms", r.millis),
+            Source::Cache => "cached".to_string(),
+            Source::Refinement(by) => format!("cached, carried by {by}"),
+        };
+        out.push_str(&format!("{status:<8} {}  ({how})\n", r.id));
         if quiet && r.status == Status::Holds {
             continue;
         }
@@ -188,14 +196,20 @@ pub fn text(store: &Store, results: &[ObligationResult], quiet: bool) -> String 
         }
     }
     let count = |s: Status| results.iter().filter(|r| r.status == s).count();
+    let decided = results
+        .iter()
+        .filter(|r| r.source == Source::Decided)
+        .count();
     out.push_str(&format!(
-        "{} obligations: {} hold, {} fail, {} vacuous, {} error, {} timeout\n",
+        "{} obligations: {} hold, {} fail, {} vacuous, {} error, {} timeout ({} decided, {} from the cache)\n",
         results.len(),
         count(Status::Holds),
         count(Status::Fails),
         count(Status::Vacuous),
         count(Status::Error),
         count(Status::Timeout),
+        decided,
+        results.len() - decided,
     ));
     out
 }

@@ -1,0 +1,303 @@
+//! The verdict cache is never a source of truth: whatever is done to its file
+//! — entries flipped byte by byte, swapped between keys, written under another
+//! user's secret, forged, the file replaced by garbage — every verdict stays
+//! what a `--no-cache` run says, and the tampering is reported.
+
+use btltl::store::{DB_FILE, Stored};
+use redb::{ReadableTable, TableDefinition};
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const VERDICTS: TableDefinition<&[u8], &[u8]> = TableDefinition::new("verdicts");
+
+struct Project {
+    root: PathBuf,
+}
+
+impl Project {
+    /// A private copy of the Mars rover fixture (it has a failing spec, so a
+    /// forged "holds" would show).
+    fn new(name: &str) -> Project {
+        let root = std::env::temp_dir().join(format!("btltl-cache-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        copy_dir(Path::new("fixtures/mars_rover"), &root);
+        let _ = std::fs::remove_dir_all(root.join(".btltl"));
+        Project { root }
+    }
+
+    fn cache(&self) -> PathBuf {
+        self.root.join("cache")
+    }
+
+    fn secret(&self, user: &str) -> PathBuf {
+        self.root.join(format!("secret-{user}"))
+    }
+
+    /// `check --format json` as `user`; (json, stderr).
+    fn check(&self, user: &str, cache: bool) -> (Value, String) {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_btltl"));
+        cmd.args(["--format", "json", "check"])
+            .arg(&self.root)
+            .env("BTLTL_SECRET_DIR", self.secret(user));
+        if cache {
+            cmd.arg("--cache").arg(self.cache());
+        } else {
+            cmd.arg("--no-cache");
+        }
+        let out = cmd.output().expect("run btltl");
+        let json: Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+            panic!(
+                "not JSON ({e}): {}\n{}",
+                String::from_utf8_lossy(&out.stdout),
+                String::from_utf8_lossy(&out.stderr)
+            )
+        });
+        (json, String::from_utf8_lossy(&out.stderr).into_owned())
+    }
+
+    /// Rewrite every entry of the database with `edit(index, key, value)`.
+    fn edit_entries(&self, edit: impl Fn(usize, &[u8], &[u8]) -> Vec<u8>) {
+        let db = redb::Database::builder()
+            .set_concurrency_mode(redb::ConcurrencyMode::MultiWriter)
+            .create(self.cache().join(DB_FILE))
+            .expect("open the cache");
+        let entries = entries(&db);
+        let tx = db.begin_write().unwrap();
+        {
+            let mut table = tx.open_table(VERDICTS).unwrap();
+            for (i, (k, v)) in entries.iter().enumerate() {
+                let new = edit(i, k, v);
+                table.insert(k.as_slice(), new.as_slice()).unwrap();
+            }
+        }
+        tx.commit().unwrap();
+    }
+
+    fn entries(&self) -> Vec<(Vec<u8>, Vec<u8>)> {
+        let db = redb::Database::builder()
+            .set_concurrency_mode(redb::ConcurrencyMode::MultiWriter)
+            .create(self.cache().join(DB_FILE))
+            .expect("open the cache");
+        entries(&db)
+    }
+}
+
+impl Drop for Project {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.root);
+    }
+}
+
+fn entries(db: &redb::Database) -> Vec<(Vec<u8>, Vec<u8>)> {
+    use redb::ReadableDatabase;
+    let tx = db.begin_read().unwrap();
+    let table = tx.open_table(VERDICTS).unwrap();
+    table
+        .iter()
+        .unwrap()
+        .map(|e| {
+            let (k, v) = e.unwrap();
+            (k.value().to_vec(), v.value().to_vec())
+        })
+        .collect()
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &target);
+        } else {
+            std::fs::copy(e.path(), target).unwrap();
+        }
+    }
+}
+
+fn statuses(json: &Value) -> BTreeMap<String, String> {
+    json["obligations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| {
+            (
+                o["id"].as_str().unwrap().to_string(),
+                o["status"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect()
+}
+
+fn cached(json: &Value) -> u64 {
+    json["summary"]["cached"].as_u64().unwrap()
+}
+
+fn total(json: &Value) -> u64 {
+    json["summary"]["total"].as_u64().unwrap()
+}
+
+#[test]
+fn a_warm_cache_answers_everything_with_the_same_verdicts() {
+    let p = Project::new("warm");
+    let (fresh, _) = p.check("alice", false);
+    assert!(!p.cache().exists(), "--no-cache must not create a cache");
+    let (cold, _) = p.check("alice", true);
+    assert_eq!(cached(&cold), 0);
+    let (warm, err) = p.check("alice", true);
+    assert_eq!(cached(&warm), total(&warm), "{err}");
+    assert_eq!(statuses(&fresh), statuses(&cold));
+    assert_eq!(statuses(&fresh), statuses(&warm));
+    assert!(
+        statuses(&fresh).values().any(|s| s == "fails"),
+        "the fixture must have a failing obligation for these tests to mean anything"
+    );
+    // The cached counterexample is explained exactly as a fresh one.
+    let cx = |j: &Value| {
+        j["obligations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|o| o["status"] == "fails")
+            .unwrap()["counterexample"]
+            .clone()
+    };
+    assert_eq!(cx(&fresh), cx(&warm));
+}
+
+#[test]
+fn entries_flipped_byte_by_byte_are_rejected() {
+    let p = Project::new("flip");
+    let (fresh, _) = p.check("alice", false);
+    p.check("alice", true);
+    let shortest = p.entries().iter().map(|(_, v)| v.len()).min().unwrap();
+    assert!(shortest > 32, "an entry is a MAC and a value");
+    for byte in 0..shortest {
+        p.edit_entries(|_, _, v| {
+            let mut v = v.to_vec();
+            v[byte] ^= 0x01;
+            v
+        });
+        let (j, err) = p.check("alice", true);
+        assert_eq!(statuses(&j), statuses(&fresh), "byte {byte}");
+        assert_eq!(cached(&j), 0, "byte {byte}: a flipped entry was believed");
+        assert!(err.contains("ignored"), "byte {byte}: no warning: {err}");
+        // That run rewrote every entry correctly; flip the next byte of those.
+    }
+}
+
+#[test]
+fn entries_swapped_between_keys_are_rejected() {
+    let p = Project::new("swap");
+    let (fresh, _) = p.check("alice", false);
+    p.check("alice", true);
+    let all = p.entries();
+    let n = all.len();
+    assert!(n > 1);
+    p.edit_entries(|i, _, _| all[(i + 1) % n].1.clone());
+    let (j, err) = p.check("alice", true);
+    assert_eq!(statuses(&j), statuses(&fresh));
+    assert_eq!(cached(&j), 0, "{err}");
+    assert!(err.contains("ignored"), "{err}");
+}
+
+#[test]
+fn a_cache_from_another_user_is_ignored_with_a_warning() {
+    let p = Project::new("other-user");
+    let (fresh, _) = p.check("alice", false);
+    p.check("mallory", true);
+    let (j, err) = p.check("alice", true);
+    assert_eq!(statuses(&j), statuses(&fresh));
+    assert_eq!(cached(&j), 0);
+    assert!(err.contains("not made by this user"), "{err}");
+    // Alice's run re-decided and re-signed everything: now it is hers.
+    let (j, _) = p.check("alice", true);
+    assert_eq!(cached(&j), total(&j));
+}
+
+#[test]
+fn a_forged_holds_for_a_failing_spec_is_not_believed() {
+    let p = Project::new("forge");
+    let (fresh, _) = p.check("alice", false);
+    p.check("alice", true);
+    let failing: Vec<String> = fresh["obligations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|o| o["status"] == "fails")
+        .map(|o| o["id"].as_str().unwrap().to_string())
+        .collect();
+    assert!(!failing.is_empty());
+    // Mallory knows the format and the keys, but not Alice's secret: the
+    // forged entry says "holds" under a MAC of Mallory's own.
+    let mallory = [7u8; 32];
+    let holds = Stored::Holds.encode();
+    p.edit_entries(|_, k, _| {
+        let mut h = blake3::Hasher::new_keyed(&mallory);
+        h.update(b"btltl cache entry\0");
+        h.update(k);
+        h.update(&holds);
+        let mut v = h.finalize().as_bytes().to_vec();
+        v.extend_from_slice(&holds);
+        v
+    });
+    let (j, err) = p.check("alice", true);
+    assert_eq!(statuses(&j), statuses(&fresh), "{err}");
+    for id in &failing {
+        assert_eq!(statuses(&j)[id], "fails", "{id} was turned into a pass");
+    }
+}
+
+#[test]
+fn a_garbage_or_truncated_file_is_rebuilt() {
+    let p = Project::new("garbage");
+    let (fresh, _) = p.check("alice", false);
+    p.check("alice", true);
+    let db = p.cache().join(DB_FILE);
+    let len = std::fs::metadata(&db).unwrap().len() as usize;
+    // Deterministic noise: no random crate needed.
+    let noise: Vec<u8> = (0..len as u64)
+        .map(|i| {
+            (i.wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407)
+                >> 33) as u8
+        })
+        .collect();
+    for damage in ["garbage", "truncated", "empty"] {
+        match damage {
+            "garbage" => std::fs::write(&db, &noise).unwrap(),
+            "truncated" => {
+                let f = std::fs::OpenOptions::new().write(true).open(&db).unwrap();
+                f.set_len((len / 3) as u64).unwrap();
+            }
+            _ => std::fs::write(&db, b"").unwrap(),
+        }
+        let (j, err) = p.check("alice", true);
+        assert_eq!(statuses(&j), statuses(&fresh), "{damage}: {err}");
+        let (j, err) = p.check("alice", true);
+        assert_eq!(statuses(&j), statuses(&fresh), "{damage}");
+        assert_eq!(cached(&j), total(&j), "{damage}: not rebuilt: {err}");
+        // Restore a full-size file for the next kind of damage.
+        p.check("alice", true);
+    }
+}
+
+#[test]
+fn bad_input_writes_nothing() {
+    let p = Project::new("bad-input");
+    let manifest = p.root.join("btltl.toml");
+    let text = std::fs::read_to_string(&manifest).unwrap();
+    std::fs::write(&manifest, format!("{text}\n[[specs]]\nname = \"broken\"\n")).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_btltl"))
+        .args(["check"])
+        .arg(&p.root)
+        .arg("--cache")
+        .arg(p.cache())
+        .env("BTLTL_SECRET_DIR", p.secret("alice"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!p.cache().exists(), "a bad-input run created the cache");
+}
