@@ -85,7 +85,10 @@ pub struct Global {
     pub quiet: bool,
     #[arg(long, global = true, value_enum, default_value_t = Color::Auto)]
     pub color: Color,
-    /// Wall-clock limit per obligation, in seconds; hitting it is exit 3.
+    /// Wall-clock limit per obligation, in seconds; hitting it is exit 3 for
+    /// that obligation (the rest are still reported). Default for check,
+    /// verify and watch: 60 (a pre-commit hook must end); for sat and entails:
+    /// none.
     #[arg(long, global = true, value_name = "SECONDS")]
     pub timeout: Option<f64>,
     /// Which LTL engine decides: explicit automata, symbolic (BDD) fixpoints,
@@ -101,14 +104,16 @@ pub struct Global {
 }
 
 impl Global {
-    /// The resource limits the flags ask for.
-    pub fn limits(&self) -> Result<Limits, String> {
+    /// The resource limits the flags ask for; `default_timeout` when no
+    /// `--timeout` is given.
+    pub fn limits(&self, default_timeout: Option<Duration>) -> Result<Limits, String> {
         let mut limits = Limits {
             engine: match self.engine {
                 EngineArg::Explicit => EngineChoice::Explicit,
                 EngineArg::Symbolic => EngineChoice::Symbolic,
                 EngineArg::Portfolio => EngineChoice::Portfolio,
             },
+            timeout: default_timeout,
             ..Limits::default()
         };
         if let Some(t) = self.timeout {
@@ -198,8 +203,15 @@ pub enum Command {
 }
 
 /// Run the command line; returns the process exit code.
+/// Per-obligation timeout of the commands a hook or CI runs unattended.
+pub const UNATTENDED_TIMEOUT: Duration = Duration::from_secs(60);
+
 pub fn run(cli: Cli) -> i32 {
-    let limits = match cli.global.limits() {
+    let default_timeout = match cli.command {
+        Command::Sat { .. } | Command::Entails { .. } => None,
+        _ => Some(UNATTENDED_TIMEOUT),
+    };
+    let limits = match cli.global.limits(default_timeout) {
         Ok(l) => l,
         Err(e) => {
             eprintln!("error: {e}");
