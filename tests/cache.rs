@@ -236,7 +236,7 @@ fn a_forged_holds_for_a_failing_spec_is_not_believed() {
     let holds = Stored::Holds.encode();
     p.edit_entries(|_, k, _| {
         let mut h = blake3::Hasher::new_keyed(&mallory);
-        h.update(b"btltl cache entry\0");
+        h.update(b"btltl cache entry\0verdicts\0");
         h.update(k);
         h.update(&holds);
         let mut v = h.finalize().as_bytes().to_vec();

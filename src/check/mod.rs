@@ -4,6 +4,8 @@
 //! The command line (`btltl check`, `btltl watch`, the pre-commit hook) and the
 //! tests all go through [`check_project`], so they see the same verdicts.
 
+mod flex;
+
 use crate::decide::Limits;
 use crate::lower::{Options, Origin};
 use crate::ltl::{Store, evaluate};
@@ -14,7 +16,7 @@ use crate::obligation::{
 use crate::read::manifest::Project;
 use crate::report::{self, exit};
 use crate::source::InputErrors;
-use crate::store::{Cache, Key, Stored, obligation_key};
+use crate::store::{Batch, Cache, Key, Stored, Table, obligation_key};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -116,7 +118,7 @@ pub fn check_project(manifest: &Path, options: &CheckOptions) -> Result<CheckRun
         _ => None,
     };
     let results = decide_all(
-        &store,
+        &mut store,
         &plan.obligations,
         options,
         cache.as_ref(),
@@ -129,48 +131,54 @@ pub fn check_project(manifest: &Path, options: &CheckOptions) -> Result<CheckRun
     })
 }
 
-/// Answer each obligation from the cache where it can, decide the rest in
-/// parallel, record the new verdicts, and explain everything in plan order.
+/// Answer each obligation from the cache where it can, carry specs across
+/// edits by refinement where the theorem allows, decide the rest in parallel,
+/// record the new verdicts, and explain everything in plan order.
 fn decide_all(
-    store: &Store,
+    store: &mut Store,
     obligations: &[Obligation],
     options: &CheckOptions,
     cache: Option<&Cache>,
     warnings: &mut Vec<String>,
 ) -> Vec<ObligationResult> {
+    let n = obligations.len();
     let keys: Vec<Option<Key>> = obligations
         .iter()
         .map(|ob| obligation_key(store, ob))
         .collect();
-    let mut known: Vec<Option<Outcome>> = vec![None; obligations.len()];
+    let mut known: Vec<Option<Outcome>> = vec![None; n];
     if let Some(cache) = cache {
-        let present: Vec<(usize, Key)> = keys
-            .iter()
-            .enumerate()
-            .filter_map(|(i, k)| k.map(|k| (i, k)))
+        lookup_verdicts(store, obligations, &keys, cache, &mut known, warnings);
+    }
+    // Specs whose question changed: try to carry their old proof.
+    let mut carried: Vec<Option<(String, f64)>> = vec![None; n];
+    if let Some(cache) = cache {
+        let carries = plan_carries(store, obligations, &known, cache, warnings);
+        let store_ref: &Store = store;
+        let outcomes: Vec<(usize, String, Outcome, f64)> = carries
+            .par_iter()
+            .map(|(i, carry)| {
+                let start = Instant::now();
+                let outcome = decide(store_ref, carry, &options.limits);
+                (
+                    *i,
+                    carry.id.clone(),
+                    outcome,
+                    start.elapsed().as_secs_f64() * 1e3,
+                )
+            })
             .collect();
-        let lookup: Vec<Key> = present.iter().map(|&(_, k)| k).collect();
-        let stored = cache.get_many(&lookup, warnings);
-        let mut implausible = 0;
-        for (&(i, _), value) in present.iter().zip(stored) {
-            let Some(value) = value else { continue };
-            match value.to_outcome(store) {
-                Some(outcome) if plausible(store, &obligations[i], &outcome) => {
-                    known[i] = Some(outcome)
-                }
-                _ => implausible += 1,
+        for (i, id, outcome, millis) in outcomes {
+            // Vacuity was decided on the new tree's runs: an empty set of runs
+            // is reported as such, not as a proof.
+            if matches!(outcome, Outcome::Holds | Outcome::Vacuous) {
+                known[i] = Some(outcome);
+                carried[i] = Some((id, millis));
             }
         }
-        if implausible > 0 {
-            warnings.push(format!(
-                "{}: {implausible} cached verdict(s) did not fit their obligation (a witness that does not refute it): decided again",
-                cache.dir().display()
-            ));
-        }
     }
-    let todo: Vec<usize> = (0..obligations.len())
-        .filter(|&i| known[i].is_none())
-        .collect();
+    let store: &Store = store;
+    let todo: Vec<usize> = (0..n).filter(|&i| known[i].is_none()).collect();
     let done = AtomicUsize::new(0);
     let decided: Vec<(usize, Outcome, f64)> = todo
         .par_iter()
@@ -184,17 +192,35 @@ fn decide_all(
             (i, outcome, millis)
         })
         .collect();
-    let mut results: Vec<Option<ObligationResult>> = vec![None; obligations.len()];
-    for (i, outcome) in known.iter().enumerate() {
-        if let Some(outcome) = outcome {
-            let mut r = explain(store, &obligations[i], outcome, 0.0);
-            r.source = Source::Cache;
-            results[i] = Some(r);
-        }
-    }
+    let mut results: Vec<Option<ObligationResult>> = vec![None; n];
     let mut fresh = Vec::new();
+    for (i, outcome) in known.iter().enumerate() {
+        let Some(outcome) = outcome else { continue };
+        let mut r = match &carried[i] {
+            Some((id, millis)) => {
+                let mut r = explain(store, &obligations[i], outcome, *millis);
+                r.source = Source::Refinement(id.clone());
+                r.notes.push(format!(
+                    "carried by {id}: the changed subtree strongly refines the version this spec was proved on (Theorem 5.7), so the spec was not decided again"
+                ));
+                if let (Some(k), Some(v)) = (keys[i], Stored::from_outcome(store, outcome)) {
+                    fresh.push((k, v));
+                }
+                r
+            }
+            None => {
+                let mut r = explain(store, &obligations[i], outcome, 0.0);
+                r.source = Source::Cache;
+                r
+            }
+        };
+        r.key = keys[i].map(|k| k.to_hex());
+        results[i] = Some(r);
+    }
     for (i, outcome, millis) in decided {
-        results[i] = Some(explain(store, &obligations[i], &outcome, millis));
+        let mut r = explain(store, &obligations[i], &outcome, millis);
+        r.key = keys[i].map(|k| k.to_hex());
+        results[i] = Some(r);
         if let (Some(k), Some(v)) = (keys[i], Stored::from_outcome(store, &outcome)) {
             fresh.push((k, v));
         }
@@ -203,18 +229,148 @@ fn decide_all(
         .into_iter()
         .map(|r| r.expect("every obligation is answered or decided"))
         .collect();
-    for (r, k) in results.iter_mut().zip(&keys) {
-        r.key = k.map(|k| k.to_hex());
-    }
     credit_refinements(obligations, &mut results);
     // Bad input anywhere: write nothing (the input must be fixed first).
     let bad_input = results.iter().any(|r| r.exit == exit::BAD_INPUT);
     if let Some(cache) = cache
         && !bad_input
     {
-        cache.put_many(&fresh, warnings);
+        let mut batches = vec![(
+            Table::Verdicts,
+            fresh.iter().map(|(k, v)| (k.0, v.encode())).collect(),
+        )];
+        batches.extend(proof_records(store, obligations, &results));
+        cache.put_raw(&batches, warnings);
     }
     results
+}
+
+fn lookup_verdicts(
+    store: &Store,
+    obligations: &[Obligation],
+    keys: &[Option<Key>],
+    cache: &Cache,
+    known: &mut [Option<Outcome>],
+    warnings: &mut Vec<String>,
+) {
+    let present: Vec<(usize, Key)> = keys
+        .iter()
+        .enumerate()
+        .filter_map(|(i, k)| k.map(|k| (i, k)))
+        .collect();
+    let lookup: Vec<Key> = present.iter().map(|&(_, k)| k).collect();
+    let stored = cache.get_many(&lookup, warnings);
+    let mut implausible = 0;
+    for (&(i, _), value) in present.iter().zip(stored) {
+        let Some(value) = value else { continue };
+        match value.to_outcome(store) {
+            Some(outcome) if plausible(store, &obligations[i], &outcome) => {
+                known[i] = Some(outcome)
+            }
+            _ => implausible += 1,
+        }
+    }
+    if implausible > 0 {
+        warnings.push(format!(
+            "{}: {implausible} cached verdict(s) did not fit their obligation (a witness that does not refute it): decided again",
+            cache.dir().display()
+        ));
+    }
+}
+
+/// For every spec not answered by the cache that has a proof record of an
+/// earlier version: the refinement obligation that would carry that proof.
+fn plan_carries(
+    store: &mut Store,
+    obligations: &[Obligation],
+    known: &[Option<Outcome>],
+    cache: &Cache,
+    warnings: &mut Vec<String>,
+) -> Vec<(usize, Obligation)> {
+    let candidates: Vec<(usize, [u8; 32])> = obligations
+        .iter()
+        .enumerate()
+        .filter(|(i, ob)| known[*i].is_none() && ob.tree.is_some())
+        .filter_map(|(i, ob)| ob.spec.map(|q| (i, flex::proof_key(store, ob, &q))))
+        .collect();
+    if candidates.is_empty() {
+        return Vec::new();
+    }
+    let keys: Vec<[u8; 32]> = candidates.iter().map(|&(_, k)| k).collect();
+    let records = cache.get_raw(Table::Proofs, &keys, warnings);
+    // (obligation, new part, old behavior hash)
+    let mut swaps: Vec<(usize, usize, [u8; 32])> = Vec::new();
+    for (&(i, _), record) in candidates.iter().zip(records) {
+        let Some(record) = record.and_then(|r| postcard::from_bytes::<flex::ProofRecord>(&r).ok())
+        else {
+            continue;
+        };
+        let tree = obligations[i].tree.as_ref().expect("filtered above");
+        let shape = flex::shape(store, tree);
+
+        if let Some((part, old)) = flex::changed_subtree(&record, tree, &shape) {
+            swaps.push((i, part, old));
+        }
+    }
+    if swaps.is_empty() {
+        return Vec::new();
+    }
+    let old_keys: Vec<[u8; 32]> = swaps.iter().map(|s| s.2).collect();
+    let olds = cache.get_raw(Table::Behaviors, &old_keys, warnings);
+    let mut carries = Vec::new();
+    for (&(i, part, old_hash), old) in swaps.iter().zip(olds) {
+        let Some(old) = old.and_then(|b| postcard::from_bytes::<flex::StoredBehavior>(&b).ok())
+        else {
+            continue;
+        };
+        let Some(old) = flex::read_behavior(store, &old) else {
+            continue;
+        };
+        // The text must name the behavior it was stored under.
+        if flex::behavior_hash(store, &old) != old_hash {
+            continue;
+        }
+        let ob = &obligations[i];
+        let tree = ob.tree.as_ref().expect("filtered above");
+        let new = tree.composition.part(part).behavior;
+        let path = tree.nodes[part].path.clone();
+        carries.push((i, flex::carry_obligation(store, ob, &path, new, old)));
+    }
+    carries
+}
+
+/// Proof records (and the behaviors they name) of every spec that holds by a
+/// proof made in this run, decided or carried.
+fn proof_records(
+    store: &Store,
+    obligations: &[Obligation],
+    results: &[ObligationResult],
+) -> Vec<Batch> {
+    let mut proofs = Vec::new();
+    let mut behaviors: BTreeMap<[u8; 32], Vec<u8>> = BTreeMap::new();
+    for (ob, r) in obligations.iter().zip(results) {
+        let fresh_proof = matches!(r.source, Source::Decided | Source::Refinement(_));
+        let (Some(q), Some(tree)) = (ob.spec, ob.tree.as_ref()) else {
+            continue;
+        };
+        if r.status != Status::Holds || !fresh_proof {
+            continue;
+        }
+        let record = flex::shape(store, tree);
+        proofs.push((
+            flex::proof_key(store, ob, &q),
+            postcard::to_stdvec(&record).expect("plain data encodes"),
+        ));
+        for (h, b) in flex::behaviors(store, tree) {
+            behaviors
+                .entry(h)
+                .or_insert_with(|| postcard::to_stdvec(&b).expect("plain data encodes"));
+        }
+    }
+    vec![
+        (Table::Proofs, proofs),
+        (Table::Behaviors, behaviors.into_iter().collect()),
+    ]
 }
 
 /// Can this cached outcome be the outcome of this obligation? A refuting

@@ -88,6 +88,16 @@ pub struct Obligation {
     /// Set when planning already found the obligation ill-formed: reported as
     /// an error without running anything.
     pub planning_error: Option<String>,
+    /// For a spec: its formula and the environment's runs, the parts of the
+    /// question that do not depend on the tree.
+    pub spec: Option<SpecQuestion>,
+}
+
+/// A spec's question without its tree: `runs(tree) & env_runs & !phi`.
+#[derive(Copy, Clone, Debug)]
+pub struct SpecQuestion {
+    pub phi: F,
+    pub env_runs: F,
 }
 
 impl Obligation {
@@ -102,6 +112,7 @@ impl Obligation {
             shown: Vec::new(),
             notes: Vec::new(),
             planning_error: None,
+            spec: None,
         }
     }
 }

@@ -48,6 +48,7 @@ fn spec_obligation(
         severity: Severity::Fails,
     });
     ob.runs = Some(runs);
+    ob.spec = Some(super::SpecQuestion { phi, env_runs });
     ob.shown = vec![phi, b.success, b.failure, b.guarantee];
     if let Some(e) = env {
         ob.shown.extend([e.success, e.failure, e.guarantee]);

@@ -169,7 +169,7 @@ pub fn text(store: &Store, results: &[ObligationResult], quiet: bool) -> String 
         let how = match &r.source {
             Source::Decided => format!("{:.1} ms", r.millis),
             Source::Cache => "cached".to_string(),
-            Source::Refinement(by) => format!("cached, carried by {by}"),
+            Source::Refinement(by) => format!("carried by {by}"),
         };
         out.push_str(&format!("{status:<8} {}  ({how})\n", r.id));
         if quiet && r.status == Status::Holds {

@@ -23,7 +23,34 @@ use secret::Secret;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 
-const VERDICTS: TableDefinition<&[u8], &[u8]> = TableDefinition::new("verdicts");
+/// The tables, each a map from a 32-byte key to a MAC'd postcard value.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Table {
+    /// Obligation key → [`Stored`] outcome.
+    Verdicts,
+    /// A spec's question without its tree → the shape of the tree it was
+    /// proved on (see `check::flex`).
+    Proofs,
+    /// Behavior hash → the behavior's formulas as text.
+    Behaviors,
+}
+
+impl Table {
+    pub fn name(self) -> &'static str {
+        match self {
+            Table::Verdicts => "verdicts",
+            Table::Proofs => "proofs",
+            Table::Behaviors => "behaviors",
+        }
+    }
+
+    fn definition(self) -> TableDefinition<'static, &'static [u8], &'static [u8]> {
+        TableDefinition::new(self.name())
+    }
+}
+
+/// Entries for one table: key and (un-MAC'd) payload.
+pub type Batch = (Table, Vec<([u8; 32], Vec<u8>)>);
 
 /// The file name of the database inside the cache folder.
 pub const DB_FILE: &str = "verdicts.redb";
@@ -118,7 +145,12 @@ impl Cache {
         }
     }
 
-    fn read(&self, keys: &[Key], warnings: &mut Vec<String>) -> Result<Read, String> {
+    fn read(
+        &self,
+        table: Table,
+        keys: &[[u8; 32]],
+        warnings: &mut Vec<String>,
+    ) -> Result<Read, String> {
         let path = self.db_path();
         if !path.exists() {
             return Ok(Read::Empty);
@@ -126,7 +158,7 @@ impl Cache {
         // Read-only first: it neither writes nor syncs. A file that was not
         // closed cleanly (a killed run) needs the repair a writable open does.
         let lookup = |tx: redb::ReadTransaction| -> Result<Read, String> {
-            let table = match tx.open_table(VERDICTS) {
+            let table = match tx.open_table(table.definition()) {
                 Ok(t) => t,
                 Err(redb::TableError::TableDoesNotExist(_)) => return Ok(Read::Empty),
                 Err(e) => return Err(e.to_string()),
@@ -134,7 +166,7 @@ impl Cache {
             keys.iter()
                 .map(|k| {
                     table
-                        .get(k.0.as_slice())
+                        .get(k.as_slice())
                         .map(|v| v.map(|v| v.value().to_vec()))
                         .map_err(|e| e.to_string())
                 })
@@ -160,10 +192,16 @@ impl Cache {
         &self.dir
     }
 
-    /// Look every key up in one read transaction. An entry that fails its
-    /// MAC or does not decode is reported and treated as missing.
-    pub fn get_many(&self, keys: &[Key], warnings: &mut Vec<String>) -> Vec<Option<Stored>> {
-        let raw = match self.read(keys, warnings) {
+    /// Look every key of `table` up in one read transaction; the payloads
+    /// whose MAC verifies. An entry that fails is reported and treated as
+    /// missing.
+    pub fn get_raw(
+        &self,
+        table: Table,
+        keys: &[[u8; 32]],
+        warnings: &mut Vec<String>,
+    ) -> Vec<Option<Vec<u8>>> {
+        let raw = match self.read(table, keys, warnings) {
             Ok(Read::Values(v)) => v,
             Ok(Read::Empty) => return keys.iter().map(|_| None).collect(),
             Err(e) => {
@@ -177,13 +215,11 @@ impl Cache {
             .zip(raw)
             .map(|(k, bytes)| {
                 let bytes = bytes?;
-                match self.open_entry(k, &bytes) {
-                    Some(v) => Some(v),
-                    None => {
-                        rejected += 1;
-                        None
-                    }
+                let payload = self.verify(table, k, &bytes);
+                if payload.is_none() {
+                    rejected += 1;
                 }
+                payload
             })
             .collect();
         if rejected > 0 {
@@ -196,23 +232,56 @@ impl Cache {
         values
     }
 
-    /// The value of an entry if its MAC verifies and it decodes.
-    fn open_entry(&self, key: &Key, bytes: &[u8]) -> Option<Stored> {
+    /// Verdicts by obligation key; a value that does not decode is missing.
+    pub fn get_many(&self, keys: &[Key], warnings: &mut Vec<String>) -> Vec<Option<Stored>> {
+        let raw: Vec<[u8; 32]> = keys.iter().map(|k| k.0).collect();
+        let values = self.get_raw(Table::Verdicts, &raw, warnings);
+        let mut undecodable = 0;
+        let out = values
+            .into_iter()
+            .map(|v| {
+                let v = v?;
+                let d = Stored::decode(&v);
+                if d.is_none() {
+                    undecodable += 1;
+                }
+                d
+            })
+            .collect();
+        if undecodable > 0 {
+            warnings.push(format!(
+                "{}: {undecodable} cached verdict(s) could not be decoded: decided again",
+                self.dir.display()
+            ));
+        }
+        out
+    }
+
+    /// The payload of an entry if its MAC verifies.
+    fn verify(&self, table: Table, key: &[u8; 32], bytes: &[u8]) -> Option<Vec<u8>> {
         if bytes.len() < 32 {
             return None;
         }
         let (mac, payload) = bytes.split_at(32);
-        let expected = blake3::Hash::from(self.secret.mac(&key.0, payload));
+        let expected = blake3::Hash::from(self.secret.mac(table.name(), key, payload));
         // blake3::Hash compares in constant time.
         if expected != blake3::Hash::from(<[u8; 32]>::try_from(mac).ok()?) {
             return None;
         }
-        Stored::decode(payload)
+        Some(payload.to_vec())
     }
 
-    /// Record verdicts in one write transaction (durable when it returns).
+    /// Record verdicts in one write transaction.
     pub fn put_many(&self, entries: &[(Key, Stored)], warnings: &mut Vec<String>) {
-        if entries.is_empty() {
+        let raw: Vec<([u8; 32], Vec<u8>)> =
+            entries.iter().map(|(k, v)| (k.0, v.encode())).collect();
+        self.put_raw(&[(Table::Verdicts, raw)], warnings);
+    }
+
+    /// Record payloads in several tables in one write transaction (durable
+    /// when it returns).
+    pub fn put_raw(&self, batches: &[Batch], warnings: &mut Vec<String>) {
+        if batches.iter().all(|(_, b)| b.is_empty()) {
             return;
         }
         let db = match self.open_writable(warnings) {
@@ -224,14 +293,15 @@ impl Cache {
         };
         let r = guarded("writing the cache", || {
             let tx = db.begin_write().map_err(|e| e.to_string())?;
-            {
-                let mut table = tx.open_table(VERDICTS).map_err(|e| e.to_string())?;
-                for (k, v) in entries {
-                    let payload = v.encode();
-                    let mut bytes = self.secret.mac(&k.0, &payload).to_vec();
-                    bytes.extend_from_slice(&payload);
+            for (which, entries) in batches {
+                let mut table = tx
+                    .open_table(which.definition())
+                    .map_err(|e| e.to_string())?;
+                for (k, payload) in entries {
+                    let mut bytes = self.secret.mac(which.name(), k, payload).to_vec();
+                    bytes.extend_from_slice(payload);
                     table
-                        .insert(k.0.as_slice(), bytes.as_slice())
+                        .insert(k.as_slice(), bytes.as_slice())
                         .map_err(|e| e.to_string())?;
                 }
             }

@@ -74,9 +74,11 @@ impl Secret {
 
     /// The MAC of a value stored under a key: binds the two, so entries can
     /// neither be forged nor moved between keys.
-    pub fn mac(&self, key: &[u8; 32], value: &[u8]) -> [u8; 32] {
+    pub fn mac(&self, table: &str, key: &[u8; 32], value: &[u8]) -> [u8; 32] {
         let mut h = blake3::Hasher::new_keyed(&self.0);
         h.update(b"btltl cache entry\0");
+        h.update(table.as_bytes());
+        h.update(b"\0");
         h.update(key);
         h.update(value);
         *h.finalize().as_bytes()

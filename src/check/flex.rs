@@ -1,0 +1,343 @@
+//! Carrying a proof across an edit: the flexibility theorem for subtrees that
+//! have no interface contract, using the version the store has seen verified
+//! in their place.
+//!
+//! When a spec held on a tree `T`, the store keeps a *proof record*: the shape
+//! of `T`'s composition (per part: path, operator, behavior hash) under a key
+//! naming the spec's question without the tree (spec name, formula,
+//! environment), and every part's behavior by its hash. When the spec's
+//! question changes because the tree did, the old and new shapes are compared:
+//! if every difference lies inside one subtree `P`, and every ancestor of `P`
+//! is an operator of the paper (sequence, fallback, both parallels, negation,
+//! or an inlined SubTree), then `T' = T[P := P']`. If `P'` strongly refines the
+//! old `P` (equal success and failure, guarantee entailment, runs contained),
+//! Theorem 5.7 gives `Lg(T') ⊆ Lg(T)`, so every run of the new tree in its
+//! environment satisfies the spec — without deciding the spec again. The
+//! vacuity of the new tree is still decided (an empty set of runs is not a
+//! proof of anything).
+
+use crate::behavior::Behavior;
+use crate::behavior::composition::{Operator, PartKind, Recall};
+use crate::lower::Lowered;
+use crate::ltl::{F, Store, parse};
+use crate::obligation::{Check, Expect, Kind, Obligation, Severity, SpecQuestion};
+use serde::{Deserialize, Serialize};
+
+/// One part of a proved tree, as the proof record keeps it.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Eq)]
+pub struct ShapePart {
+    pub path: String,
+    pub op: [u8; 32],
+    pub behavior: [u8; 32],
+    pub children: u32,
+}
+
+/// The shape of a proved tree.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Eq)]
+pub struct ProofRecord {
+    pub parts: Vec<ShapePart>,
+}
+
+/// A behavior as text, to be read back into any store.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Eq)]
+pub struct StoredBehavior {
+    pub success: String,
+    pub failure: String,
+    pub guarantee: String,
+}
+
+/// The name of a behavior: the content hashes of its three formulas.
+pub fn behavior_hash(store: &Store, b: &Behavior) -> [u8; 32] {
+    let mut h = blake3::Hasher::new();
+    h.update(b"btltl behavior\0");
+    for f in [b.success, b.failure, b.guarantee] {
+        h.update(&store.hash(f).0);
+    }
+    *h.finalize().as_bytes()
+}
+
+/// The name of what a part does with its children (store-independent: any
+/// formula in it is named by content hash).
+fn operator_hash(store: &Store, kind: &PartKind) -> [u8; 32] {
+    let mut h = blake3::Hasher::new();
+    h.update(b"btltl operator\0");
+    let formula = |h: &mut blake3::Hasher, f: F| {
+        h.update(&store.hash(f).0);
+    };
+    match kind {
+        PartKind::Leaf => {
+            h.update(b"leaf");
+        }
+        PartKind::Op(op) => {
+            h.update(op.name().as_bytes());
+            match *op {
+                Operator::ParallelMOfN { m } => {
+                    h.update(&(m as u64).to_le_bytes());
+                }
+                Operator::Choose { guard } => formula(&mut h, guard),
+                Operator::Recall { guard, recall } => {
+                    formula(&mut h, guard);
+                    match recall {
+                        Recall::Success => h.update(b"success"),
+                        Recall::Failure => h.update(b"failure"),
+                        Recall::Running => h.update(b"running"),
+                        Recall::RunningAsSuccess => h.update(b"running-as-success"),
+                        Recall::Outcome { success } => {
+                            h.update(b"outcome");
+                            formula(&mut h, success);
+                            &mut h
+                        }
+                        Recall::Any { success, failure } => {
+                            h.update(b"any");
+                            formula(&mut h, success);
+                            formula(&mut h, failure);
+                            &mut h
+                        }
+                    };
+                }
+                _ => {}
+            }
+        }
+    }
+    *h.finalize().as_bytes()
+}
+
+/// Operators through which a strong refinement of a child is a strong
+/// refinement of the whole (the paper's operators, Theorem 5.7; an inlined
+/// SubTree is the identity). BehaviorTree.CPP extensions are left out: their
+/// monotonicity is not proved.
+fn monotone(kind: &PartKind) -> bool {
+    matches!(
+        kind,
+        PartKind::Op(
+            Operator::Sequence
+                | Operator::Fallback
+                | Operator::ParallelSequence
+                | Operator::ParallelFallback
+                | Operator::Negation
+                | Operator::Identity
+        )
+    )
+}
+
+/// Each part's position: the child indices from the root (`r/0/2`). Unlike
+/// node paths these do not name the nodes, so swapping one leaf for another
+/// changes one position, not a leaf and its siblings' names.
+fn positions(tree: &Lowered) -> Vec<String> {
+    let parts = tree.composition.parts();
+    let mut pos = vec![String::new(); parts.len()];
+    if parts.is_empty() {
+        return pos;
+    }
+    pos[tree.composition.root()] = "r".to_string();
+    // Parents come after their children: walk backwards.
+    for i in (0..parts.len()).rev() {
+        for (j, &c) in parts[i].children.iter().enumerate() {
+            pos[c] = format!("{}/{j}", pos[i]);
+        }
+    }
+    pos
+}
+
+/// The shape of a lowered tree, in part order (children before parents).
+pub fn shape(store: &Store, tree: &Lowered) -> ProofRecord {
+    let parts = tree
+        .composition
+        .parts()
+        .iter()
+        .zip(positions(tree))
+        .map(|(p, path)| ShapePart {
+            path,
+            op: operator_hash(store, &p.kind),
+            behavior: behavior_hash(store, &p.behavior),
+            children: p.children.len() as u32,
+        })
+        .collect();
+    ProofRecord { parts }
+}
+
+/// Every part's behavior, by hash, to be stored beside a proof record.
+pub fn behaviors(store: &Store, tree: &Lowered) -> Vec<([u8; 32], StoredBehavior)> {
+    tree.composition
+        .parts()
+        .iter()
+        .map(|p| {
+            let b = p.behavior;
+            (
+                behavior_hash(store, &b),
+                StoredBehavior {
+                    success: store.to_text(b.success),
+                    failure: store.to_text(b.failure),
+                    guarantee: store.to_text(b.guarantee),
+                },
+            )
+        })
+        .collect()
+}
+
+fn is_within(path: &str, ancestor: &str) -> bool {
+    path == ancestor
+        || (path.len() > ancestor.len()
+            && path.starts_with(ancestor)
+            && path.as_bytes()[ancestor.len()] == b'/')
+}
+
+/// Where the new tree differs from the proved one, if that is inside one
+/// subtree that the theorem lets us swap: `(part index in the new tree,
+/// behavior hash of the old subtree at that path)`. `None` when the trees are
+/// equal, differ in more places, or the change is not under monotone
+/// operators only.
+pub fn changed_subtree(
+    old: &ProofRecord,
+    new: &Lowered,
+    new_shape: &ProofRecord,
+) -> Option<(usize, [u8; 32])> {
+    use std::collections::BTreeMap;
+    let old_by_path: BTreeMap<&str, &ShapePart> =
+        old.parts.iter().map(|p| (p.path.as_str(), p)).collect();
+    let new_by_path: BTreeMap<&str, &ShapePart> = new_shape
+        .parts
+        .iter()
+        .map(|p| (p.path.as_str(), p))
+        .collect();
+    let differs = |a: &ShapePart, b: &ShapePart| {
+        a.op != b.op || a.behavior != b.behavior || a.children != b.children
+    };
+    // Paths that changed, appeared or disappeared.
+    let mut changed: Vec<&str> = Vec::new();
+    for p in &new_shape.parts {
+        match old_by_path.get(p.path.as_str()) {
+            Some(o) if !differs(o, p) => {}
+            _ => changed.push(&p.path),
+        }
+    }
+    for p in &old.parts {
+        if !new_by_path.contains_key(p.path.as_str()) {
+            changed.push(&p.path);
+        }
+    }
+    if changed.is_empty() {
+        return None;
+    }
+    // The deepest part P of the new tree such that every change is within P
+    // or is an ancestor of P (ancestors change when P does): walk up from the
+    // first changed part (children come before parents).
+    let part_at: BTreeMap<&str, usize> = new_shape
+        .parts
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (p.path.as_str(), i))
+        .collect();
+    // Only removals have no part in the new tree; their parents changed too.
+    let start = changed.iter().find_map(|c| part_at.get(c).copied())?;
+    let comp = &new.composition;
+    let mut candidate = Some(start);
+    while let Some(part) = candidate {
+        let path = new_shape.parts[part].path.as_str();
+        if changed
+            .iter()
+            .all(|c| is_within(c, path) || is_within(path, c))
+        {
+            break;
+        }
+        candidate = comp.part(part).parent;
+    }
+    let p = candidate?;
+    // Swapping the root gains nothing over deciding the spec.
+    let route = comp.route(p);
+    if route.len() < 2 {
+        return None;
+    }
+    // Every ancestor: the same operator over the same number of children, and
+    // one the theorem covers. (Its other children are unchanged: they are not
+    // within P, so they are not in `changed`.)
+    for &a in &route[..route.len() - 1] {
+        let path = new_shape.parts[a].path.as_str();
+        let o = old_by_path.get(path)?;
+        let n = new_by_path.get(path)?;
+        if o.op != n.op || o.children != n.children || !monotone(&comp.part(a).kind) {
+            return None;
+        }
+    }
+    let old_p = old_by_path.get(new_shape.parts[p].path.as_str())?;
+    Some((p, old_p.behavior))
+}
+
+/// Read a stored behavior back into `store`.
+pub fn read_behavior(store: &mut Store, b: &StoredBehavior) -> Option<Behavior> {
+    Some(Behavior {
+        success: parse(store, &b.success).ok()?,
+        failure: parse(store, &b.failure).ok()?,
+        guarantee: parse(store, &b.guarantee).ok()?,
+    })
+}
+
+/// The obligation "the new subtree at `path` strongly refines the one the
+/// spec was proved with", with the spec's runs for the vacuity check.
+pub fn carry_obligation(
+    store: &mut Store,
+    spec: &Obligation,
+    path: &str,
+    new: Behavior,
+    old: Behavior,
+) -> Obligation {
+    let mut checks = Vec::new();
+    let s_differ = store.xor(new.success, old.success);
+    let f_differ = store.xor(new.failure, old.failure);
+    checks.push(Check {
+        what: format!("{path}: the success condition is the proved version's"),
+        formula: s_differ,
+        expect: Expect::Unsat,
+        severity: Severity::Fails,
+    });
+    checks.push(Check {
+        what: format!("{path}: the failure condition is the proved version's"),
+        formula: f_differ,
+        expect: Expect::Unsat,
+        severity: Severity::Fails,
+    });
+    let new_runs = new.logical_runs(store);
+    let old_runs = old.logical_runs(store);
+    let not_old = store.not(old_runs);
+    let contained = store.and2(new_runs, not_old);
+    checks.push(Check {
+        what: format!("{path}: every logical run is one of the proved version"),
+        formula: contained,
+        expect: Expect::Unsat,
+        severity: Severity::Fails,
+    });
+    let not_g = store.not(old.guarantee);
+    let entail = store.and2(new.guarantee, not_g);
+    checks.push(Check {
+        what: format!("{path}: the guarantee entails the proved version's (strong)"),
+        formula: entail,
+        expect: Expect::Unsat,
+        severity: Severity::Fails,
+    });
+    Obligation {
+        id: format!("carry:{}:{path}", spec.id.trim_start_matches("spec:")),
+        kind: Kind::Refinement,
+        pos: spec.pos.clone(),
+        checks,
+        runs: spec.runs,
+        tree: spec.tree.clone(),
+        shown: vec![new.success, new.failure, new.guarantee],
+        notes: Vec::new(),
+        planning_error: None,
+        spec: None,
+    }
+}
+
+/// The key of a spec's question without its tree: name, formula, environment.
+pub fn proof_key(store: &Store, spec: &Obligation, q: &SpecQuestion) -> [u8; 32] {
+    let mut h = blake3::Hasher::new();
+    h.update(b"btltl proof record\0");
+    h.update(&crate::store::SEMANTICS_VERSION.to_le_bytes());
+    h.update(env!("CARGO_PKG_VERSION").as_bytes());
+    h.update(b"\0");
+    h.update(spec.id.as_bytes());
+    h.update(b"\0");
+    h.update(&store.hash(q.phi).0);
+    h.update(&store.hash(q.env_runs).0);
+    *h.finalize().as_bytes()
+}
