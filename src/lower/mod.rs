@@ -525,6 +525,7 @@ impl Lowerer<'_> {
                     .composition
                     .apply(self.store, op, kids)
                     .expect("children");
+                let seq_memory = matches!(id.as_str(), "SequenceWithMemory" | "SequenceStar");
                 let memory = match id.as_str() {
                     "SequenceWithMemory" | "SequenceStar" => {
                         "memory of the current child, kept across failures"
@@ -537,7 +538,11 @@ impl Lowerer<'_> {
                      {word} (child@done)"
                 );
                 let mut p = p;
-                if id.starts_with("Async") {
+                // BT.CPP 4 returns RUNNING after a child that succeeded within
+                // the tick when more children remain (to stay interruptible),
+                // in AsyncSequence/AsyncFallback and in SequenceWithMemory
+                // (every node of a real tree requires wake-up).
+                if id.starts_with("Async") || seq_memory {
                     let name = format!("{path}@wait");
                     p = self.wrap(tree, node, p, &name, Recall::Running);
                     fresh.push(name);
@@ -695,6 +700,12 @@ impl Lowerer<'_> {
                         Some(_) => ("else", Recall::Running, ""),
                     },
                     "RunOnce" => ("once", Recall::Running, ""),
+                    "RateController" => (
+                        "hold",
+                        Recall::Running,
+                        "between periods answers RUNNING (Nav2's `return status()`) without \
+                         ticking its child (@hold, guarantee true)",
+                    ),
                     _ => ("hold", Recall::Running, ""),
                 };
                 let name = format!("{path}@{suffix}");
@@ -734,14 +745,25 @@ impl Lowerer<'_> {
                 } else {
                     (recall, how, false)
                 };
-                let guard = self.store.ap(&name);
+                let mut guard = self.store.ap(&name);
                 fresh.push(name);
+                let mut how = how.to_string();
+                if id == "RateController" && pipelined(tree, node) {
+                    // Holding needs a status other than IDLE, which the
+                    // PipelineSequence clears whenever it completes or halts;
+                    // so the controller succeeded or held before and the
+                    // pipeline has moved past it: it holds only when its
+                    // `@pipe` is true (and its RUNNING counts as done).
+                    let pipe = self.store.ap(&format!("{path}@pipe"));
+                    guard = self.store.and([guard, pipe]);
+                    how.push_str("; under a PipelineSequence, only when its @pipe holds");
+                }
                 let p = self
                     .composition
                     .apply(self.store, Operator::Recall { guard, recall }, kids)
                     .expect("one child");
                 self.record(tree, node, path.clone(), abstracted("decorator"), p);
-                (p, skips || child_skip, how.to_string())
+                (p, skips || child_skip, how)
             }
         };
         self.note(tree, node, &path, how, fresh);
@@ -1036,6 +1058,15 @@ const PRECONDITIONS: &[&str] = &["_skipIf", "_successIf", "_failureIf", "_while"
 
 /// A Parallel's M-of-N behavior grows with the binomial coefficient.
 pub const MAX_PARALLEL_SUBSETS: u64 = 1024;
+
+/// Whether `node` is a child, other than the last, of a PipelineSequence of
+/// the same tree.
+fn pipelined(tree: &Tree, node: NodeId) -> bool {
+    tree.node(node).parent.is_some_and(|p| {
+        let parent = tree.node(p);
+        parent.kind.id() == "PipelineSequence" && parent.children.last() != Some(&node)
+    })
+}
 
 fn names_value<'a>(n: &'a crate::tree::Node, names: &[&str]) -> Option<&'a str> {
     names.iter().find_map(|a| n.attribute(a))

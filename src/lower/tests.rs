@@ -358,7 +358,10 @@ fn stateful_nodes_are_abstracted_never_reactive() {
         ),
         (
             "<SequenceWithMemory><A/><B/></SequenceWithMemory>",
-            &["M/ReactiveSequence/SequenceWithMemory/A@done"],
+            &[
+                "M/ReactiveSequence/SequenceWithMemory/A@done",
+                "M/ReactiveSequence/SequenceWithMemory@wait",
+            ],
         ),
         (
             "<PipelineSequence><A/><B/></PipelineSequence>",
@@ -370,11 +373,7 @@ fn stateful_nodes_are_abstracted_never_reactive() {
         ),
         (
             "<RateController hz=\"1\"><A/></RateController>",
-            &[
-                "M/ReactiveSequence/RateController@hold.s",
-                "M/ReactiveSequence/RateController@hold.f",
-                "M/ReactiveSequence/RateController@hold",
-            ],
+            &["M/ReactiveSequence/RateController@hold"],
         ),
         (
             "<Custom><A/><A/></Custom>",

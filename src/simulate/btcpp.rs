@@ -1,14 +1,29 @@
-//! A BehaviorTree.CPP-faithful physical simulator (memory, counters, halting
-//! of children, timers driven by a random oracle) for the stateful nodes,
-//! and the soundness test of their lowering: on random trees and words,
-//! every simulated physical run is a logical run of the lowered behavior.
-//! The simulator also produces the witness the soundness argument
-//! promises: the value of every fresh proposition at every instant (its
-//! hidden state), so the check is exact.
+//! A BehaviorTree.CPP-faithful physical simulator of the stateful nodes and
+//! the soundness test of their lowering: on random trees and words, every
+//! simulated physical run is a logical run of the lowered behavior, and at
+//! every instant every node that was ticked returned what its lowered
+//! behavior claims.
+//!
+//! The simulator follows BehaviorTree.CPP 4.x (`src/controls`,
+//! `src/decorators`, `TreeNode::executeTick`) and Nav2's plugins
+//! (`PipelineSequence`, `RoundRobin`, `RecoveryNode`, `RateController`):
+//! node statuses (a child's status before its tick decides the wake-up
+//! RUNNING of `SequenceWithMemory`, `Async*`, `Retry`, `Repeat`), memory
+//! that survives a halt where BT.CPP keeps it (`SequenceWithMemory`,
+//! `RunOnce`), halting only RUNNING children, SKIPPED from the v4
+//! pre-condition attributes (`_skipIf`, `_successIf`, `_failureIf`,
+//! `_while`, evaluated only on an IDLE node) and from `Precondition
+//! else="SKIPPED"` and `RunOnce`. Time (timers, periods, script values) is
+//! a random oracle. A Nav2 node that receives SKIPPED throws in Nav2
+//! (`PipelineSequence`) or is not specified to take it: such runs are
+//! dropped, as the real tree would stop.
+//!
+//! The simulator also produces the witness the soundness argument promises:
+//! the value of every fresh proposition at every instant (the node's hidden
+//! state at its last tick of that instant), so the check is exact.
 
-use super::Status;
 use crate::behavior::Behavior;
-use crate::lower::{Options, lower};
+use crate::lower::{Lowered, Options, lower};
 use crate::ltl::lasso::{evaluate, evaluate_all};
 use crate::ltl::{F, Lasso, Store, parse};
 use crate::read::xml::parse_document;
@@ -17,12 +32,37 @@ use crate::tree::{Forest, NodeId, Tree};
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
+/// A node's status; `Idle` is never returned, `Skipped` never stored.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+enum St {
+    Idle,
+    Running,
+    Success,
+    Failure,
+    Skipped,
+}
+
+impl St {
+    fn completed(self) -> bool {
+        matches!(self, St::Success | St::Failure)
+    }
+}
+
+/// Per-node hidden state (each node type uses some fields).
 #[derive(Clone, Default)]
 struct State {
     idx: usize,
     count: usize,
+    skipped: usize,
     started: bool,
+    flag: bool,
     wait: usize,
+    /// Parallel: the finished children and whether they succeeded.
+    done: BTreeMap<usize, bool>,
+    failures: usize,
+    successes: usize,
+    /// RunOnce: the remembered result.
+    once: Option<St>,
 }
 
 struct Sim<'a> {
@@ -30,98 +70,214 @@ struct Sim<'a> {
     /// Per leaf ID: success, failure, guarantee per word position.
     leaves: &'a BTreeMap<String, [Vec<bool>; 3]>,
     state: Vec<State>,
+    status: Vec<St>,
     pos: usize,
     rng: Rng,
-    /// Fresh proposition -> true at the current instant.
-    witness: Vec<String>,
+    /// Fresh proposition -> value at the current instant (last write wins:
+    /// a node ticked twice in one instant is described by its last tick).
+    witness: BTreeMap<String, bool>,
+    /// Per node: what its last tick of the current instant returned.
+    returned: Vec<Option<St>>,
     running_ok: bool,
+    /// The real tree would throw (a Nav2 node got SKIPPED): drop the run.
+    aborted: bool,
 }
 
 impl Sim<'_> {
-    fn halt(&mut self, id: NodeId) {
-        self.state[id] = State::default();
-        for &c in &self.tree.node(id).children {
-            self.halt(c);
-        }
-    }
-
-    fn halt_from(&mut self, id: NodeId, from: usize) {
-        let kids = self.tree.node(id).children.clone();
-        for &c in &kids[from.min(kids.len())..] {
-            self.halt(c);
-        }
+    fn kids(&self, id: NodeId) -> Vec<NodeId> {
+        self.tree.node(id).children.clone()
     }
 
     fn path(&self, id: NodeId) -> String {
         self.tree.node(id).path.clone()
     }
 
+    fn tag(&self, id: NodeId) -> String {
+        self.tree.node(id).kind.id().to_string()
+    }
+
+    fn attr(&self, id: NodeId, name: &str) -> Option<String> {
+        self.tree.node(id).attribute(name).map(str::to_string)
+    }
+
+    fn int_attr(&self, id: NodeId, name: &str, default: i64) -> i64 {
+        self.attr(id, name)
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap_or(default)
+    }
+
     fn mark(&mut self, name: String, value: bool) {
-        if value {
-            self.witness.push(name);
+        self.witness.insert(name, value);
+    }
+
+    /// `TreeNode::haltNode` on a RUNNING node: the node's own `halt()`.
+    fn halt_node(&mut self, id: NodeId) {
+        let tag = self.tag(id);
+        let keep = std::mem::take(&mut self.state[id]);
+        match tag.as_str() {
+            // BT.CPP keeps these across a halt.
+            "SequenceWithMemory" => self.state[id].idx = keep.idx,
+            "RunOnce" => self.state[id].once = keep.once,
+            _ => {}
+        }
+        for c in self.kids(id) {
+            self.halt_child(c);
+        }
+        self.status[id] = St::Idle;
+    }
+
+    /// `ControlNode::haltChild`: halt only a RUNNING child, reset its status.
+    fn halt_child(&mut self, c: NodeId) {
+        if self.status[c] == St::Running {
+            self.halt_node(c);
+        }
+        self.status[c] = St::Idle;
+    }
+
+    fn reset_children(&mut self, id: NodeId) {
+        for c in self.kids(id) {
+            self.halt_child(c);
         }
     }
 
-    fn tick(&mut self, id: NodeId) -> Status {
-        let node = self.tree.node(id);
-        let kids = node.children.clone();
+    /// A parent received SKIPPED from `c`: it continues as after SUCCESS
+    /// (`as_success`) or FAILURE; the lowering's `c@skip` wrap says so.
+    fn skipped(&mut self, c: NodeId, as_success: bool) {
+        let p = self.path(c);
+        self.mark(format!("{p}@skip"), true);
+        self.mark(format!("{p}@skip.s"), as_success);
+    }
+
+    fn clear_returned(&mut self, id: NodeId) {
+        for c in self.kids(id) {
+            self.returned[c] = None;
+            self.clear_returned(c);
+        }
+    }
+
+    /// `TreeNode::executeTick`: pre-conditions, then `tick()`.
+    fn execute_tick(&mut self, id: NodeId) -> St {
+        self.clear_returned(id);
+        let path = self.path(id);
+        // This tick's hidden state replaces an earlier tick's (same instant).
+        for own in [
+            "skip", "wait", "hold", "timeout", "else", "once", "last", "fail",
+        ] {
+            self.mark(format!("{path}@{own}"), false);
+        }
+        let st = match self.pre_condition(id) {
+            Some(st) => {
+                if st != St::Skipped {
+                    self.mark(format!("{path}@skip"), true);
+                    self.mark(format!("{path}@skip.s"), st == St::Success);
+                }
+                st
+            }
+            None => self.tick(id),
+        };
+        if st == St::Skipped {
+            // Taken by the parent as it likes (it marks `@skip.s` after).
+            self.mark(format!("{path}@skip"), true);
+        } else {
+            self.status[id] = st;
+        }
+        self.returned[id] = Some(st);
+        st
+    }
+
+    /// `TreeNode::checkPreConditions`, the scripts decided by the oracle.
+    fn pre_condition(&mut self, id: NodeId) -> Option<St> {
+        let idle = self.status[id] == St::Idle;
+        for (attr, then) in [
+            ("_failureIf", St::Failure),
+            ("_successIf", St::Success),
+            ("_skipIf", St::Skipped),
+            ("_while", St::Skipped),
+        ] {
+            if self.attr(id, attr).is_none() {
+                continue;
+            }
+            let value = self.rng.chance(1, 2);
+            if idle {
+                if attr != "_while" && value {
+                    return Some(then);
+                }
+                if attr == "_while" && !value {
+                    return Some(St::Skipped);
+                }
+            } else if self.status[id] == St::Running && attr == "_while" && !value {
+                self.halt_node(id);
+                return Some(St::Skipped);
+            }
+        }
+        None
+    }
+
+    fn tick(&mut self, id: NodeId) -> St {
+        let kids = self.kids(id);
         let n = kids.len();
-        let tag = node.kind.id().to_string();
+        let tag = self.tag(id);
         let path = self.path(id);
         match tag.as_str() {
-            "Inverter" => match self.tick(kids[0]) {
-                Status::Success => Status::Failure,
-                Status::Failure => Status::Success,
-                Status::Running => Status::Running,
+            "Inverter" | "ForceSuccess" | "ForceFailure" | "GoalUpdater" => {
+                let st = self.execute_tick(kids[0]);
+                if st.completed() {
+                    self.halt_child(kids[0]);
+                }
+                match (tag.as_str(), st) {
+                    (_, St::Running | St::Skipped) | ("GoalUpdater", _) => st,
+                    ("Inverter", St::Success) | ("ForceFailure", _) => St::Failure,
+                    _ => St::Success,
+                }
+            }
+            "KeepRunningUntilFailure" => match self.execute_tick(kids[0]) {
+                St::Failure => {
+                    self.halt_child(kids[0]);
+                    St::Failure
+                }
+                St::Success => {
+                    self.halt_child(kids[0]);
+                    St::Running
+                }
+                St::Skipped => {
+                    // `return status()`: RUNNING, set on entry.
+                    self.skipped(kids[0], true);
+                    St::Running
+                }
+                st => st,
             },
             "ReactiveSequence" | "ReactiveFallback" => {
-                let (go, _) = if tag == "ReactiveSequence" {
-                    (Status::Success, Status::Failure)
-                } else {
-                    (Status::Failure, Status::Success)
-                };
+                let seq = tag == "ReactiveSequence";
+                let go = if seq { St::Success } else { St::Failure };
+                let mut all_skipped = true;
                 for (j, &c) in kids.iter().enumerate() {
-                    let st = self.tick(c);
-                    if st == Status::Running {
-                        self.halt_from(id, j + 1);
-                        return st;
-                    }
-                    if st != go {
-                        self.halt_from(id, 0);
-                        return st;
+                    let st = self.execute_tick(c);
+                    all_skipped &= st == St::Skipped;
+                    match st {
+                        St::Running => {
+                            for (i, &o) in kids.iter().enumerate() {
+                                if i != j {
+                                    self.halt_child(o);
+                                }
+                            }
+                            return St::Running;
+                        }
+                        St::Skipped => {
+                            self.skipped(c, seq);
+                            self.halt_child(c);
+                        }
+                        st if st != go => {
+                            self.reset_children(id);
+                            return st;
+                        }
+                        _ => {}
                     }
                 }
-                self.halt_from(id, 0);
-                go
+                self.reset_children(id);
+                if all_skipped { St::Skipped } else { go }
             }
-            "Sequence" | "SequenceWithMemory" | "Fallback" => {
-                let go = if tag == "Fallback" {
-                    Status::Failure
-                } else {
-                    Status::Success
-                };
-                let k = self.state[id].idx;
-                for (j, &c) in kids.iter().enumerate().take(n - 1) {
-                    let p = self.path(c);
-                    self.mark(format!("{p}@done"), j < k);
-                }
-                let mut j = k;
-                while j < n {
-                    let st = self.tick(kids[j]);
-                    if st == Status::Running {
-                        self.state[id].idx = j;
-                        return st;
-                    }
-                    if st != go {
-                        self.halt_from(id, 0);
-                        self.state[id].idx = if tag == "SequenceWithMemory" { j } else { 0 };
-                        return st;
-                    }
-                    j += 1;
-                }
-                self.halt_from(id, 0);
-                self.state[id].idx = 0;
-                go
+            "Sequence" | "SequenceWithMemory" | "AsyncSequence" | "Fallback" | "AsyncFallback" => {
+                self.memory(id, &tag, &path, &kids)
             }
             "PipelineSequence" => {
                 let last = self.state[id].idx;
@@ -130,48 +286,54 @@ impl Sim<'_> {
                     self.mark(format!("{p}@pipe"), j < last);
                 }
                 for (j, &c) in kids.iter().enumerate() {
-                    match self.tick(c) {
-                        Status::Failure => {
-                            self.halt_from(id, 0);
+                    match self.execute_tick(c) {
+                        St::Failure => {
+                            self.reset_children(id);
                             self.state[id].idx = 0;
-                            return Status::Failure;
+                            return St::Failure;
                         }
-                        Status::Running if j >= last => {
+                        St::Running if j >= self.state[id].idx => {
                             self.state[id].idx = j;
-                            return Status::Running;
+                            return St::Running;
+                        }
+                        St::Skipped => {
+                            self.aborted = true;
+                            return St::Failure;
                         }
                         _ => {}
                     }
                 }
-                self.halt_from(id, 0);
+                self.reset_children(id);
                 self.state[id].idx = 0;
-                Status::Success
+                St::Success
             }
             "RoundRobin" => {
                 let mut last = None;
-                let mut result = Status::Failure;
+                let mut result = St::Failure;
                 while self.state[id].count < n {
                     let j = self.state[id].idx;
-                    let st = self.tick(kids[j]);
-                    if st != Status::Running {
+                    let st = self.execute_tick(kids[j]);
+                    if st != St::Running {
                         self.state[id].idx = (j + 1) % n;
                     }
                     match st {
-                        Status::Success => {
-                            self.state[id].count = 0;
-                            self.halt_from(id, 0);
+                        St::Success | St::Running => {
+                            if st == St::Success {
+                                self.state[id].count = 0;
+                                self.reset_children(id);
+                            }
                             (last, result) = (Some(j), st);
                             break;
                         }
-                        Status::Running => {
-                            (last, result) = (Some(j), st);
+                        St::Failure => self.state[id].count += 1,
+                        _ => {
+                            self.aborted = true;
                             break;
                         }
-                        Status::Failure => self.state[id].count += 1,
                     }
                 }
-                if result == Status::Failure {
-                    self.halt(id);
+                if result == St::Failure {
+                    self.halt_node(id);
                 }
                 for (j, &c) in kids.iter().enumerate() {
                     let p = self.path(c);
@@ -179,94 +341,116 @@ impl Sim<'_> {
                 }
                 result
             }
-            "RecoveryNode" => {
-                let retries = 2;
-                let mut last_first = true;
-                let mut result = Status::Failure;
-                while self.state[id].idx < 2 && self.state[id].count <= retries {
-                    if self.state[id].idx == 0 {
-                        last_first = true;
-                        match self.tick(kids[0]) {
-                            Status::Success => {
-                                self.halt(id);
-                                result = Status::Success;
-                                break;
-                            }
-                            Status::Running => {
-                                result = Status::Running;
-                                break;
-                            }
-                            Status::Failure => {
-                                if self.state[id].count < retries {
-                                    self.halt(kids[0]);
-                                    self.state[id].idx = 1;
-                                } else {
-                                    self.halt(id);
-                                    result = Status::Failure;
-                                    break;
-                                }
-                            }
-                        }
-                    } else {
-                        last_first = false;
-                        match self.tick(kids[1]) {
-                            Status::Running => {
-                                result = Status::Running;
-                                break;
-                            }
-                            Status::Success => {
-                                self.halt(kids[1]);
-                                self.state[id].count += 1;
-                                self.state[id].idx = 0;
-                            }
-                            Status::Failure => {
-                                self.halt(id);
-                                result = Status::Failure;
-                                break;
-                            }
+            "RecoveryNode" => self.recovery(id, &path, &kids),
+            "IfThenElse" => {
+                let c = self.path(kids[0]);
+                let k = self.state[id].idx;
+                self.mark(format!("{c}@done"), k > 0);
+                self.mark(format!("{c}@done.s"), k == 1);
+                if k == 0 {
+                    match self.execute_tick(kids[0]) {
+                        St::Running => return St::Running,
+                        St::Success => self.state[id].idx = 1,
+                        St::Failure if n == 3 => self.state[id].idx = 2,
+                        St::Failure => return St::Failure,
+                        _ => {
+                            self.aborted = true;
+                            return St::Failure;
                         }
                     }
                 }
-                self.mark(format!("{path}@last"), last_first);
-                result
+                let st = self.execute_tick(kids[self.state[id].idx]);
+                if st == St::Running {
+                    return St::Running;
+                }
+                self.reset_children(id);
+                self.state[id].idx = 0;
+                st
             }
-            "RetryUntilSuccessful" => {
-                let attempts = 3;
-                loop {
-                    match self.tick(kids[0]) {
-                        Status::Success => {
-                            self.state[id].count = 0;
-                            self.halt(kids[0]);
-                            return Status::Success;
+            "WhileDoElse" => {
+                let st = match self.execute_tick(kids[0]) {
+                    St::Running => return St::Running,
+                    St::Success => {
+                        if n == 3 {
+                            self.halt_child(kids[2]);
                         }
-                        Status::Running => return Status::Running,
-                        Status::Failure => {
+                        self.execute_tick(kids[1])
+                    }
+                    St::Failure if n == 3 => {
+                        self.halt_child(kids[1]);
+                        self.execute_tick(kids[2])
+                    }
+                    St::Failure => St::Failure,
+                    _ => {
+                        self.aborted = true;
+                        return St::Failure;
+                    }
+                };
+                if st != St::Running {
+                    self.reset_children(id);
+                }
+                st
+            }
+            "Parallel" => self.parallel(id, &path, &kids),
+            "RetryUntilSuccessful" | "Repeat" => {
+                let retry = tag == "RetryUntilSuccessful";
+                let (name, goal) = if retry {
+                    ("num_attempts", St::Failure)
+                } else {
+                    ("num_cycles", St::Success)
+                };
+                let max = self.int_attr(id, name, 1);
+                let more = |count: usize| max == -1 || (count as i64) < max;
+                let mut do_loop = more(self.state[id].count);
+                while do_loop {
+                    let prev = self.status[kids[0]];
+                    let st = self.execute_tick(kids[0]);
+                    match st {
+                        St::Running => return St::Running,
+                        St::Skipped => {
+                            self.halt_child(kids[0]);
+                            return St::Skipped;
+                        }
+                        st if st == goal => {
                             self.state[id].count += 1;
-                            self.halt(kids[0]);
-                            if self.state[id].count >= attempts {
-                                self.state[id].count = 0;
-                                return Status::Failure;
-                            }
-                            // An asynchronous child: BT.CPP returns RUNNING
-                            // to stay interruptible.
-                            if self.rng.chance(1, 2) {
+                            do_loop = more(self.state[id].count);
+                            self.halt_child(kids[0]);
+                            // BT.CPP returns RUNNING to stay interruptible.
+                            if prev == St::Idle && do_loop {
                                 self.mark(format!("{path}@wait"), true);
-                                return Status::Running;
+                                return St::Running;
                             }
+                        }
+                        st => {
+                            self.state[id].count = 0;
+                            self.halt_child(kids[0]);
+                            return st;
                         }
                     }
                 }
+                self.state[id].count = 0;
+                goal
             }
             "Timeout" => {
-                if self.state[id].started && self.rng.chance(1, 3) {
-                    self.halt(id);
-                    self.mark(format!("{path}@timeout"), true);
-                    return Status::Failure;
+                // The timer fires between ticks, only on a RUNNING child.
+                if self.state[id].started
+                    && self.status[kids[0]] == St::Running
+                    && self.rng.chance(1, 3)
+                {
+                    self.halt_child(kids[0]);
+                    self.state[id].flag = true;
                 }
                 self.state[id].started = true;
-                let st = self.tick(kids[0]);
-                if st != Status::Running {
+                if self.state[id].flag {
                     self.state[id].started = false;
+                    self.state[id].flag = false;
+                    self.mark(format!("{path}@timeout"), true);
+                    return St::Failure;
+                }
+                let st = self.execute_tick(kids[0]);
+                if st.completed() {
+                    self.state[id].started = false;
+                    self.halt_child(kids[0]);
                 }
                 st
             }
@@ -274,29 +458,268 @@ impl Sim<'_> {
                 if !self.state[id].started {
                     self.state[id].started = true;
                     self.state[id].wait = self.rng.below(3);
+                } else if self.state[id].wait > 0 && self.rng.chance(1, 2) {
+                    self.state[id].wait -= 1;
                 }
                 if self.state[id].wait > 0 {
-                    self.state[id].wait -= 1;
                     self.mark(format!("{path}@wait"), true);
-                    return Status::Running;
+                    return St::Running;
                 }
-                let st = self.tick(kids[0]);
-                if st != Status::Running {
+                let st = self.execute_tick(kids[0]);
+                if st.completed() {
                     self.state[id].started = false;
+                    self.halt_child(kids[0]);
                 }
                 st
+            }
+            "RunOnce" => {
+                let skip = self.attr(id, "then_skip").as_deref() != Some("false");
+                if let Some(st) = self.state[id].once {
+                    self.mark(format!("{path}@once"), true);
+                    self.mark(format!("{path}@once.s"), st == St::Success);
+                    return if skip { St::Skipped } else { st };
+                }
+                let st = self.execute_tick(kids[0]);
+                if st.completed() {
+                    self.state[id].once = Some(st);
+                    self.halt_child(kids[0]);
+                }
+                st
+            }
+            "Precondition" => {
+                if self.rng.chance(2, 3) {
+                    let st = self.execute_tick(kids[0]);
+                    if st.completed() {
+                        self.halt_child(kids[0]);
+                    }
+                    return st;
+                }
+                let mark = format!("{path}@else");
+                self.mark(mark.clone(), true);
+                match self.attr(id, "else").as_deref() {
+                    Some("SUCCESS") => St::Success,
+                    Some("RUNNING") => St::Running,
+                    Some("SKIPPED") => St::Skipped,
+                    _ => St::Failure,
+                }
+            }
+            "RateController" => {
+                // Nav2: the child is ticked the first time, while it runs,
+                // and when the period (the oracle) has elapsed; otherwise
+                // `return status()`, which is RUNNING.
+                if self.status[id] == St::Idle {
+                    self.state[id].flag = true;
+                }
+                let first = std::mem::take(&mut self.state[id].flag);
+                if first || self.status[kids[0]] == St::Running || self.rng.chance(1, 2) {
+                    match self.execute_tick(kids[0]) {
+                        St::Running => St::Running,
+                        St::Success => {
+                            self.status[kids[0]] = St::Idle;
+                            St::Success
+                        }
+                        St::Skipped => {
+                            self.skipped(kids[0], false);
+                            St::Failure
+                        }
+                        _ => {
+                            self.status[kids[0]] = St::Idle;
+                            St::Failure
+                        }
+                    }
+                } else {
+                    self.mark(format!("{path}@hold"), true);
+                    St::Running
+                }
             }
             leaf => {
                 let [s, f, g] = &self.leaves[leaf];
                 if s[self.pos] {
-                    Status::Success
+                    St::Success
                 } else if f[self.pos] {
-                    Status::Failure
+                    St::Failure
                 } else {
                     self.running_ok &= g[self.pos];
-                    Status::Running
+                    St::Running
                 }
             }
+        }
+    }
+
+    /// `Sequence`, `SequenceWithMemory`, `AsyncSequence`, `Fallback`,
+    /// `AsyncFallback`.
+    fn memory(&mut self, id: NodeId, tag: &str, path: &str, kids: &[NodeId]) -> St {
+        let n = kids.len();
+        let seq = !tag.contains("Fallback");
+        let (go, stop) = if seq {
+            (St::Success, St::Failure)
+        } else {
+            (St::Failure, St::Success)
+        };
+        let with_memory = tag == "SequenceWithMemory";
+        // Every tree node requires wake-up in a real tree (Tree::initialize).
+        let wakes = with_memory || tag.starts_with("Async");
+        if self.status[id] == St::Idle {
+            self.state[id].skipped = 0;
+        }
+        let k = self.state[id].idx;
+        for (j, &c) in kids.iter().enumerate().take(n - 1) {
+            let p = self.path(c);
+            self.mark(format!("{p}@done"), j < k);
+        }
+        while self.state[id].idx < n {
+            let j = self.state[id].idx;
+            let prev = self.status[kids[j]];
+            let st = self.execute_tick(kids[j]);
+            match st {
+                St::Running => return St::Running,
+                St::Skipped => {
+                    self.skipped(kids[j], seq);
+                    self.state[id].idx += 1;
+                    self.state[id].skipped += 1;
+                }
+                st if st == stop => {
+                    if with_memory {
+                        for &c in &kids[j..] {
+                            self.halt_child(c);
+                        }
+                    } else {
+                        self.reset_children(id);
+                        self.state[id].idx = 0;
+                    }
+                    return st;
+                }
+                _ => {
+                    self.state[id].idx += 1;
+                    if wakes && prev == St::Idle && self.state[id].idx < n {
+                        self.mark(format!("{path}@wait"), true);
+                        return St::Running;
+                    }
+                }
+            }
+        }
+        let all_skipped = self.state[id].skipped == n;
+        self.reset_children(id);
+        self.state[id].idx = 0;
+        self.state[id].skipped = 0;
+        if all_skipped { St::Skipped } else { go }
+    }
+
+    /// Nav2's `RecoveryNode`.
+    fn recovery(&mut self, id: NodeId, path: &str, kids: &[NodeId]) -> St {
+        let retries = self.int_attr(id, "number_of_retries", 1).max(0) as usize;
+        let mut last_first = self.state[id].idx == 0;
+        let mut result = St::Failure;
+        while self.state[id].idx < 2 && self.state[id].count <= retries {
+            let j = self.state[id].idx;
+            last_first = j == 0;
+            let st = self.execute_tick(kids[j]);
+            match (j, st) {
+                (0, St::Skipped) => {
+                    self.halt_node(id);
+                    result = St::Skipped;
+                    break;
+                }
+                (0, St::Success) => {
+                    self.halt_node(id);
+                    result = St::Success;
+                    break;
+                }
+                (_, St::Running) => {
+                    result = St::Running;
+                    break;
+                }
+                (0, _) if self.state[id].count < retries => {
+                    self.halt_child(kids[0]);
+                    self.state[id].idx = 1;
+                }
+                (0, _) => {
+                    self.halt_node(id);
+                    break;
+                }
+                (_, St::Skipped) => {
+                    self.skipped(kids[1], true);
+                    self.state[id].idx = 0;
+                    self.halt_child(kids[1]);
+                    break;
+                }
+                (_, St::Success) => {
+                    self.halt_child(kids[1]);
+                    self.state[id].count += 1;
+                    self.state[id].idx = 0;
+                }
+                _ => {
+                    self.halt_node(id);
+                    break;
+                }
+            }
+        }
+        self.mark(format!("{path}@last"), last_first);
+        result
+    }
+
+    /// `ParallelNode::tick`.
+    fn parallel(&mut self, id: NodeId, path: &str, kids: &[NodeId]) -> St {
+        let n = kids.len() as i64;
+        let norm = |t: i64| if t < 0 { (n + t + 1).max(0) } else { t } as usize;
+        let raw_success = self.int_attr(id, "success_count", -1);
+        let m = norm(raw_success);
+        let ft = norm(self.int_attr(id, "failure_count", 1));
+        let mut skipped = 0;
+        let mut result = None;
+        for (i, &c) in kids.iter().enumerate() {
+            let p = self.path(c);
+            if let Some(&s) = self.state[id].done.get(&i) {
+                self.mark(format!("{p}@done"), true);
+                self.mark(format!("{p}@done.s"), s);
+            } else {
+                self.mark(format!("{p}@done"), false);
+                self.mark(format!("{p}@skipped"), false);
+                match self.execute_tick(c) {
+                    St::Skipped => {
+                        skipped += 1;
+                        self.mark(format!("{p}@skipped"), true);
+                    }
+                    St::Success => {
+                        self.state[id].done.insert(i, true);
+                        self.state[id].successes += 1;
+                    }
+                    St::Failure => {
+                        self.state[id].done.insert(i, false);
+                        self.state[id].failures += 1;
+                    }
+                    _ => {}
+                }
+            }
+            let (s, f) = (self.state[id].successes, self.state[id].failures);
+            if s >= m || (raw_success < 0 && s + skipped >= m) {
+                result = Some((i, St::Success));
+                break;
+            }
+            if (n as usize - f) < m || f == ft {
+                if (n as usize - f) >= m {
+                    self.mark(format!("{path}@fail"), true);
+                }
+                result = Some((i, St::Failure));
+                break;
+            }
+        }
+        match result {
+            Some((i, st)) => {
+                // Children not reached: recalled with the winning result.
+                for &c in &kids[i + 1..] {
+                    let p = self.path(c);
+                    self.mark(format!("{p}@done"), true);
+                    self.mark(format!("{p}@done.s"), st == St::Success);
+                }
+                self.state[id].done.clear();
+                self.state[id].successes = 0;
+                self.state[id].failures = 0;
+                self.reset_children(id);
+                st
+            }
+            None if skipped == kids.len() => St::Skipped,
+            None => St::Running,
         }
     }
 }
@@ -304,45 +727,123 @@ impl Sim<'_> {
 const CONTROLS: &[&str] = &[
     "Sequence",
     "SequenceWithMemory",
+    "AsyncSequence",
     "Fallback",
+    "AsyncFallback",
     "PipelineSequence",
     "RoundRobin",
     "ReactiveSequence",
     "ReactiveFallback",
+    "Parallel",
 ];
-const DECORATORS: &[&str] = &["RetryUntilSuccessful", "Timeout", "Delay", "Inverter"];
+const DECORATORS: &[&str] = &[
+    "Inverter",
+    "ForceSuccess",
+    "ForceFailure",
+    "KeepRunningUntilFailure",
+    "GoalUpdater",
+    "RetryUntilSuccessful",
+    "Repeat",
+    "Timeout",
+    "Delay",
+    "RunOnce",
+    "Precondition",
+    "RateController",
+];
+
+/// Attributes of a random node: its parameters, and now and then a v4
+/// pre-condition.
+fn attributes(rng: &mut Rng, tag: &str, children: usize) -> String {
+    let mut a = String::new();
+    let mut push = |k: &str, v: String| a.push_str(&format!(" {k}=\"{v}\""));
+    match tag {
+        "RetryUntilSuccessful" => push("num_attempts", ["1", "2", "3", "-1"][rng.below(4)].into()),
+        "Repeat" => push("num_cycles", ["1", "2", "3", "-1"][rng.below(4)].into()),
+        "Timeout" => push("msec", "100".into()),
+        "Delay" => push("delay_msec", "100".into()),
+        "RunOnce" if rng.chance(1, 2) => push("then_skip", "false".into()),
+        "Precondition" => {
+            push("if", "x".into());
+            let e = ["FAILURE", "SUCCESS", "RUNNING", "SKIPPED"][rng.below(4)];
+            push("else", e.into());
+        }
+        "RecoveryNode" => push("number_of_retries", (rng.below(3)).to_string()),
+        "RateController" => push("hz", "1.0".into()),
+        "Parallel" => {
+            let s = if rng.chance(1, 3) {
+                -1
+            } else {
+                1 + rng.below(children) as i64
+            };
+            let f = if rng.chance(1, 4) {
+                -1
+            } else {
+                1 + rng.below(children) as i64
+            };
+            push("success_count", s.to_string());
+            push("failure_count", f.to_string());
+        }
+        _ => {}
+    }
+    if rng.chance(1, 10) {
+        let p = ["_skipIf", "_successIf", "_failureIf", "_while"][rng.below(4)];
+        push(p, "x".into());
+    }
+    a
+}
 
 fn random_xml(rng: &mut Rng, depth: usize, out: &mut String) {
     if depth == 0 || rng.chance(1, 3) {
-        out.push_str(["<A/>", "<B/>", "<C/>"][rng.below(3)]);
+        let leaf = ["A", "B", "C"][rng.below(3)];
+        let attrs = attributes(rng, leaf, 0);
+        out.push_str(&format!("<{leaf}{attrs}/>"));
         return;
     }
-    if rng.chance(1, 3) {
-        let d = DECORATORS[rng.below(DECORATORS.len())];
-        out.push_str(&format!("<{d}>"));
-        random_xml(rng, depth - 1, out);
-        out.push_str(&format!("</{d}>"));
-    } else if rng.chance(1, 6) {
-        out.push_str("<RecoveryNode>");
-        random_xml(rng, depth - 1, out);
-        random_xml(rng, depth - 1, out);
-        out.push_str("</RecoveryNode>");
-    } else {
-        let c = CONTROLS[rng.below(CONTROLS.len())];
-        out.push_str(&format!("<{c}>"));
-        for _ in 0..2 + rng.below(2) {
-            random_xml(rng, depth - 1, out);
+    let (tag, children) = if rng.chance(1, 3) {
+        (DECORATORS[rng.below(DECORATORS.len())], 1)
+    } else if rng.chance(1, 5) {
+        match rng.below(3) {
+            0 => ("RecoveryNode", 2),
+            1 => ("IfThenElse", 2 + rng.below(2)),
+            _ => ("WhileDoElse", 2 + rng.below(2)),
         }
-        out.push_str(&format!("</{c}>"));
+    } else {
+        (CONTROLS[rng.below(CONTROLS.len())], 2 + rng.below(2))
+    };
+    let attrs = attributes(rng, tag, children);
+    out.push_str(&format!("<{tag}{attrs}>"));
+    for _ in 0..children {
+        random_xml(rng, depth - 1, out);
     }
+    out.push_str(&format!("</{tag}>"));
+}
+
+/// Figures of one [`check`] run.
+#[derive(Debug, Default)]
+struct Figures {
+    /// Physical runs checked.
+    checked: usize,
+    /// Runs at some instant of which the root's claim does not hold (not a
+    /// logical run).
+    not_logical: usize,
+    /// Runs at some instant of which a ticked node returned something its
+    /// lowered behavior does not claim.
+    mismatched: usize,
+    /// Node types seen ticked in checked runs, with how often.
+    ticked: BTreeMap<String, usize>,
+    /// Ticks that returned SKIPPED, in checked runs.
+    skipped: usize,
+    /// Random trees the lowering rejected (a SKIPPED child of IfThenElse).
+    rejected: usize,
+    /// First mismatch, for the message.
+    example: Option<String>,
 }
 
 /// Run `trials` random trees; `rename` maps a node tag to the tag lowered in
-/// its place (to test a deliberately wrong lowering). Returns how many
-/// physical runs were checked and how many were not logical runs.
-fn check(trials: usize, seed: u64, rename: &[(&str, &str)]) -> (usize, usize) {
+/// its place (to test a deliberately wrong lowering).
+fn check(trials: usize, seed: u64, rename: &[(&str, &str)]) -> Figures {
     let mut rng = Rng::new(seed);
-    let (mut checked, mut bad) = (0, 0);
+    let mut fig = Figures::default();
     for _ in 0..trials {
         let mut body = String::new();
         random_xml(&mut rng, 3, &mut body);
@@ -351,19 +852,22 @@ fn check(trials: usize, seed: u64, rename: &[(&str, &str)]) -> (usize, usize) {
         };
         let physical = parse_document(&xml(&body), &Arc::from("p.xml")).unwrap();
         // Keep the renaming injective on path segments.
-        if rename
-            .iter()
-            .any(|(_, to)| body.contains(&format!("<{to}>")))
-        {
+        if rename.iter().any(|(_, to)| {
+            [">", " "]
+                .iter()
+                .any(|e| body.contains(&format!("<{to}{e}")))
+        }) {
             continue;
         }
         let mut lowered_body = body.clone();
         for (from, to) in rename {
-            lowered_body = lowered_body
-                .replace(&format!("<{from}>"), &format!("<{to}>"))
-                .replace(&format!("</{from}>"), &format!("</{to}>"));
+            for (a, b) in [("<", "<"), ("</", "</")] {
+                for end in [">", " "] {
+                    lowered_body =
+                        lowered_body.replace(&format!("{a}{from}{end}"), &format!("{b}{to}{end}"));
+                }
+            }
         }
-        // Same paths in both documents (renaming changes path segments).
         let mut store = Store::new();
         let mut contracts = BTreeMap::new();
         for (k, s, f, g) in [
@@ -382,9 +886,14 @@ fn check(trials: usize, seed: u64, rename: &[(&str, &str)]) -> (usize, usize) {
             parse_document(&xml(&lowered_body), &Arc::from("l.xml")).unwrap(),
         ])
         .unwrap();
-        let l = lower(&mut store, &forest, &contracts, "T", &Options::default()).unwrap();
-        let root = l.behavior();
-        let any = store.or([root.success, root.failure, root.guarantee]);
+        let l = match lower(&mut store, &forest, &contracts, "T", &Options::default()) {
+            Ok(l) => l,
+            Err(e) => {
+                assert!(e.to_string().contains("SKIPPED"), "{body}: {e}");
+                fig.rejected += 1;
+                continue;
+            }
+        };
         let aps: Vec<u32> = ["a", "b", "c", "x", "y"]
             .iter()
             .map(|n| testing::ap_index(&mut store, n))
@@ -399,70 +908,134 @@ fn check(trials: usize, seed: u64, rename: &[(&str, &str)]) -> (usize, usize) {
                     (k.clone(), [e(b.success), e(b.failure), e(b.guarantee)])
                 })
                 .collect();
+            let count = tree.nodes().len();
             let mut sim = Sim {
                 tree,
                 leaves: &leaves,
-                state: vec![State::default(); tree.nodes().len()],
+                state: vec![State::default(); count],
+                status: vec![St::Idle; count],
                 pos: 0,
                 rng: Rng::new(rng.next_u64()),
-                witness: Vec::new(),
+                witness: BTreeMap::new(),
+                returned: vec![None; count],
                 running_ok: true,
+                aborted: false,
             };
             let (np, nc) = (word.prefix.len(), word.cycle.len());
-            let mut physical_run = true;
             let mut steps = Vec::new();
             for i in 0..np + 4 * nc {
                 let p = if i < np { i } else { np + (i - np) % nc };
                 sim.pos = p;
                 sim.witness.clear();
-                sim.tick(tree.root());
-                physical_run &= sim.running_ok;
-                steps.push((p, sim.witness.clone()));
+                sim.returned = vec![None; count];
+                sim.execute_tick(tree.root());
+                steps.push((p, sim.witness.clone(), sim.returned.clone()));
             }
-            if !physical_run {
+            if !sim.running_ok || sim.aborted {
                 continue;
             }
-            checked += 1;
-            let ok = steps.iter().all(|(p, fresh)| {
-                let mut letter = if *p < np {
-                    word.prefix[*p].clone()
-                } else {
-                    word.cycle[*p - np].clone()
-                };
-                letter.extend(
-                    fresh
-                        .iter()
-                        .map(|n| testing::ap_index(&mut store, &renamed(n, rename))),
-                );
-                letter.sort_unstable();
-                letter.dedup();
-                let mut prefix = vec![letter];
-                if *p < np {
-                    prefix.extend(word.prefix[p + 1..].iter().cloned());
-                    let w = Lasso {
-                        prefix,
-                        cycle: word.cycle.clone(),
-                    };
-                    evaluate(&store, any, &w)
-                } else {
-                    let c = p - np;
-                    let w = Lasso {
-                        prefix,
-                        cycle: word.cycle[c + 1..]
-                            .iter()
-                            .chain(word.cycle[..=c].iter())
-                            .cloned()
-                            .collect(),
-                    };
-                    evaluate(&store, any, &w)
+            fig.checked += 1;
+            let (mut logical, mut matched) = (true, true);
+            for (p, fresh, returned) in &steps {
+                let w = shifted(&mut store, &word, *p, fresh, rename);
+                let root = l.behavior();
+                let any = store.or([root.success, root.failure, root.guarantee]);
+                logical &= evaluate(&store, any, &w);
+                for (id, st) in returned.iter().enumerate() {
+                    let Some(st) = st else { continue };
+                    let node = tree.node(id);
+                    *fig.ticked.entry(node.kind.id().to_string()).or_default() += 1;
+                    fig.skipped += usize::from(*st == St::Skipped);
+                    let b = claim(&l, &renamed(&node.path, rename));
+                    if !claims(&mut store, b, *st, &w) {
+                        matched = false;
+                        fig.example.get_or_insert_with(|| {
+                            format!(
+                                "{body}\n  at position {p}, {} returned {st:?}; witness {:?}",
+                                node.path,
+                                fresh.iter().filter(|(_, v)| **v).collect::<Vec<_>>()
+                            )
+                        });
+                    }
                 }
-            });
-            if !ok {
-                bad += 1;
             }
+            if !logical {
+                fig.example
+                    .get_or_insert_with(|| format!("{body}: not a logical run"));
+            }
+            fig.not_logical += usize::from(!logical);
+            fig.mismatched += usize::from(!matched);
         }
     }
-    (checked, bad)
+    fig
+}
+
+/// The outermost lowered part standing for the node at `path`: its skip
+/// wrap, else its `@wait`/`@fail` wrap, else its own part.
+fn claim(l: &Lowered, path: &str) -> Behavior {
+    for suffix in ["@skip", "@wait", "@fail", ""] {
+        if let Some(b) = l.behavior_of(&format!("{path}{suffix}")) {
+            return b;
+        }
+    }
+    panic!("no lowered node at {path}")
+}
+
+/// Whether behavior `b` claims status `st` at the start of `w`.
+fn claims(store: &mut Store, b: Behavior, st: St, w: &Lasso) -> bool {
+    let f = match st {
+        St::Success => b.success,
+        St::Failure => b.failure,
+        St::Skipped => store.or([b.success, b.failure]),
+        _ => {
+            let r = b.running(store);
+            store.and([r, b.guarantee])
+        }
+    };
+    evaluate(store, f, w)
+}
+
+/// The word from position `p`, the fresh propositions in `fresh` true at
+/// its first letter.
+fn shifted(
+    store: &mut Store,
+    word: &Lasso,
+    p: usize,
+    fresh: &BTreeMap<String, bool>,
+    rename: &[(&str, &str)],
+) -> Lasso {
+    let np = word.prefix.len();
+    let mut letter = if p < np {
+        word.prefix[p].clone()
+    } else {
+        word.cycle[p - np].clone()
+    };
+    letter.extend(
+        fresh
+            .iter()
+            .filter(|(_, v)| **v)
+            .map(|(n, _)| testing::ap_index(store, &renamed(n, rename))),
+    );
+    letter.sort_unstable();
+    letter.dedup();
+    let mut prefix = vec![letter];
+    if p < np {
+        prefix.extend(word.prefix[p + 1..].iter().cloned());
+        Lasso {
+            prefix,
+            cycle: word.cycle.clone(),
+        }
+    } else {
+        let c = p - np;
+        Lasso {
+            prefix,
+            cycle: word.cycle[c + 1..]
+                .iter()
+                .chain(word.cycle[..=c].iter())
+                .cloned()
+                .collect(),
+        }
+    }
 }
 
 /// A witness name with its path segments renamed like the lowered document.
@@ -485,17 +1058,34 @@ fn renamed(name: &str, rename: &[(&str, &str)]) -> String {
 
 #[test]
 fn physical_runs_of_stateful_nodes_are_logical_runs() {
-    let (checked, bad) = check(300, 7, &[]);
-    eprintln!("stateful lowering: {checked} physical runs checked, {bad} not logical");
-    assert!(checked > 300, "only {checked} physical runs");
-    assert_eq!(bad, 0);
+    let fig = check(1500, 7, &[]);
+    eprintln!(
+        "stateful lowering: {} physical runs checked, {} not logical, {} with a node claim \
+         broken; {} SKIPPED answers; {} trees rejected by the lowering; ticked: {:?}",
+        fig.checked, fig.not_logical, fig.mismatched, fig.skipped, fig.rejected, fig.ticked
+    );
+    assert!(fig.skipped > 100, "only {} SKIPPED answers", fig.skipped);
+    assert!(fig.checked > 2000, "only {} physical runs", fig.checked);
+    for t in CONTROLS
+        .iter()
+        .chain(DECORATORS)
+        .chain(&["RecoveryNode", "IfThenElse", "WhileDoElse"])
+    {
+        assert!(
+            fig.ticked.get(*t).copied().unwrap_or(0) > 20,
+            "{t} is hardly ever ticked: {:?}",
+            fig.ticked
+        );
+    }
+    assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
+    assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
 }
 
 /// The test can fail: lowering the memory `Sequence`/`Fallback` as if they
 /// were reactive is caught.
 #[test]
 fn reactive_reading_of_memory_nodes_is_caught() {
-    let (checked, bad) = check(
+    let fig = check(
         1000,
         7,
         &[
@@ -503,9 +1093,26 @@ fn reactive_reading_of_memory_nodes_is_caught() {
             ("Fallback", "ReactiveFallback"),
         ],
     );
-    eprintln!("reactive-treated Sequence/Fallback: {checked} runs, {bad} not logical");
-    assert!(
-        bad > 0,
-        "the wrong lowering went unnoticed over {checked} runs"
+    eprintln!(
+        "reactive-treated Sequence/Fallback: {} runs, {} not logical, {} mismatched",
+        fig.checked, fig.not_logical, fig.mismatched
     );
+    assert!(
+        fig.not_logical > 0,
+        "the wrong lowering went unnoticed over {} runs",
+        fig.checked
+    );
+}
+
+/// The bug this simulator found: BehaviorTree.CPP 4's `SequenceWithMemory`
+/// returns RUNNING after a child that succeeded within the tick (wake-up),
+/// which a lowering without `@wait` (the plain `Sequence`'s) does not allow.
+#[test]
+fn sequence_with_memory_without_wake_up_is_caught() {
+    let fig = check(1500, 7, &[("SequenceWithMemory", "Sequence")]);
+    eprintln!(
+        "SequenceWithMemory lowered as Sequence: {} runs, {} not logical, {} mismatched",
+        fig.checked, fig.not_logical, fig.mismatched
+    );
+    assert!(fig.mismatched > 0, "unnoticed over {} runs", fig.checked);
 }
