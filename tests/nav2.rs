@@ -1,0 +1,85 @@
+//! End to end on a Nav2 tree: `btltl check fixtures/nav2` (Nav2's
+//! FollowPoint tree with hand-written contracts) proves the spec that holds,
+//! and refutes the one that fails with a counterexample naming the Nav2
+//! nodes ticked and running at each step.
+
+use serde_json::Value;
+use std::path::Path;
+use std::process::Command;
+
+fn check_fixture() -> (i32, Value) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/nav2");
+    let out = Command::new(env!("CARGO_BIN_EXE_btltl"))
+        .args(["check", "--format", "json", "--no-cache"])
+        .arg(&dir)
+        .output()
+        .expect("btltl runs");
+    let json: Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "not JSON ({e}): {}\n{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        )
+    });
+    (out.status.code().expect("exit code"), json)
+}
+
+fn obligation<'a>(json: &'a Value, id: &str) -> &'a Value {
+    json["obligations"]
+        .as_array()
+        .expect("obligations")
+        .iter()
+        .find(|o| o["id"] == id)
+        .unwrap_or_else(|| panic!("no obligation {id} in {json}"))
+}
+
+#[test]
+fn nav2_follow_point_holds_and_fails_as_stated() {
+    let (code, json) = check_fixture();
+    // One spec fails: exit 1.
+    assert_eq!(code, 1, "{json}");
+    let summary = &json["summary"];
+    assert_eq!(summary["fails"], 1, "{summary}");
+    assert_eq!(summary["error"], 0, "{summary}");
+
+    let holds = obligation(&json, "spec:keeps-following");
+    assert_eq!(holds["status"], "holds", "{holds}");
+    // The proof goes through the stateful Nav2 nodes' abstractions.
+    let notes = holds["notes"].to_string();
+    for node in ["RateController", "PipelineSequence"] {
+        assert!(notes.contains(&format!("abstraction: {node}")), "{notes}");
+    }
+
+    let fails = obligation(&json, "spec:reaches-point");
+    assert_eq!(fails["status"], "fails", "{fails}");
+    let cex = &fails["counterexample"];
+    let steps = cex["prefix"].as_array().unwrap().len() + cex["cycle"].as_array().unwrap().len();
+    assert!(steps > 0, "{cex}");
+    let running = cex["running"].as_array().expect("running");
+    let ticked = cex["ticked"].as_array().expect("ticked");
+    assert_eq!(running.len(), steps, "{cex}");
+    assert_eq!(ticked.len(), steps, "{cex}");
+    // FollowPath keeps running, under Nav2's pipeline, for ever.
+    let follow = "FollowPoint/PipelineSequence/KeepRunningUntilFailure/FollowPath";
+    let cycle_start = cex["prefix"].as_array().unwrap().len();
+    for step in &running[cycle_start..] {
+        let paths: Vec<&str> = step
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p.as_str().unwrap())
+            .collect();
+        assert_eq!(paths, [follow], "{cex}");
+    }
+    // Each step says what the Nav2 nodes returned.
+    for step in ticked {
+        let step = step.as_object().expect("a map from node path to status");
+        assert_eq!(step[follow], "RUNNING", "{cex}");
+        assert_eq!(step["FollowPoint/PipelineSequence"], "RUNNING", "{cex}");
+        assert!(
+            step.keys()
+                .any(|k| k.starts_with("FollowPoint/PipelineSequence/RateController")),
+            "{cex}"
+        );
+    }
+}
