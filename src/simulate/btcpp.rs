@@ -831,6 +831,9 @@ struct Figures {
     mismatched: usize,
     /// Node types seen ticked in checked runs, with how often.
     ticked: BTreeMap<String, usize>,
+    /// Per kind of fresh proposition (`@wait`, `@hold`, ...): at how many
+    /// instants of checked runs some proposition of that kind was true.
+    hidden: BTreeMap<String, usize>,
     /// Ticks that returned SKIPPED, in checked runs.
     skipped: usize,
     /// Random trees the lowering rejected (a SKIPPED child of IfThenElse).
@@ -842,11 +845,21 @@ struct Figures {
 /// Run `trials` random trees; `rename` maps a node tag to the tag lowered in
 /// its place (to test a deliberately wrong lowering).
 fn check(trials: usize, seed: u64, rename: &[(&str, &str)]) -> Figures {
+    check_trees(trials, seed, rename, |rng, out| random_xml(rng, 3, out))
+}
+
+/// [`check`] on trees written by `generate`.
+fn check_trees(
+    trials: usize,
+    seed: u64,
+    rename: &[(&str, &str)],
+    generate: impl Fn(&mut Rng, &mut String),
+) -> Figures {
     let mut rng = Rng::new(seed);
     let mut fig = Figures::default();
     for _ in 0..trials {
         let mut body = String::new();
-        random_xml(&mut rng, 3, &mut body);
+        generate(&mut rng, &mut body);
         let xml = |b: &str| {
             format!("<root BTCPP_format=\"4\"><BehaviorTree ID=\"T\">{b}</BehaviorTree></root>")
         };
@@ -936,6 +949,24 @@ fn check(trials: usize, seed: u64, rename: &[(&str, &str)]) -> Figures {
             }
             fig.checked += 1;
             let (mut logical, mut matched) = (true, true);
+            for (_, fresh, _) in &steps {
+                let kinds: std::collections::BTreeSet<&str> = fresh
+                    .iter()
+                    .filter(|(_, v)| **v)
+                    .filter_map(|(n, _)| n.rsplit_once('@').map(|(_, k)| k))
+                    .collect();
+                for k in kinds {
+                    *fig.hidden.entry(k.to_string()).or_default() += 1;
+                }
+                // A RateController holding under a PipelineSequence.
+                let on = |n: &String| fresh.get(n).copied().unwrap_or(false);
+                if fresh.keys().any(|n| {
+                    n.strip_suffix("@hold")
+                        .is_some_and(|p| on(n) && on(&format!("{p}@pipe")))
+                }) {
+                    *fig.hidden.entry("hold+pipe".into()).or_default() += 1;
+                }
+            }
             for (p, fresh, returned) in &steps {
                 let w = shifted(&mut store, &word, *p, fresh, rename);
                 let root = l.behavior();
@@ -1065,6 +1096,17 @@ fn physical_runs_of_stateful_nodes_are_logical_runs() {
         fig.checked, fig.not_logical, fig.mismatched, fig.skipped, fig.rejected, fig.ticked
     );
     assert!(fig.skipped > 100, "only {} SKIPPED answers", fig.skipped);
+    eprintln!("hidden state used (instants): {:?}", fig.hidden);
+    for kind in [
+        "done", "done.s", "pipe", "last", "wait", "timeout", "hold", "once", "once.s", "else",
+        "skip", "skip.s", "skipped", "fail",
+    ] {
+        assert!(
+            fig.hidden.get(kind).copied().unwrap_or(0) > 20,
+            "@{kind} hardly ever used: {:?}",
+            fig.hidden
+        );
+    }
     assert!(fig.checked > 2000, "only {} physical runs", fig.checked);
     for t in CONTROLS
         .iter()
@@ -1077,6 +1119,34 @@ fn physical_runs_of_stateful_nodes_are_logical_runs() {
             fig.ticked
         );
     }
+    assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
+    assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
+}
+
+/// Nav2's shape, `PipelineSequence(.., RateController(..), ..)`, so that the
+/// controller holds under the pipeline often: the lowering's claim that it
+/// holds only when its `@pipe` is true is checked on those instants.
+#[test]
+fn rate_controller_under_pipeline_holds_only_when_passed() {
+    let fig = check_trees(600, 11, &[], |rng, out| {
+        out.push_str("<PipelineSequence>");
+        random_xml(rng, 2, out);
+        out.push_str("<RateController hz=\"1\">");
+        random_xml(rng, 2, out);
+        out.push_str("</RateController>");
+        random_xml(rng, 2, out);
+        out.push_str("</PipelineSequence>");
+    });
+    eprintln!(
+        "RateController under PipelineSequence: {} runs, {} not logical, {} mismatched, \
+         hidden state used: {:?}",
+        fig.checked, fig.not_logical, fig.mismatched, fig.hidden
+    );
+    let holds = fig.hidden.get("hold+pipe").copied().unwrap_or(0);
+    assert!(
+        holds > 100,
+        "the controller held under the pipeline only {holds} times"
+    );
     assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
     assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
 }
