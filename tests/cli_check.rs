@@ -193,3 +193,53 @@ fn verify_and_behavior_work_without_a_manifest() {
     assert_eq!(v["tree"], "Main");
     assert!(v["success"].as_str().unwrap().contains("done"));
 }
+
+/// A runaway obligation is stopped by its limit and reported as `timeout`
+/// (exit 3); the other obligations are still decided and reported. Neither
+/// the timeout nor its absence of a verdict is written to the cache.
+#[test]
+fn a_resource_limit_stops_one_obligation_and_the_rest_are_reported() {
+    let dir = project("limits", GOOD);
+    let cache = dir.join("cache");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["check", "--format", "json", "--cache"];
+        let c = cache.to_str().unwrap().to_string();
+        args.push(&c);
+        args.extend_from_slice(extra);
+        let out = Command::new(env!("CARGO_BIN_EXE_btltl"))
+            .args(&args)
+            .arg(&dir)
+            .env("BTLTL_SECRET_DIR", dir.join("secret"))
+            .output()
+            .unwrap();
+        let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        (out.status.code(), json)
+    };
+    // Two automaton states are too few for either spec with the explicit
+    // engine; the contracts' checks are propositional and need none.
+    let (code, json) = run(&["--engine", "explicit", "--max-states", "2"]);
+    assert_eq!(code, Some(3), "{json}");
+    let status = |j: &serde_json::Value, id: &str| {
+        j["obligations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|o| o["id"] == id)
+            .unwrap_or_else(|| panic!("no {id} in {j}"))["status"]
+            .as_str()
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(status(&json, "spec:progress"), "timeout");
+    assert_eq!(status(&json, "contract:Work"), "holds");
+    let stopped = json["summary"]["timeout"].as_u64().unwrap();
+    assert!(stopped >= 1);
+    // With the default limits both specs get their verdicts: nothing stale
+    // was kept.
+    let (code, json) = run(&[]);
+    assert_eq!(code, Some(1), "{json}");
+    assert_eq!(status(&json, "spec:progress"), "holds");
+    assert_eq!(status(&json, "spec:never-done"), "fails");
+    // Exactly the stopped ones are decided now; the rest come from the cache.
+    assert_eq!(json["summary"]["decided"], stopped, "{json}");
+}

@@ -178,9 +178,19 @@ fn decide_all(
         }
     }
     let store: &Store = store;
-    let todo: Vec<usize> = (0..n).filter(|&i| known[i].is_none()).collect();
+    // Equal keys are the same question: decide each once (the first in plan
+    // order), and give its outcome to the others.
+    let mut first_with: BTreeMap<Key, usize> = BTreeMap::new();
+    let mut same_as: Vec<(usize, usize)> = Vec::new();
+    let mut todo: Vec<usize> = Vec::new();
+    for i in (0..n).filter(|&i| known[i].is_none()) {
+        match keys[i].map(|k| *first_with.entry(k).or_insert(i)) {
+            Some(first) if first != i => same_as.push((i, first)),
+            _ => todo.push(i),
+        }
+    }
     let done = AtomicUsize::new(0);
-    let decided: Vec<(usize, Outcome, f64)> = todo
+    let mut decided: Vec<(usize, Outcome, f64)> = todo
         .par_iter()
         .map(|&i| {
             let start = Instant::now();
@@ -192,6 +202,14 @@ fn decide_all(
             (i, outcome, millis)
         })
         .collect();
+    let by_index: BTreeMap<usize, (Outcome, f64)> = decided
+        .iter()
+        .map(|(i, o, m)| (*i, (o.clone(), *m)))
+        .collect();
+    for (i, first) in same_as {
+        let (outcome, millis) = by_index[&first].clone();
+        decided.push((i, outcome, millis));
+    }
     let mut results: Vec<Option<ObligationResult>> = vec![None; n];
     let mut fresh = Vec::new();
     for (i, outcome) in known.iter().enumerate() {
