@@ -35,6 +35,33 @@ impl SourcePos {
     }
 }
 
+/// Line starts of a text, so that many offsets can be turned into line and
+/// column without rescanning the text for each (a manifest has thousands).
+pub struct LineIndex {
+    starts: Vec<usize>,
+}
+
+impl LineIndex {
+    pub fn new(text: &str) -> Self {
+        let mut starts = vec![0];
+        starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
+        LineIndex { starts }
+    }
+
+    /// The position of byte offset `offset` of `text` (the text this index
+    /// was built from): 1-based line, and column in characters.
+    pub fn pos(&self, file: &Arc<str>, text: &str, offset: usize) -> SourcePos {
+        let offset = offset.min(text.len());
+        let line = self.starts.partition_point(|&s| s <= offset);
+        let start = self.starts[line - 1];
+        let column = text
+            .get(start..offset)
+            .map_or(offset - start, |t| t.chars().count())
+            + 1;
+        SourcePos::new(file, line, column)
+    }
+}
+
 impl fmt::Display for SourcePos {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}:{}:{}", self.file, self.line, self.column)
@@ -131,3 +158,24 @@ impl fmt::Display for InputErrors {
 }
 
 impl std::error::Error for InputErrors {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The index agrees with the direct scan on every offset, multi-byte
+    /// characters included.
+    #[test]
+    fn line_index_matches_the_scan() {
+        let text = "ab\nc\u{e9}d\n\nx\u{1F600}y\nlast";
+        let file: Arc<str> = Arc::from("f");
+        let index = LineIndex::new(text);
+        for (offset, _) in text.char_indices().chain([(text.len(), ' ')]) {
+            assert_eq!(
+                index.pos(&file, text, offset),
+                SourcePos::at_offset(&file, text, offset),
+                "offset {offset}"
+            );
+        }
+    }
+}

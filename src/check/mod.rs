@@ -65,6 +65,9 @@ impl Default for CheckOptions {
 pub struct CheckRun {
     pub store: Store,
     pub results: Vec<ObligationResult>,
+    /// The obligations, in the same order as `results` (with the lowered
+    /// trees their counterexamples are explained on).
+    pub obligations: Vec<Obligation>,
     /// Things the user should know that are not verdicts (a cache that could
     /// not be read and was rebuilt, ...).
     pub warnings: Vec<String>,
@@ -127,6 +130,7 @@ pub fn check_project(manifest: &Path, options: &CheckOptions) -> Result<CheckRun
     Ok(CheckRun {
         store,
         results,
+        obligations: plan.obligations,
         warnings,
     })
 }

@@ -67,7 +67,11 @@ pub fn run_check(global: &Global, path: Option<&Path>, options: &CheckOptions) -
         eprintln!("warning: {w}");
     }
     print_results(global, &run.store, &run.results);
-    run.exit_code()
+    let code = run.exit_code();
+    // The process ends here: freeing a large run's formulas and trees one by
+    // one would only delay the exit.
+    std::mem::forget(run);
+    code
 }
 
 /// Trees and contracts for `verify` and `behavior`: from an XML file (with an

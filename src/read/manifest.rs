@@ -22,7 +22,7 @@
 use super::glob;
 use crate::behavior::Behavior;
 use crate::ltl::{F, FALSE, Store, TRUE, parse};
-use crate::source::{InputError, InputErrors, SourcePos};
+use crate::source::{InputError, InputErrors, LineIndex, SourcePos};
 use crate::tree::{Document, Forest};
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -488,6 +488,7 @@ type Value<'i> = Spanned<DeValue<'i>>;
 struct FileReader<'a> {
     file: &'a Arc<str>,
     text: &'a str,
+    lines: LineIndex,
     errors: &'a mut InputErrors,
 }
 
@@ -497,11 +498,16 @@ fn type_name(v: &DeValue) -> &'static str {
 
 impl<'a> FileReader<'a> {
     fn new(file: &'a Arc<str>, text: &'a str, errors: &'a mut InputErrors) -> Self {
-        FileReader { file, text, errors }
+        FileReader {
+            file,
+            text,
+            lines: LineIndex::new(text),
+            errors,
+        }
     }
 
     fn pos(&self, span: Range<usize>) -> SourcePos {
-        SourcePos::at_offset(self.file, self.text, span.start)
+        self.lines.pos(self.file, self.text, span.start)
     }
 
     fn error(&mut self, span: Range<usize>, message: impl Into<String>) {
@@ -622,7 +628,7 @@ impl<'a> FileReader<'a> {
             Err(e) => {
                 let at = string_position(self.text, span.clone(), s, e.line, e.column)
                     .unwrap_or(span.start);
-                let pos = SourcePos::at_offset(self.file, self.text, at);
+                let pos = self.lines.pos(self.file, self.text, at);
                 self.errors.push(InputError::at(
                     pos,
                     format!("LTL syntax error in {what}: {}", e.message),
