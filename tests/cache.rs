@@ -154,7 +154,9 @@ fn a_warm_cache_answers_everything_with_the_same_verdicts() {
         statuses(&fresh).values().any(|s| s == "fails"),
         "the fixture must have a failing obligation for these tests to mean anything"
     );
-    // The cached counterexample is explained exactly as a fresh one.
+    // The cached counterexample is the one the run that stored it found,
+    // explained the same way. (A `--no-cache` run may find another: the
+    // portfolio's engines race.)
     let cx = |j: &Value| {
         j["obligations"]
             .as_array()
@@ -164,7 +166,7 @@ fn a_warm_cache_answers_everything_with_the_same_verdicts() {
             .unwrap()["counterexample"]
             .clone()
     };
-    assert_eq!(cx(&fresh), cx(&warm));
+    assert_eq!(cx(&cold), cx(&warm));
 }
 
 #[test]
