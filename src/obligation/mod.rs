@@ -101,7 +101,7 @@ pub struct SpecQuestion {
 }
 
 impl Obligation {
-    fn new(id: String, kind: Kind, pos: Option<SourcePos>) -> Self {
+    pub(crate) fn new(id: String, kind: Kind, pos: Option<SourcePos>) -> Self {
         Obligation {
             id,
             kind,

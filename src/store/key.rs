@@ -62,3 +62,48 @@ pub fn obligation_key(store: &Store, ob: &Obligation) -> Option<Key> {
     }
     Some(Key(*h.finalize().as_bytes()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ltl::parse;
+    use crate::obligation::{Check, Kind, Obligation};
+
+    fn obligation(store: &mut Store, text: &str, expect: Expect) -> Obligation {
+        let f = parse(store, text).unwrap();
+        let mut ob = Obligation::new("spec:x".into(), Kind::Spec, None);
+        ob.checks.push(Check {
+            what: "w".into(),
+            formula: f,
+            expect,
+            severity: Severity::Fails,
+        });
+        ob
+    }
+
+    #[test]
+    fn keys_name_the_question_not_the_store_or_the_name() {
+        let mut a = Store::new();
+        let mut b = Store::new();
+        // Different interning order, operands written the other way round.
+        parse(&mut b, "z & q").unwrap();
+        let oa = obligation(&mut a, "G(p -> F q) & r", Expect::Unsat);
+        let ka = obligation_key(&a, &oa);
+        let mut ob = obligation(&mut b, "r & G(p -> F q)", Expect::Unsat);
+        ob.id = "spec:another-name".into();
+        let kb = obligation_key(&b, &ob);
+        assert_eq!(ka, kb);
+        let oc = obligation(&mut a, "G(p -> F q) & r", Expect::Sat);
+        let kc = obligation_key(&a, &oc);
+        assert_ne!(ka, kc, "the expected answer is part of the question");
+        let od = obligation(&mut a, "G(p -> F q) & s", Expect::Unsat);
+        let kd = obligation_key(&a, &od);
+        assert_ne!(ka, kd);
+        let mut with_runs = obligation(&mut a, "G(p -> F q) & r", Expect::Unsat);
+        with_runs.runs = Some(a.tt());
+        assert_ne!(ka, obligation_key(&a, &with_runs), "vacuity is part of it");
+        let mut ill = obligation(&mut a, "p", Expect::Unsat);
+        ill.planning_error = Some("bad".into());
+        assert_eq!(obligation_key(&a, &ill), None);
+    }
+}
