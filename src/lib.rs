@@ -8,7 +8,8 @@
 //! `bdd` Boolean functions) → `report` (text and JSON). `simulate` replays a word
 //! on a lowered tree tick by tick; `check` runs the whole pipeline for a
 //! project (with `store`, the content-addressed cache beside it); `cli` is the
-//! command line over all of it.
+//! command line over all of it. `synth` generates synthetic repositories for
+//! tests and benchmarks.
 
 pub mod bdd;
 pub mod behavior;
@@ -22,6 +23,7 @@ pub mod read;
 pub mod report;
 pub mod simulate;
 pub mod source;
+pub mod synth;
 pub mod tree;
 
 #[cfg(test)]
