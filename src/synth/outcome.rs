@@ -103,3 +103,39 @@ pub fn formula_keys(manifest: &std::path::Path) -> Result<BTreeMap<String, Strin
     }
     Ok(keys)
 }
+
+/// One `btltl check --format json` process.
+#[derive(Debug)]
+pub struct Run {
+    pub output: CheckOutput,
+    pub code: Option<i32>,
+    pub stderr: String,
+}
+
+/// Run `bin check PROJECT --format json EXTRA...` and parse what it prints.
+pub fn run_check(
+    bin: &std::path::Path,
+    project: &std::path::Path,
+    extra: &[&str],
+) -> Result<Run, String> {
+    let out = std::process::Command::new(bin)
+        .arg("check")
+        .arg(project)
+        .args(["--format", "json"])
+        .args(extra)
+        .output()
+        .map_err(|e| format!("cannot run {}: {e}", bin.display()))?;
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let output = CheckOutput::parse(&stdout).map_err(|e| {
+        format!(
+            "check {extra:?} (exit {:?}): {e}\nstderr: {stderr}",
+            out.status.code()
+        )
+    })?;
+    Ok(Run {
+        output,
+        code: out.status.code(),
+        stderr,
+    })
+}

@@ -1,0 +1,271 @@
+//! Incremental checking on generated repositories (`btltl::synth`): random
+//! edit sequences, and after every edit a check with a cache and one without.
+//!
+//! What is asserted, per step:
+//! - the same status for every obligation id, and the same exit code, with
+//!   and without the cache;
+//! - which obligations the cached run decides, against the generator's
+//!   dependency model (its fingerprints; see `src/synth/deps.rs`). Two
+//!   inclusions, because a cache may keep content from before the previous run
+//!   (an edit that goes back to earlier content may then be answered):
+//!   `decided ⊆ CHANGED` (fingerprint not in the previous run: nothing else
+//!   may be re-decided), and every fingerprint never seen in any earlier run
+//!   is decided by at least one obligation that has it. Without such
+//!   reverts the two meet: decided = CHANGED;
+//! - a result carried by refinement names a strong interface that the
+//!   obligation uses and that holds in this run.
+//!
+//! `model_matches_planned_formulas` checks the model itself against the
+//! planner's formulas (no cache involved): after each edit, the model's set is
+//! exactly the obligations whose formula content is new.
+
+use btltl::synth::outcome::{CheckOutput, formula_keys, run_check};
+use btltl::synth::{EditKind, ObligationModel, Params, Repo, Rng, generate};
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+const BIN: &str = env!("CARGO_BIN_EXE_btltl");
+const STEPS: usize = 20;
+const SEEDS: [u64; 3] = [1, 2, 3];
+
+fn params(seed: u64) -> Params {
+    Params {
+        seed,
+        trees: 24,
+        nodes_per_tree: 7,
+        shared: 10,
+        depth: 3,
+        groups: 12,
+        failing: 2,
+        big_tree: None,
+    }
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("btltl-incremental-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn model(repo: &Repo) -> BTreeMap<String, ObligationModel> {
+    repo.obligations()
+        .into_iter()
+        .map(|o| (o.id.clone(), o))
+        .collect()
+}
+
+fn random_edit(repo: &Repo, rng: &mut Rng) -> btltl::synth::Edit {
+    loop {
+        let kind = *rng.pick(&EditKind::ALL);
+        if let Some(e) = repo.random_edit(kind, rng) {
+            return e;
+        }
+    }
+}
+
+fn check(project: &Path, extra: &[&str]) -> btltl::synth::outcome::Run {
+    run_check(Path::new(BIN), project, extra).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The assertions of the module doc for one step.
+fn compare(
+    step: &str,
+    cached: &CheckOutput,
+    fresh: &CheckOutput,
+    m: &BTreeMap<String, ObligationModel>,
+    changed: &BTreeSet<String>,
+    history: &BTreeSet<String>,
+) {
+    assert_eq!(
+        cached.statuses(),
+        fresh.statuses(),
+        "{step}: statuses with and without the cache"
+    );
+    let ids: BTreeSet<&String> = m.keys().collect();
+    assert_eq!(
+        fresh.obligations.keys().collect::<BTreeSet<_>>(),
+        ids,
+        "{step}: the model knows every obligation"
+    );
+    let decided = cached.decided();
+    let extra: Vec<&String> = decided.difference(changed).collect();
+    assert!(
+        extra.is_empty(),
+        "{step}: re-decided although nothing they are built from changed: {extra:?}"
+    );
+    let mut new_fps: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
+    for (id, o) in m {
+        if !history.contains(&o.fingerprint) {
+            new_fps.entry(&o.fingerprint).or_default().push(id);
+        }
+    }
+    let missing: Vec<&Vec<&str>> = new_fps
+        .values()
+        .filter(|ids| !ids.iter().any(|id| decided.contains(*id)))
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "{step}: content never seen before, yet not decided: {missing:?} ({} decided, {} cached)",
+        decided.len(),
+        cached.obligations.values().filter(|r| r.cached).count()
+    );
+    for (id, r) in &cached.obligations {
+        assert_eq!(
+            r.cached,
+            r.source == "cache",
+            "{step}: {id}: cached flag and source agree"
+        );
+        if r.source == "refinement" {
+            let by = r.carried_by.as_deref().unwrap_or("");
+            let s = by
+                .strip_prefix("interface:")
+                .unwrap_or_else(|| panic!("{step}: {id} carried by {by:?}, not an interface"));
+            assert!(
+                m[id].deps.interfaces.contains(s),
+                "{step}: {id} carried by {by}, which it does not use"
+            );
+            assert_eq!(
+                cached.obligations[by].status, "holds",
+                "{step}: {id} carried by {by}, which does not hold"
+            );
+        }
+    }
+    let summary = |k: &str| cached.summary[k].as_u64();
+    assert_eq!(
+        summary("decided"),
+        Some(decided.len() as u64),
+        "{step}: summary.decided"
+    );
+}
+
+#[test]
+fn cache_decides_exactly_what_changed() {
+    for seed in SEEDS {
+        let dir = scratch(&format!("edits{seed}"));
+        let project = dir.join("repo");
+        let cache = dir.join("cache");
+        let cache_arg = cache.to_str().unwrap();
+        let mut repo = generate(&params(seed));
+        repo.write_to(&project).unwrap();
+        let mut rng = Rng::new(seed * 7919);
+        let mut history: BTreeSet<String> = BTreeSet::new();
+        let mut changed: BTreeSet<String> = model(&repo).into_keys().collect();
+        let mut reverts = 0;
+        for step in 0..=STEPS {
+            let label = if step == 0 {
+                format!("seed {seed}, cold")
+            } else {
+                let edit = random_edit(&repo, &mut rng);
+                changed = repo.apply(&edit);
+                repo.write_to(&project).unwrap();
+                format!("seed {seed}, step {step}: {edit:?}")
+            };
+            let m = model(&repo);
+            let with = check(&project, &["--cache", cache_arg]);
+            let without = check(&project, &["--no-cache"]);
+            assert_eq!(with.code, without.code, "{label}: exit code");
+            compare(
+                &label,
+                &with.output,
+                &without.output,
+                &m,
+                &changed,
+                &history,
+            );
+            let fresh_ids: BTreeSet<String> = m
+                .values()
+                .filter(|o| !history.contains(&o.fingerprint))
+                .map(|o| o.id.clone())
+                .collect();
+            if fresh_ids != changed {
+                reverts += 1;
+            }
+            history.extend(m.into_values().map(|o| o.fingerprint));
+        }
+        println!("seed {seed}: {STEPS} edits, {reverts} went back to content seen before");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+#[test]
+fn nothing_changed_decides_nothing() {
+    let dir = scratch("unchanged");
+    let project = dir.join("repo");
+    let cache = dir.join("cache");
+    let cache_arg = cache.to_str().unwrap();
+    let mut repo = generate(&params(9));
+    repo.write_to(&project).unwrap();
+    let first = check(&project, &["--cache", cache_arg]);
+    assert!(!first.output.decided().is_empty());
+    let mut rng = Rng::new(5);
+    for round in 0..3 {
+        // Round 0: nothing touched; then a name attribute changes (no
+        // semantic change, a file changes).
+        if round > 0 {
+            let e = repo.random_edit(EditKind::RenameNode, &mut rng).unwrap();
+            assert!(repo.apply(&e).is_empty());
+            repo.write_to(&project).unwrap();
+        }
+        let again = check(&project, &["--cache", cache_arg]);
+        assert_eq!(again.output.statuses(), first.output.statuses());
+        let not_cached: Vec<(&String, &str)> = again
+            .output
+            .obligations
+            .iter()
+            .filter(|(_, r)| r.source != "cache")
+            .map(|(id, r)| (id, r.source.as_str()))
+            .collect();
+        assert!(
+            not_cached.is_empty(),
+            "round {round}: not from the cache: {not_cached:?}"
+        );
+        assert_eq!(again.output.summary["decided"].as_u64(), Some(0));
+        assert_eq!(
+            again.output.summary["cached"].as_u64(),
+            again.output.summary["total"].as_u64(),
+            "round {round}: every obligation from the cache"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn model_matches_planned_formulas() {
+    for seed in SEEDS {
+        let dir = scratch(&format!("formulas{seed}"));
+        let mut repo = generate(&params(seed + 100));
+        repo.write_to(&dir).unwrap();
+        let manifest = dir.join("btltl.toml");
+        let mut keys = formula_keys(&manifest).unwrap();
+        let mut rng = Rng::new(seed);
+        for step in 0..STEPS {
+            let edit = random_edit(&repo, &mut rng);
+            let must = repo.apply(&edit);
+            repo.write_to(&dir).unwrap();
+            let now = formula_keys(&manifest).unwrap();
+            let before: BTreeSet<&String> = keys.values().collect();
+            let new_content: BTreeSet<String> = now
+                .iter()
+                .filter(|(_, k)| !before.contains(k))
+                .map(|(id, _)| id.clone())
+                .collect();
+            assert_eq!(must, new_content, "seed {seed}, step {step}: {edit:?}");
+            // Equal fingerprints, equal formulas (the model's other half).
+            let mut by_fp: BTreeMap<String, &String> = BTreeMap::new();
+            for o in repo.obligations() {
+                if let Some(k) = by_fp.get(&o.fingerprint) {
+                    assert_eq!(
+                        *k, &now[&o.id],
+                        "seed {seed}, step {step}: {} shares a fingerprint",
+                        o.id
+                    );
+                } else {
+                    by_fp.insert(o.fingerprint.clone(), &now[&o.id]);
+                }
+            }
+            keys = now;
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
