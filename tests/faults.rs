@@ -159,11 +159,13 @@ fn concurrent_checks_share_a_cache() {
         println!("SKIPPED: `btltl watch` is not in this binary; only concurrent checks are tested");
         None
     };
+    let mut wanted = Vec::new();
     for round in 0..3 {
         if round > 0 {
             edit_widely(&mut repo, &mut rng, &project);
         }
         let (want, code, _) = reference(&project);
+        wanted.push(want.clone());
         let runs: Vec<_> = (0..2)
             .map(|_| {
                 let project = project.clone();
@@ -195,6 +197,23 @@ fn concurrent_checks_share_a_cache() {
         let text = String::from_utf8_lossy(&out.stdout);
         println!("watch printed {} bytes; first: {:.300}", text.len(), text);
         assert!(!text.trim().is_empty(), "watch printed nothing");
+        // Its first report, if it is a whole check's JSON, must be the
+        // verdicts of one of the states the repo went through.
+        match text
+            .lines()
+            .find_map(|l| btltl::synth::outcome::CheckOutput::parse(l).ok())
+        {
+            Some(first) if first.obligations.len() == wanted[0].len() => {
+                assert!(
+                    wanted.contains(&first.statuses()),
+                    "watch's first report matches no state of the repo"
+                );
+                println!("watch's first report: verdicts of a state the repo was in");
+            }
+            _ => println!(
+                "NOTE: watch printed no whole-check JSON line; only its liveness is checked"
+            ),
+        }
     }
     // Whatever the concurrent writers left, a check reads it right.
     let (want, _, _) = reference(&project);
