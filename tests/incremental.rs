@@ -18,6 +18,9 @@
 //! `model_matches_planned_formulas` checks the model itself against the
 //! planner's formulas (no cache involved): after each edit, the model's set is
 //! exactly the obligations whose formula content is new.
+//! `assertions_accept_an_ideal_cache_and_reject_wrong_ones` runs the per-step
+//! assertions on a simulated formula-keyed cache (they pass) and on a stale
+//! and a wasteful one (they fail).
 
 use btltl::synth::outcome::{CheckOutput, formula_keys, run_check};
 use btltl::synth::{EditKind, ObligationModel, Params, Repo, Rng, generate};
@@ -268,4 +271,132 @@ fn model_matches_planned_formulas() {
         }
         let _ = std::fs::remove_dir_all(&dir);
     }
+}
+
+/// The assertions above against a simulated ideal cache (an obligation is
+/// answered exactly when its formulas' content was seen in an earlier run),
+/// and against two wrong ones: they accept the first and reject the others,
+/// so the test above can fail, and a correct cache can pass it.
+#[test]
+fn assertions_accept_an_ideal_cache_and_reject_wrong_ones() {
+    use btltl::check::{CacheChoice, CheckOptions, check_project};
+    use btltl::synth::outcome::Reported;
+    let dir = scratch("ideal");
+    let manifest = dir.join("btltl.toml");
+    let mut repo = generate(&params(4));
+    repo.write_to(&dir).unwrap();
+    let mut rng = Rng::new(4);
+    let mut seen_keys: BTreeSet<String> = BTreeSet::new();
+    let mut history: BTreeSet<String> = BTreeSet::new();
+    let mut changed: BTreeSet<String> = model(&repo).into_keys().collect();
+    let (mut rejected_stale, mut rejected_wasteful) = (0, 0);
+    for step in 0..STEPS {
+        if step > 0 {
+            let edit = random_edit(&repo, &mut rng);
+            changed = repo.apply(&edit);
+            repo.write_to(&dir).unwrap();
+        }
+        let run = check_project(
+            &manifest,
+            &CheckOptions {
+                cache: CacheChoice::Off,
+                ..CheckOptions::default()
+            },
+        )
+        .unwrap();
+        let keys = formula_keys(&manifest).unwrap();
+        let output = |source: &dyn Fn(&str) -> &'static str| {
+            let obligations: BTreeMap<String, Reported> = run
+                .results
+                .iter()
+                .map(|r| {
+                    let s = source(&r.id);
+                    let rep = Reported {
+                        status: r.status.name().to_string(),
+                        cached: s == "cache",
+                        source: s.to_string(),
+                        carried_by: None,
+                    };
+                    (r.id.clone(), rep)
+                })
+                .collect();
+            let decided = obligations
+                .values()
+                .filter(|r| r.source == "decided")
+                .count();
+            CheckOutput {
+                obligations,
+                summary: serde_json::json!({ "decided": decided }),
+            }
+        };
+        let ideal = |id: &str| {
+            if seen_keys.contains(&keys[id]) {
+                "cache"
+            } else {
+                "decided"
+            }
+        };
+        let m = model(&repo);
+        let fresh = output(&|_| "decided");
+        compare(
+            &format!("ideal, step {step}"),
+            &output(&ideal),
+            &fresh,
+            &m,
+            &changed,
+            &history,
+        );
+        // A stale cache: answers one obligation whose content is new.
+        let new_ids: Vec<&String> = m
+            .values()
+            .filter(|o| !history.contains(&o.fingerprint))
+            .filter(|o| {
+                m.values()
+                    .filter(|p| p.fingerprint == o.fingerprint)
+                    .count()
+                    == 1
+            })
+            .map(|o| &o.id)
+            .collect();
+        if let Some(victim) = new_ids.first() {
+            let stale = output(&|id| {
+                if id == victim.as_str() {
+                    "cache"
+                } else {
+                    ideal(id)
+                }
+            });
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                compare("stale", &stale, &fresh, &m, &changed, &history)
+            }));
+            assert!(
+                r.is_err(),
+                "step {step}: a stale answer for {victim} was accepted"
+            );
+            rejected_stale += 1;
+        }
+        // A wasteful cache: re-decides one obligation that did not change.
+        if let Some(victim) = m.keys().find(|id| !changed.contains(*id)) {
+            let wasteful = output(&|id| {
+                if id == victim.as_str() {
+                    "decided"
+                } else {
+                    ideal(id)
+                }
+            });
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                compare("wasteful", &wasteful, &fresh, &m, &changed, &history)
+            }));
+            assert!(
+                r.is_err(),
+                "step {step}: re-deciding unchanged {victim} was accepted"
+            );
+            rejected_wasteful += 1;
+        }
+        seen_keys.extend(keys.into_values());
+        history.extend(m.into_values().map(|o| o.fingerprint));
+    }
+    println!("rejected {rejected_stale} stale and {rejected_wasteful} wasteful simulated caches");
+    assert!(rejected_stale > 0 && rejected_wasteful > 0);
+    let _ = std::fs::remove_dir_all(&dir);
 }
