@@ -165,9 +165,9 @@ fn floors(repo: &mut Fixture, big: &Fixture) {
             })
             .collect(),
     );
-    let warm = median((0..N + 2).map(|_| timed(repo.cached(&[]))).collect());
+    let warm = median((0..N).map(|_| timed(repo.cached(&[]))).collect());
     let edit = median(
-        (0..N + 2)
+        (0..N)
             .map(|_| {
                 repo.edit_leaf();
                 timed(repo.cached(&[]))
@@ -200,7 +200,7 @@ fn floors(repo: &mut Fixture, big: &Fixture) {
         )
     };
     println!(
-        "\n== btltl check floors ({} trees, {} nodes; big tree {} nodes; median wall of {N}+ runs, \
+        "\n== btltl check floors ({} trees, {} nodes; big tree {} nodes; median wall of {N} runs, \
          cpu = user+sys of that run, 10 ms ticks) ==",
         repo.repo.specs.len(),
         repo.repo.node_count(),
@@ -248,7 +248,7 @@ fn main() {
     let mut c = Criterion::default()
         .sample_size(10)
         .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(10))
+        .measurement_time(Duration::from_secs(1))
         .configure_from_args();
     {
         let mut g = c.benchmark_group("check");

@@ -4,7 +4,9 @@
 //! cargo run --release --example gen_repo -- OUT_DIR --trees 500 --seed 1 [--big-tree 2000]
 //! ```
 //!
-//! Other flags: `--nodes N` (per tree and per shared subtree body), `--shared N`,
+//! `--big-tree N` adds one tree `Big` of about N nodes (SubTrees expanded) whose
+//! SubTrees carry interface contracts; `--trees 0 --shared 0 --big-tree 2000`
+//! gives that tree alone. Other flags: `--nodes N` (per tree and per shared subtree body), `--shared N`,
 //! `--depth N`, `--groups N`, `--failing N`. Prints what it wrote and how many
 //! obligations of each kind the check will report.
 
