@@ -12,6 +12,7 @@
 
 use btltl::synth::{Params, generate};
 use std::collections::BTreeMap;
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -63,7 +64,10 @@ fn main() -> ExitCode {
         *kinds.entry(kind).or_default() += 1;
     }
     let files = repo.files().len();
-    println!(
+    // Printing stops quietly when the reader goes away (`gen_repo ... | head`).
+    let mut w = std::io::stdout().lock();
+    let _ = writeln!(
+        w,
         "{}: {} files, {} trees, {} nodes, {} contracts, {} specs ({} generated to fail)",
         out.display(),
         files,
@@ -74,11 +78,12 @@ fn main() -> ExitCode {
         repo.specs.iter().filter(|s| s.fails).count()
     );
     if p.big_tree.is_some() {
-        println!(
+        let _ = writeln!(
+            w,
             "tree Big: {} nodes with SubTrees expanded",
             repo.expanded_count("Big")
         );
     }
-    println!("obligations: {kinds:?}");
+    let _ = writeln!(w, "obligations: {kinds:?}");
     ExitCode::SUCCESS
 }

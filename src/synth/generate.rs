@@ -49,6 +49,8 @@ struct Gen {
     rng: Rng,
     serial: usize,
     groups: usize,
+    /// Leaves are drawn from groups `first_group..first_group + groups`.
+    first_group: usize,
 }
 
 const REACTIVE: [Ctl; 2] = [Ctl::ReactiveSequence, Ctl::ReactiveFallback];
@@ -82,7 +84,7 @@ impl Gen {
                 name: self.name(),
             };
         }
-        let g = self.rng.below(self.groups);
+        let g = self.first_group + self.rng.below(self.groups);
         if self.rng.chance(0.3) {
             let form = if self.rng.chance(0.5) {
                 LeafForm::Condition
@@ -159,6 +161,21 @@ impl Gen {
         }
         parts
     }
+}
+
+/// The three leaf contracts of group `k`.
+fn add_group(contracts: &mut BTreeMap<String, Contract>, k: usize) {
+    let file = format!("contracts/group_{k:02}.toml");
+    let (p, q, c) = (format!("p{k}"), format!("q{k}"), format!("c{k}"));
+    contracts.insert(
+        format!("Act{k}A"),
+        action(&format!("Act{k}A"), &file, &p, &q, 0),
+    );
+    contracts.insert(
+        format!("Act{k}B"),
+        action(&format!("Act{k}B"), &file, &p, &q, 1),
+    );
+    contracts.insert(format!("Is{k}"), condition(&format!("Is{k}"), &file, &c));
 }
 
 fn condition(key: &str, file: &str, prop: &str) -> Contract {
@@ -265,6 +282,7 @@ pub fn generate(params: &Params) -> Repo {
         rng: Rng::new(params.seed),
         serial: 0,
         groups: params.groups.max(2),
+        first_group: 0,
     };
     let mut contracts = BTreeMap::new();
     for k in 0..g.groups {
@@ -436,7 +454,7 @@ pub fn generate(params: &Params) -> Repo {
 
 /// One tree `Big` of about `total` nodes with SubTrees expanded, almost all
 /// of them in shared subtrees (`BigSub{j}`, strong interface, about 24 nodes
-/// each): the tree itself is a reactive sequence of chunks, each a control
+/// each): the tree itself is a reactive sequence of chunks, each a reactive
 /// node over three SubTrees and a condition. Its spec sees only the chunks
 /// and the interface contracts; each body is checked once, by its
 /// `interface:` obligation.
@@ -458,7 +476,19 @@ fn big_tree(
     let mut pending = Vec::new();
     let mut count = 2;
     let mut j = 0;
+    let (shared_groups, shared_first) = (g.groups, g.first_group);
+    let first_private = contracts.keys().filter(|k| k.starts_with("Is")).count();
     while count < total {
+        // Each subtree's leaves come from groups of its own: parts of a big
+        // tree sense and act on different things. (With the same few groups
+        // shared by all 80 interface contracts, the spec's success and
+        // failure conditions become BDDs the engines cannot build in time:
+        // seeds 2-5 timed out at 10 s, seed 1 took 0.4 s.)
+        g.groups = 3;
+        g.first_group = first_private + 3 * j;
+        for k in g.first_group..g.first_group + g.groups {
+            add_group(contracts, k);
+        }
         let id = format!("BigSub{j}");
         let entry = format!("BigEntry{j}");
         contracts.insert(
@@ -488,15 +518,19 @@ fn big_tree(
         j += 1;
         if pending.len() == PER_CHUNK || count >= total {
             count += 2;
-            let k = g.rng.below(g.groups);
+            let k = g.first_group + g.rng.below(g.groups);
             pending.push(g.leaf(format!("Is{k}"), LeafForm::Condition));
+            // Reactive: with memory nodes here (their `@done` propositions)
+            // the spec took about 5x longer in the symbolic engine (seed
+            // 10: 2.4 s against 0.5 s).
             chunks.push(Node::Control {
-                kind: *g.rng.pick(&ALL),
+                kind: *g.rng.pick(&REACTIVE),
                 name: g.name(),
                 children: std::mem::take(&mut pending),
             });
         }
     }
+    (g.groups, g.first_group) = (shared_groups, shared_first);
     let root = Node::Control {
         kind: Ctl::ReactiveSequence,
         name: g.name(),

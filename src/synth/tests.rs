@@ -42,7 +42,10 @@ fn deterministic_from_the_seed() {
 #[test]
 fn ids_and_verdicts_are_the_planned_ones() {
     for seed in [1, 2] {
-        let repo = generate(&small(seed));
+        let mut params = small(seed);
+        // Seed 2 also has a (small) big tree.
+        params.big_tree = (seed == 2).then_some(300);
+        let repo = generate(&params);
         let d = dir(&format!("verdicts{seed}"));
         repo.write_to(&d).unwrap();
         let run = check_project(
