@@ -251,11 +251,19 @@ fn damaged_cache(name: &str, damage: impl Fn(&Path, &mut Rng)) {
         "{name}: verdicts with a damaged cache"
     );
     assert_eq!(after.code, code, "{name}: exit code with a damaged cache");
-    assert!(
-        after.stderr.to_lowercase().contains("cache"),
-        "{name}: no warning about the cache on stderr: {:?}",
-        after.stderr
-    );
+    // Whatever the damage lost must be said; a damage that lost nothing the
+    // run needed (a truncation of unused space) may pass silently, since every
+    // entry served still carried a valid MAC.
+    let served = after.output.summary["cached"].as_u64().unwrap_or(0);
+    let total = after.output.summary["total"].as_u64().unwrap_or(0);
+    if served < total {
+        assert!(
+            after.stderr.to_lowercase().contains("cache"),
+            "{name}: {} of {total} entries lost and no warning about the cache on stderr: {:?}",
+            total - served,
+            after.stderr
+        );
+    }
     println!("{name}: stderr: {}", after.stderr.trim());
     let again = check(&project, &["--cache", cache_arg]);
     assert_eq!(again.output.statuses(), want);

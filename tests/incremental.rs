@@ -91,7 +91,20 @@ fn compare(
         ids,
         "{step}: the model knows every obligation"
     );
-    let decided = cached.decided();
+    // Work done in this run: obligations decided, and specs carried across an
+    // edit by a refinement check decided now (`carry:`, check::flex).
+    let carried: BTreeSet<String> = cached
+        .obligations
+        .iter()
+        .filter(|(_, r)| {
+            r.source == "refinement"
+                && r.carried_by
+                    .as_deref()
+                    .is_some_and(|b| b.starts_with("carry:"))
+        })
+        .map(|(id, _)| id.clone())
+        .collect();
+    let decided: BTreeSet<String> = cached.decided().union(&carried).cloned().collect();
     let extra: Vec<&String> = decided.difference(changed).collect();
     assert!(
         extra.is_empty(),
@@ -119,7 +132,14 @@ fn compare(
             r.source == "cache",
             "{step}: {id}: cached flag and source agree"
         );
-        if r.source == "refinement" {
+        if carried.contains(id) {
+            let by = r.carried_by.as_deref().unwrap_or("");
+            assert!(
+                by.starts_with(&format!("carry:{}:", id.trim_start_matches("spec:"))),
+                "{step}: {id} carried by {by:?}, which is not about it"
+            );
+            assert_eq!(r.status, fresh.obligations[id].status, "{step}: {id}");
+        } else if r.source == "refinement" {
             let by = r.carried_by.as_deref().unwrap_or("");
             let s = by
                 .strip_prefix("interface:")
@@ -137,7 +157,7 @@ fn compare(
     let summary = |k: &str| cached.summary[k].as_u64();
     assert_eq!(
         summary("decided"),
-        Some(decided.len() as u64),
+        Some(cached.decided().len() as u64),
         "{step}: summary.decided"
     );
 }
