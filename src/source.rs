@@ -4,9 +4,74 @@
 //! an [`InputError`]: a message plus, where there is one, the file, line and column
 //! it is about. The command line prints it as `file:line:column: message` and
 //! exits with code 2.
+//!
+//! [`read_text`] is how every input file is read: at most [`MAX_FILE_BYTES`],
+//! valid UTF-8, no NUL character, so that a hostile file is refused before any
+//! parser sees it and memory stays bounded.
 
 use std::fmt;
+use std::io::Read;
+use std::path::Path;
 use std::sync::Arc;
+
+/// The largest input file read (16 MiB). Real behavior trees and manifests are
+/// a few kilobytes; the cap bounds the memory a hostile file can make the
+/// readers use.
+pub const MAX_FILE_BYTES: u64 = 16 * 1024 * 1024;
+
+/// Read the text file at `path` (named `file` in errors): refused if it cannot
+/// be read, is larger than [`MAX_FILE_BYTES`], is not UTF-8 or holds a NUL
+/// character (neither XML nor TOML allows one).
+pub fn read_text(path: &Path, file: &Arc<str>) -> Result<String, InputError> {
+    let cannot = |e: std::io::Error| InputError::in_file(file, format!("cannot read file: {e}"));
+    let handle = std::fs::File::open(path).map_err(cannot)?;
+    let mut bytes = Vec::new();
+    // One byte past the cap tells a file at the cap from a larger one, without
+    // trusting the size the file system reports (a device or a growing file).
+    handle
+        .take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(cannot)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(InputError::in_file(
+            file,
+            format!(
+                "file larger than {} MiB ({MAX_FILE_BYTES} bytes), the limit for an input file",
+                MAX_FILE_BYTES >> 20
+            ),
+        ));
+    }
+    decode(bytes, file)
+}
+
+/// The text of `bytes`, the contents of `file`: UTF-8 without NUL, else an
+/// error at the first offending character.
+pub fn decode(bytes: Vec<u8>, file: &Arc<str>) -> Result<String, InputError> {
+    let text = match String::from_utf8(bytes) {
+        Ok(t) => t,
+        Err(e) => {
+            let bytes = e.as_bytes();
+            let at = e.utf8_error().valid_up_to();
+            // The prefix is valid UTF-8 by definition of `valid_up_to`.
+            let before = std::str::from_utf8(&bytes[..at]).unwrap_or_default();
+            let pos = SourcePos::at_offset(file, before, at);
+            return Err(InputError::at(
+                pos,
+                format!(
+                    "invalid UTF-8 (byte 0x{:02X}): input files must be UTF-8",
+                    bytes[at]
+                ),
+            ));
+        }
+    };
+    if let Some(at) = text.find('\0') {
+        return Err(InputError::at(
+            SourcePos::at_offset(file, &text, at),
+            "NUL character: not allowed in XML or TOML",
+        ));
+    }
+    Ok(text)
+}
 
 /// A place in an input file: 1-based line and column (the column counts
 /// characters, not bytes).

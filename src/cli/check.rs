@@ -79,8 +79,10 @@ fn load_trees(
 ) -> Result<(Forest, BTreeMap<String, Behavior>, ContractSet), InputErrors> {
     match tree_file {
         Some(file) => {
-            let doc = crate::read::xml::read_file(file)?;
-            let forest = Forest::new(vec![doc])?;
+            // Without a manifest, the file's folder is the project root that
+            // its includes must stay in.
+            let root = file.parent().unwrap_or(Path::new(""));
+            let forest = crate::read::include::read_forest(&[file.to_path_buf()], root)?;
             let set = match contracts {
                 Some(c) => ContractSet::read_file(c, store)?,
                 None => ContractSet::default(),

@@ -23,7 +23,7 @@ use super::glob;
 use crate::behavior::Behavior;
 use crate::ltl::{F, FALSE, Store, TRUE, parse};
 use crate::source::{InputError, InputErrors, SourcePos};
-use crate::tree::{Document, Forest};
+use crate::tree::Forest;
 use std::collections::BTreeMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -139,9 +139,18 @@ impl ContractSet {
     pub fn read_file(path: &Path, store: &mut Store) -> Result<ContractSet, InputErrors> {
         let file = file_name(path);
         let text = read_text(path, &file)?;
+        ContractSet::parse(&text, &file, store)
+    }
+
+    /// Parse `text`, the contents of the contracts file `file`.
+    pub fn parse(
+        text: &str,
+        file: &Arc<str>,
+        store: &mut Store,
+    ) -> Result<ContractSet, InputErrors> {
         let mut set = ContractSet::default();
         let mut errors = InputErrors::default();
-        let mut r = FileReader::new(&file, &text, &mut errors);
+        let mut r = FileReader::new(file, text, &mut errors);
         if let Some(doc) = r.parse() {
             r.check_keys(&doc, &["contracts", "environments"], "the file");
             r.contract_tables(&doc, store, &mut set);
@@ -289,20 +298,11 @@ impl Manifest {
         errors.into_result(manifest)
     }
 
-    /// Read every tree file into a [`Forest`] (all errors of all files).
+    /// Read every tree file, and every file they include (confined to the
+    /// manifest's folder, see [`super::include`]), into a [`Forest`] (all
+    /// errors of all files).
     pub fn read_trees(&self) -> Result<Forest, InputErrors> {
-        let mut errors = InputErrors::default();
-        let mut docs: Vec<Document> = Vec::new();
-        for path in &self.tree_files {
-            match crate::read::xml::read_file(path) {
-                Ok(doc) => docs.push(doc),
-                Err(e) => errors.push(e),
-            }
-        }
-        if !errors.is_empty() {
-            return Err(errors);
-        }
-        Forest::new(docs)
+        super::include::read_forest(&self.tree_files, &self.dir)
     }
 
     /// Check what needs the trees: spec and refinement trees exist, refinement
@@ -406,8 +406,7 @@ fn file_name(path: &Path) -> Arc<str> {
 }
 
 fn read_text(path: &Path, file: &Arc<str>) -> Result<String, InputErrors> {
-    std::fs::read_to_string(path)
-        .map_err(|e| InputError::in_file(file, format!("cannot read file: {e}")).into())
+    crate::source::read_text(path, file).map_err(InputErrors::from)
 }
 
 fn expand_patterns(

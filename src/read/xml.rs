@@ -4,7 +4,8 @@
 //! Accepted: `<root BTCPP_format=".." main_tree_to_execute="..">` holding any
 //! number of `<BehaviorTree ID="..">` (each with exactly one root node),
 //! `<TreeNodesModel>` (recorded as node models, never read as a tree) and
-//! `<include path="..">` (recorded, not followed). Nodes are written by tag
+//! `<include path=".." ros_pkg="..">` (recorded here, followed by
+//! [`super::include`]). Nodes are written by tag
 //! (`<GetData/>`, `<ReactiveSequence>`), in Groot form (`<Action ID="GetData"/>`,
 //! `<Condition ID=..>`, `<Control ID=..>`, `<Decorator ID=..>`), or as
 //! `<SubTree ID="..">` / v3's `<SubTreePlus ID="..">`.
@@ -20,7 +21,10 @@
 //! Every node records its line and column. Malformed XML, a `<BehaviorTree>`
 //! without an ID or without exactly one root node, a `<SubTree>` without an ID,
 //! a leaf with children, an unexpected element under `<root>`, or nesting deeper
-//! than [`MAX_DEPTH`] is an [`InputError`] at the offending position.
+//! than [`MAX_DEPTH`] is an [`InputError`] at the offending position. So is
+//! hostile input: a `<!DOCTYPE>` (no DTD, hence no entity expansion), more
+//! than [`MAX_NODES`] nodes, and (through [`crate::source::read_text`]) a
+//! file over 16 MiB, invalid UTF-8 or a NUL character.
 
 use crate::source::{InputError, SourcePos};
 use crate::tree::{
@@ -82,21 +86,46 @@ const DECORATORS: &[&str] = &[
     "PathLongerOnApproach",
 ];
 
-/// Read and parse the file at `path` (named in positions as given).
+/// The most XML nodes (elements, text, comments) one file may have: far above
+/// any real tree (a few thousand), low enough to bound the reader's memory.
+pub const MAX_NODES: u32 = 1_000_000;
+
+/// Read and parse the file at `path` (named in positions as given), within
+/// [`crate::source::MAX_FILE_BYTES`]. Its `<include>`s are recorded, not
+/// followed: [`super::include`] follows them.
 pub fn read_file(path: &Path) -> Result<Document, InputError> {
     let file: Arc<str> = Arc::from(path.to_string_lossy().as_ref());
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| InputError::in_file(&file, format!("cannot read file: {e}")))?;
+    let text = crate::source::read_text(path, &file)?;
     parse_document(&text, &file)
 }
 
 /// Parse `text`, the contents of `file`.
 pub fn parse_document(text: &str, file: &Arc<str>) -> Result<Document, InputError> {
+    // No DTD: BehaviorTree.CPP files need none, and a DTD's entities are how
+    // a small file expands without bound (billion laughs) or names other
+    // files (external entities). roxmltree refuses one when `allow_dtd` is
+    // false; the predefined entities (`&lt;` ...) and character references
+    // still work.
     let options = roxmltree::ParsingOptions {
-        allow_dtd: true,
-        ..roxmltree::ParsingOptions::default()
+        allow_dtd: false,
+        nodes_limit: MAX_NODES,
+        entity_resolver: None,
     };
     let xml = roxmltree::Document::parse_with_options(text, options).map_err(|e| {
+        if let roxmltree::Error::DtdDetected = e {
+            let at = text.find("<!DOCTYPE").unwrap_or(0);
+            return InputError::at(
+                SourcePos::at_offset(file, text, at),
+                "a <!DOCTYPE> is not accepted: BehaviorTree.CPP files need none, and its \
+                 entity declarations could expand without bound or read other files",
+            );
+        }
+        if let roxmltree::Error::NodesLimitReached = e {
+            return InputError::in_file(
+                file,
+                format!("more than {MAX_NODES} XML nodes, the limit for one file"),
+            );
+        }
         let p = e.pos();
         let mut message = e.to_string();
         if let Some(stripped) = message.strip_suffix(&format!(" at {p}")) {
@@ -192,6 +221,7 @@ impl Reader<'_, '_> {
                     };
                     doc.includes.push(Include {
                         path: path.to_string(),
+                        ros_pkg: child.attribute("ros_pkg").map(str::to_string),
                         pos: self.pos(child),
                     });
                 }

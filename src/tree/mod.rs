@@ -339,6 +339,8 @@ pub struct NodeModel {
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Include {
     pub path: String,
+    /// v4's `ros_pkg` attribute: `path` is then inside that ROS package.
+    pub ros_pkg: Option<String>,
     pub pos: SourcePos,
 }
 
@@ -353,7 +355,7 @@ pub struct Document {
     pub trees: Vec<Tree>,
     /// The `<TreeNodesModel>` entries by ID.
     pub models: BTreeMap<String, NodeModel>,
-    /// `<include>`s, recorded but not followed (a manifest lists every file).
+    /// `<include>`s as written; `read::include` follows them.
     pub includes: Vec<Include>,
 }
 

@@ -1,0 +1,253 @@
+//! Following `<include path="...">` in BehaviorTree.CPP XML, confined to the
+//! project folder.
+//!
+//! [`read_documents`] reads the given tree files and, depth first, every file
+//! they include; an included file's `<BehaviorTree>`s join the forest as if the
+//! file were listed in the manifest's `trees`. A path is relative to the
+//! folder of the file that includes it, as in BehaviorTree.CPP. Each file is
+//! read once, however often it is listed or included (files are compared by
+//! canonical path). An included file's `main_tree_to_execute` is ignored, as
+//! BehaviorTree.CPP ignores it, unless the file is also listed itself.
+//!
+//! Refused, each an [`InputError`] at the `<include>` (file, line, column):
+//! - an absolute path, and a path that resolves outside the project root
+//!   (through `..` or a symbolic link: the check is on the canonical path), so
+//!   that a tree file cannot make btltl read arbitrary files;
+//! - `ros_pkg="..."` (v4): the path is inside a ROS package, which only a ROS
+//!   installation can locate. Silently skipping it would leave SubTrees
+//!   unresolved with a less helpful message, so it is an error; such a file
+//!   can be verified by listing the package's tree files in `trees` and
+//!   removing the `<include>`;
+//! - a cycle of includes (BehaviorTree.CPP would recurse without end);
+//! - a missing or unreadable file, and more than [`MAX_FILES`] files in all.
+
+use crate::source::{InputError, InputErrors};
+use crate::tree::{Document, Forest, Include};
+use std::collections::BTreeSet;
+use std::path::{Component, Path, PathBuf};
+use std::sync::Arc;
+
+/// The most tree files one project may read, listed and included together: a
+/// bound on the work a chain of includes can cause.
+pub const MAX_FILES: usize = 10_000;
+
+/// Read `files` and every file they include (confined to `root`) into a
+/// [`Forest`].
+pub fn read_forest(files: &[PathBuf], root: &Path) -> Result<Forest, InputErrors> {
+    Forest::new(read_documents(files, root)?)
+}
+
+/// Read `files` (in order) and, after each, the files it includes, depth
+/// first; every error of every file is reported.
+pub fn read_documents(files: &[PathBuf], root: &Path) -> Result<Vec<Document>, InputErrors> {
+    let root_dir = if root.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        root
+    };
+    let root = std::fs::canonicalize(root_dir).map_err(|e| {
+        InputError::general(format!(
+            "cannot read the project folder {}: {e}",
+            root_dir.display()
+        ))
+    })?;
+    let listed: BTreeSet<PathBuf> = files
+        .iter()
+        .filter_map(|f| std::fs::canonicalize(f).ok())
+        .collect();
+    let mut loader = Loader {
+        root,
+        listed,
+        seen: BTreeSet::new(),
+        docs: Vec::new(),
+        errors: InputErrors::default(),
+    };
+    for file in files {
+        loader.read_listed(file);
+    }
+    loader.errors.into_result(loader.docs)
+}
+
+struct Loader {
+    /// Canonical project root.
+    root: PathBuf,
+    /// Canonical paths of the listed files.
+    listed: BTreeSet<PathBuf>,
+    /// Canonical paths of the files read (or being read).
+    seen: BTreeSet<PathBuf>,
+    docs: Vec<Document>,
+    errors: InputErrors,
+}
+
+/// A file being read: its document's index, its canonical path and folder
+/// name as shown, and the next include to follow.
+struct Frame {
+    doc: usize,
+    canonical: PathBuf,
+    shown_dir: PathBuf,
+    next: usize,
+}
+
+impl Loader {
+    /// Read one listed file and everything it includes (an explicit stack, so
+    /// that a long chain of includes cannot overflow the call stack).
+    fn read_listed(&mut self, file: &Path) {
+        let canonical = std::fs::canonicalize(file).unwrap_or_else(|_| file.to_path_buf());
+        if self.seen.contains(&canonical) {
+            return;
+        }
+        let Some(first) = self.read(file, canonical, true) else {
+            return;
+        };
+        let mut stack = vec![first];
+        while let Some(top) = stack.last_mut() {
+            let Some(include) = self.docs[top.doc].includes.get(top.next).cloned() else {
+                stack.pop();
+                continue;
+            };
+            top.next += 1;
+            let Some((canonical, shown)) = self.resolve(&include, &top.shown_dir) else {
+                continue;
+            };
+            if let Some(i) = stack.iter().position(|f| f.canonical == canonical) {
+                let chain: Vec<String> = stack[i..]
+                    .iter()
+                    .map(|f| self.docs[f.doc].file.to_string())
+                    .chain([shown.to_string_lossy().into_owned()])
+                    .collect();
+                self.errors.push(InputError::at(
+                    include.pos.clone(),
+                    format!("include cycle: {}", chain.join(" -> ")),
+                ));
+                continue;
+            }
+            if self.seen.contains(&canonical) {
+                continue;
+            }
+            let listed = self.listed.contains(&canonical);
+            if let Some(frame) = self.read(&shown, canonical, listed) {
+                stack.push(frame);
+            }
+        }
+    }
+
+    /// Read the file at `shown` (canonical path `canonical`) as a document.
+    fn read(&mut self, shown: &Path, canonical: PathBuf, listed: bool) -> Option<Frame> {
+        if self.seen.len() >= MAX_FILES {
+            let file: Arc<str> = Arc::from(shown.to_string_lossy().as_ref());
+            self.errors.push(InputError::in_file(
+                &file,
+                format!("more than {MAX_FILES} tree files (listed and included) in one project"),
+            ));
+            return None;
+        }
+        self.seen.insert(canonical.clone());
+        // Read through the canonical path (the one checked), named as shown.
+        let file: Arc<str> = Arc::from(shown.to_string_lossy().as_ref());
+        let result = crate::source::read_text(&canonical, &file)
+            .and_then(|text| crate::read::xml::parse_document(&text, &file));
+        match result {
+            Ok(mut doc) => {
+                if !listed {
+                    doc.main_tree = None;
+                }
+                self.docs.push(doc);
+                Some(Frame {
+                    doc: self.docs.len() - 1,
+                    canonical,
+                    shown_dir: shown.parent().map(Path::to_path_buf).unwrap_or_default(),
+                    next: 0,
+                })
+            }
+            Err(e) => {
+                self.errors.push(e);
+                None
+            }
+        }
+    }
+
+    /// The canonical path of an include and its name as shown (relative to
+    /// the including file's folder), or `None` with an error recorded.
+    fn resolve(&mut self, include: &Include, shown_dir: &Path) -> Option<(PathBuf, PathBuf)> {
+        let refuse = |errors: &mut InputErrors, message: String| {
+            errors.push(InputError::at(include.pos.clone(), message));
+            None
+        };
+        let written = &include.path;
+        if let Some(pkg) = &include.ros_pkg {
+            return refuse(
+                &mut self.errors,
+                format!(
+                    "<include ros_pkg=\"{pkg}\" path=\"{written}\">: a ROS package cannot be \
+                     located without ROS; list its tree files in the manifest's `trees` and \
+                     remove this include"
+                ),
+            );
+        }
+        let relative = Path::new(written);
+        if relative.has_root() || relative.is_absolute() {
+            return refuse(
+                &mut self.errors,
+                format!(
+                    "include \"{written}\" is an absolute path; includes must be relative and \
+                     stay inside the project folder {}",
+                    self.root.display()
+                ),
+            );
+        }
+        let shown = normalize(&shown_dir.join(relative));
+        let canonical = match std::fs::canonicalize(&shown) {
+            Ok(c) => c,
+            Err(e) => {
+                return refuse(
+                    &mut self.errors,
+                    format!(
+                        "included file \"{written}\" ({}) cannot be read: {e}",
+                        shown.display()
+                    ),
+                );
+            }
+        };
+        if !canonical.starts_with(&self.root) {
+            return refuse(
+                &mut self.errors,
+                format!(
+                    "include \"{written}\" resolves to {}, outside the project folder {}: \
+                     refused",
+                    canonical.display(),
+                    self.root.display()
+                ),
+            );
+        }
+        if !canonical.is_file() {
+            return refuse(
+                &mut self.errors,
+                format!("included path \"{written}\" is not a file"),
+            );
+        }
+        Some((canonical, shown))
+    }
+}
+
+/// `path` with `.` segments dropped and `dir/..` folded (for display only: the
+/// canonical path is what is checked and read).
+fn normalize(path: &Path) -> PathBuf {
+    let mut out = PathBuf::new();
+    for c in path.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir => {
+                if matches!(out.components().next_back(), Some(Component::Normal(_))) {
+                    out.pop();
+                } else {
+                    out.push("..");
+                }
+            }
+            other => out.push(other),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests;
