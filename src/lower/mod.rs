@@ -55,6 +55,10 @@ use std::collections::BTreeMap;
 /// How deep trees may nest once SubTrees are inlined.
 pub const MAX_DEPTH: usize = 1000;
 
+/// Trees larger than this once SubTrees are inlined are refused (the largest
+/// tree of the shared corpus has under 600 nodes inlined).
+pub const MAX_NODES: usize = 100_000;
+
 /// Lowering options.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Options {
@@ -284,6 +288,15 @@ impl Lowerer<'_> {
         depth: usize,
     ) -> Result<(PartId, bool), InputErrors> {
         let n = tree.node(node);
+        // Ten SubTree references per tree, ten trees deep, would inline 10^10
+        // nodes from a file of a few hundred bytes: the count is bounded too.
+        if self.nodes.len() >= MAX_NODES {
+            return Err(InputError::at(
+                n.pos.clone(),
+                format!("tree larger than {MAX_NODES} nodes once SubTrees are inlined"),
+            )
+            .into());
+        }
         if depth > MAX_DEPTH {
             return Err(InputError::at(
                 n.pos.clone(),

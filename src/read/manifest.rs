@@ -231,6 +231,27 @@ impl Manifest {
         dir: &Path,
         store: &mut Store,
     ) -> Result<Manifest, InputErrors> {
+        Manifest::parse_with(text, file, dir, store, true)
+    }
+
+    /// Like [`Manifest::parse`] but without touching the file system: the
+    /// patterns are checked, not expanded, and no contract file is read (the
+    /// file lists stay empty). For tests and fuzzing.
+    pub fn parse_text(
+        text: &str,
+        file: &Arc<str>,
+        store: &mut Store,
+    ) -> Result<Manifest, InputErrors> {
+        Manifest::parse_with(text, file, Path::new(""), store, false)
+    }
+
+    fn parse_with(
+        text: &str,
+        file: &Arc<str>,
+        dir: &Path,
+        store: &mut Store,
+        expand: bool,
+    ) -> Result<Manifest, InputErrors> {
         let mut errors = InputErrors::default();
         let mut manifest = Manifest {
             file: Arc::clone(file),
@@ -260,6 +281,15 @@ impl Manifest {
         r.contract_tables(&doc, store, &mut manifest.contracts);
         manifest.specs = r.specs(&doc, store);
         manifest.refinements = r.refinements(&doc);
+        if !expand {
+            check_environment_refs(
+                &manifest.contracts,
+                &manifest.specs,
+                &manifest.refinements,
+                &mut errors,
+            );
+            return errors.into_result(manifest);
+        }
 
         let own = std::fs::canonicalize(
             dir.join(

@@ -1,0 +1,163 @@
+//! What each fuzz target checks on one input, shared by the targets in
+//! `fuzz_targets/` and by `tests/fuzz_replay.rs` (which replays the committed
+//! corpus through these same functions), so that a replayed seed is checked
+//! exactly as the fuzzer checked it.
+//!
+//! Every function panics on a violation; returning is success.
+
+use btltl::lower::{Options, lower};
+use btltl::ltl::parse::MAX_DEPTH;
+use btltl::ltl::{Store, parse};
+use btltl::read::manifest::{ContractSet, Manifest};
+use btltl::read::xml::parse_document;
+use btltl::source::{InputError, InputErrors, decode};
+use btltl::tree::Forest;
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+/// `ltl::parse` on arbitrary UTF-8: a success is no deeper than `MAX_DEPTH`
+/// and prints to text that parses back to the same formula; an error points at
+/// a line and column inside the input.
+pub fn ltl_parse(data: &[u8]) {
+    let Ok(src) = std::str::from_utf8(data) else {
+        return;
+    };
+    let mut store = Store::new();
+    match parse(&mut store, src) {
+        Ok(f) => {
+            assert!(store.depth(f) <= MAX_DEPTH);
+            let text = store.to_text(f);
+            let again = parse(&mut store, &text)
+                .unwrap_or_else(|e| panic!("{src:?} printed as {text:?}, which fails: {e}"));
+            assert_eq!(again, f, "{src:?} printed as {text:?}");
+        }
+        Err(e) => assert_inside(src, e.line, e.column, &e.to_string()),
+    }
+}
+
+/// The name the fuzzed file goes by in positions.
+const FILE: &str = "fuzz.input";
+
+/// The BehaviorTree.CPP reader on arbitrary bytes, then the forest, then the
+/// lowering of every tree with default contracts: each step either succeeds
+/// or fails with positions inside the input.
+pub fn xml_read(data: &[u8]) {
+    let file: Arc<str> = Arc::from(FILE);
+    let text = match decode(data.to_vec(), &file) {
+        Ok(t) => t,
+        Err(e) => {
+            // Not text: the position counts lines in the raw bytes.
+            let lossy = String::from_utf8_lossy(data);
+            return assert_error_inside(&lossy, &e);
+        }
+    };
+    let doc = match parse_document(&text, &file) {
+        Ok(d) => d,
+        Err(e) => return assert_error_inside(&text, &e),
+    };
+    let forest = match Forest::new(vec![doc]) {
+        Ok(f) => f,
+        Err(e) => return assert_errors_inside(&text, &e),
+    };
+    let ids: Vec<String> = forest.tree_ids().map(str::to_string).collect();
+    for id in ids {
+        let mut store = Store::new();
+        match lower(
+            &mut store,
+            &forest,
+            &BTreeMap::new(),
+            &id,
+            &Options::default(),
+        ) {
+            Ok(l) => {
+                let b = l.behavior();
+                for f in [b.success, b.failure, b.guarantee] {
+                    let _ = store.to_text(f);
+                }
+            }
+            Err(e) => assert_errors_inside(&text, &e),
+        }
+    }
+}
+
+/// A fixed tree whose leaves and SubTree the fuzzed manifest's contracts may
+/// name.
+const TREE: &str = r#"<root BTCPP_format="4" main_tree_to_execute="Main">
+  <BehaviorTree ID="Main">
+    <ReactiveFallback>
+      <ReactiveSequence><A/><B/></ReactiveSequence>
+      <Sequence><C/><SubTree ID="Sub"/></Sequence>
+    </ReactiveFallback>
+  </BehaviorTree>
+  <BehaviorTree ID="Sub"><Parallel success_count="1"><A/><D/></Parallel></BehaviorTree>
+</root>"#;
+
+/// The manifest reader (without touching the file system) and the contracts
+/// file reader on arbitrary bytes; a manifest that reads is checked against a
+/// fixed tree and its contracts lower it. Errors point inside the input.
+pub fn manifest_read(data: &[u8]) {
+    let file: Arc<str> = Arc::from(FILE);
+    let text = match decode(data.to_vec(), &file) {
+        Ok(t) => t,
+        Err(e) => {
+            let lossy = String::from_utf8_lossy(data);
+            return assert_error_inside(&lossy, &e);
+        }
+    };
+    let mut store = Store::new();
+    if let Err(e) = ContractSet::parse(&text, &file, &mut store) {
+        assert_errors_inside(&text, &e);
+    }
+    let manifest = match Manifest::parse_text(&text, &file, &mut store) {
+        Ok(m) => m,
+        Err(e) => return assert_errors_inside(&text, &e),
+    };
+    let tree_file: Arc<str> = Arc::from("fixed.xml");
+    let forest = Forest::new(vec![parse_document(TREE, &tree_file).expect("fixed tree")])
+        .expect("fixed forest");
+    if let Err(e) = manifest.check_references(&forest) {
+        return assert_errors_inside(&text, &e);
+    }
+    let behaviors = manifest.contracts.behaviors();
+    for id in ["Main", "Sub"] {
+        let options = Options { strict: false };
+        if let Err(e) = lower(&mut store, &forest, &behaviors, id, &options) {
+            // The tree is fixed and every contract may be anything: lowering
+            // has nothing to refuse.
+            panic!("lowering the fixed tree {id} failed: {e}");
+        }
+    }
+}
+
+fn assert_errors_inside(text: &str, errors: &InputErrors) {
+    assert!(!errors.is_empty(), "an empty error list");
+    for e in &errors.0 {
+        assert_error_inside(text, e);
+    }
+}
+
+/// An error about the fuzzed file has a position inside it.
+fn assert_error_inside(text: &str, e: &InputError) {
+    let Some(pos) = &e.pos else {
+        return;
+    };
+    if &*pos.file != FILE {
+        return;
+    }
+    assert_inside(text, pos.line, pos.column, &e.to_string());
+}
+
+/// Line `line` exists in `text` and column `column` is on it (or just past
+/// its end).
+pub fn assert_inside(text: &str, line: usize, column: usize, message: &str) {
+    let lines: Vec<&str> = text.split('\n').collect();
+    assert!(
+        (1..=lines.len()).contains(&line),
+        "line out of range: {message}"
+    );
+    let width = lines[line - 1].chars().count();
+    assert!(
+        (1..=width + 1).contains(&column),
+        "column out of range: {message}"
+    );
+}

@@ -1,0 +1,1 @@
+<root BTCPP_format="4"><BehaviorTree ID="M"><Script code="x &lt; 3 &amp;&amp; y &gt; &#x31;"/></BehaviorTree></root>

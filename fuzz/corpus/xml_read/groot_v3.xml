@@ -1,0 +1,1 @@
+<root main_tree_to_execute="M"><BehaviorTree ID="M"><Sequence><Action ID="A"/><Condition ID="C"/><Decorator ID="D"><Action ID="B"/></Decorator><Control ID="K"><A/><B/></Control><SubTreePlus ID="S"/></Sequence></BehaviorTree><BehaviorTree ID="S"><AlwaysSuccess/></BehaviorTree><TreeNodesModel><Action ID="A"><input_port name="x" default="1"/></Action></TreeNodesModel></root>

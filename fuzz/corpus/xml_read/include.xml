@@ -1,0 +1,1 @@
+<root BTCPP_format="4"><include path="other.xml"/><include ros_pkg="p" path="t.xml"/><BehaviorTree ID="M"><A/></BehaviorTree></root>

@@ -1,0 +1,1 @@
+<root BTCPP_format="4"><BehaviorTree ID="M"><KeepRunningUntilFailure><Inverter><ForceFailure><A/></ForceFailure></Inverter></KeepRunningUntilFailure></BehaviorTree></root>

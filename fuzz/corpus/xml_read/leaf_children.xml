@@ -1,0 +1,1 @@
+<root BTCPP_format="4"><TreeNodesModel><Action ID="A"/></TreeNodesModel><BehaviorTree ID="M"><A><B/></A></BehaviorTree></root>

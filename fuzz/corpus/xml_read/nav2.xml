@@ -1,0 +1,1 @@
+<root BTCPP_format="4"><BehaviorTree ID="M"><RecoveryNode number_of_retries="2"><PipelineSequence><A/><RateController hz="1"><B/></RateController></PipelineSequence><RoundRobin><C/><D/></RoundRobin></RecoveryNode></BehaviorTree></root>

@@ -1,0 +1,1 @@
+<root BTCPP_format="4"><BehaviorTree ID="M"><Parallel success_count="2" failure_count="1"><A/><B/><C/></Parallel></BehaviorTree></root>

@@ -1,0 +1,1 @@
+<root BTCPP_format="4"><BehaviorTree ID="M"><Parallel success_count="-1"><A/><B/></Parallel></BehaviorTree></root>

@@ -1,0 +1,1 @@
+<root BTCPP_format="4"><BehaviorTree ID="M"><Script code="x < 3"/></BehaviorTree></root>

@@ -1,0 +1,1 @@
+<root BTCPP_format="4"><BehaviorTree ID="M"><Sequence><A _skipIf="x"/><B _successIf="y"/><Precondition if="z" else="FAILURE"><C/></Precondition></Sequence></BehaviorTree></root>

@@ -1,0 +1,1 @@
+<root BTCPP_format="4"><BehaviorTree ID="M"><ReactiveFallback><Sequence><A/><RetryUntilSuccessful num_attempts="3"><B/></RetryUntilSuccessful></Sequence><Timeout msec="5"><C/></Timeout><RunOnce><D/></RunOnce><IfThenElse><E/><F/><G/></IfThenElse><WhileDoElse><E/><F/></WhileDoElse></ReactiveFallback></BehaviorTree></root>

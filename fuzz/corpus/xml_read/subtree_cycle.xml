@@ -1,0 +1,1 @@
+<root BTCPP_format="4"><BehaviorTree ID="M"><SubTree ID="N"/></BehaviorTree><BehaviorTree ID="N"><SubTree ID="M"/></BehaviorTree></root>

@@ -1,0 +1,1 @@
+<root BTCPP_format="4"><BehaviorTree ID="M"><Sequence><SubTree ID="X"/><A/></Sequence></BehaviorTree></root>

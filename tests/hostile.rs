@@ -1,0 +1,524 @@
+//! Hostile input, through the real binary: entity bombs, DTDs and external
+//! entities, deep nesting, huge files and attributes, too many nodes, SubTree
+//! bombs, invalid UTF-8, NUL characters, deeply nested TOML, and includes that
+//! try to leave the project folder or loop. Each is refused with exit 2 and a
+//! message naming the file (and line and column where there is one), and
+//! leaves no `.btltl` cache behind. No timing is asserted: each run just has
+//! to finish.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const MANIFEST: &str = "[project]\ntrees = [\"trees/*.xml\"]\ncontracts = [\"contracts/*.toml\"]\n\n\
+                        [[specs]]\nname = \"s\"\ntree = \"Main\"\nformula = \"G F a\"\n";
+
+/// A tree file whose `Main` tree holds `body`, after `before` under `<root>`.
+fn tree(before: &str, body: &str) -> String {
+    format!(
+        "<root BTCPP_format=\"4\" main_tree_to_execute=\"Main\">\n{before}\n\
+         <BehaviorTree ID=\"Main\">\n{body}\n</BehaviorTree>\n</root>\n"
+    )
+}
+
+/// A fresh project folder: the default manifest and `trees/main.xml` unless
+/// `files` (relative path, contents) replaces them.
+fn project(name: &str, files: &[(&str, &[u8])]) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("btltl-hostile-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("trees")).unwrap();
+    std::fs::create_dir_all(dir.join("contracts")).unwrap();
+    std::fs::write(dir.join("btltl.toml"), MANIFEST).unwrap();
+    std::fs::write(dir.join("trees/main.xml"), tree("", "<A/>")).unwrap();
+    for (file, text) in files {
+        let path = dir.join(file);
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(path, text).unwrap();
+    }
+    dir
+}
+
+/// Run btltl with `args`; the exit code and stdout + stderr.
+fn btltl(args: &[&str]) -> (Option<i32>, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_btltl"))
+        .args(args)
+        .output()
+        .expect("run btltl");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    (out.status.code(), text)
+}
+
+/// `btltl check DIR` is exit 2, its output holds every piece of `expected`,
+/// and no cache folder was made.
+fn refused(dir: &Path, expected: &[&str]) {
+    refused_by(dir, &["check", dir.to_str().unwrap()], expected);
+}
+
+fn refused_by(dir: &Path, args: &[&str], expected: &[&str]) {
+    let (code, text) = btltl(args);
+    assert_eq!(code, Some(2), "{args:?}: {text}");
+    for piece in expected {
+        assert!(text.contains(piece), "{args:?}: no {piece:?} in:\n{text}");
+    }
+    assert!(!text.contains("panicked"), "{text}");
+    assert!(!dir.join(".btltl").exists(), "{args:?} made a cache");
+}
+
+/// The name of `file` of the project as btltl prints it.
+fn shown(dir: &Path, file: &str) -> String {
+    dir.join(file).display().to_string()
+}
+
+// ---------------------------------------------------------------- XML ----
+
+#[test]
+fn billion_laughs() {
+    let mut dtd = String::from("<?xml version=\"1.0\"?>\n<!DOCTYPE lolz [\n<!ENTITY l0 \"lol\">\n");
+    for i in 1..10 {
+        let refs = format!("&l{};", i - 1).repeat(10);
+        dtd.push_str(&format!("<!ENTITY l{i} \"{refs}\">\n"));
+    }
+    dtd.push_str("]>\n");
+    let text = dtd + &tree("", "<A x=\"&l9;\"/>");
+    let dir = project("laughs", &[("trees/main.xml", text.as_bytes())]);
+    refused(
+        &dir,
+        &[
+            &format!("{}:2:1: ", shown(&dir, "trees/main.xml")),
+            "DOCTYPE",
+        ],
+    );
+}
+
+#[test]
+fn external_entity() {
+    let text =
+        "<?xml version=\"1.0\"?>\n<!DOCTYPE root [<!ENTITY x SYSTEM \"file:///etc/passwd\">]>\n"
+            .to_string()
+            + &tree("", "<A x=\"&x;\"/>");
+    let dir = project("external", &[("trees/main.xml", text.as_bytes())]);
+    refused(
+        &dir,
+        &[
+            &format!("{}:2:1: ", shown(&dir, "trees/main.xml")),
+            "DOCTYPE",
+        ],
+    );
+}
+
+#[test]
+fn undeclared_entity() {
+    let text = tree("", "<A x=\"&nope;\"/>");
+    let dir = project("entity", &[("trees/main.xml", text.as_bytes())]);
+    refused(
+        &dir,
+        &[
+            &format!("{}:4:7: ", shown(&dir, "trees/main.xml")),
+            "unknown entity reference",
+        ],
+    );
+}
+
+#[test]
+fn deep_xml_nesting() {
+    let n = 100_000;
+    let body = "<Inverter>".repeat(n) + "<A/>" + &"</Inverter>".repeat(n);
+    let dir = project("deep", &[("trees/main.xml", tree("", &body).as_bytes())]);
+    refused(
+        &dir,
+        &[
+            &format!("{}:4:", shown(&dir, "trees/main.xml")),
+            "nested deeper than",
+        ],
+    );
+    // Deep outside a tree too (in the node models): read without recursion.
+    let models = "<TreeNodesModel><Action ID=\"A\">".to_string()
+        + &"<x>".repeat(n)
+        + &"</x>".repeat(n)
+        + "</Action></TreeNodesModel><Bad/>";
+    let dir = project(
+        "deep-models",
+        &[("trees/main.xml", tree(&models, "<A/>").as_bytes())],
+    );
+    refused(
+        &dir,
+        &[&shown(&dir, "trees/main.xml"), "unexpected element <Bad>"],
+    );
+}
+
+#[test]
+fn huge_file_and_huge_attribute() {
+    // Just over the 16 MiB cap, as a comment and as one attribute value.
+    let big = 16 * 1024 * 1024 + 1;
+    let comment = format!("<!--{}-->", "x".repeat(big));
+    let dir = project(
+        "huge",
+        &[("trees/main.xml", tree(&comment, "<A/>").as_bytes())],
+    );
+    refused(
+        &dir,
+        &[
+            &format!("{}:1:1: ", shown(&dir, "trees/main.xml")),
+            "16 MiB",
+        ],
+    );
+    let attr = format!("<A x=\"{}\"/>", "y".repeat(big));
+    let dir = project(
+        "huge-attr",
+        &[("trees/main.xml", tree("", &attr).as_bytes())],
+    );
+    refused(
+        &dir,
+        &[
+            &format!("{}:1:1: ", shown(&dir, "trees/main.xml")),
+            "16 MiB",
+        ],
+    );
+}
+
+#[test]
+fn too_many_nodes() {
+    let body = format!("<Sequence>{}</Sequence>", "<A/>".repeat(1_100_000));
+    let dir = project("nodes", &[("trees/main.xml", tree("", &body).as_bytes())]);
+    refused(&dir, &[&shown(&dir, "trees/main.xml"), "XML nodes"]);
+}
+
+#[test]
+fn subtree_bomb() {
+    // Ten references per tree, eleven trees deep: 10^10 nodes inlined.
+    let mut text = String::from("<root BTCPP_format=\"4\" main_tree_to_execute=\"Main\">\n");
+    for t in 0..12 {
+        let id = if t == 0 {
+            "Main".to_string()
+        } else {
+            format!("T{t}")
+        };
+        let kids = if t < 11 {
+            format!("<SubTree ID=\"T{}\"/>", t + 1).repeat(10)
+        } else {
+            "<A/>".to_string()
+        };
+        text.push_str(&format!(
+            "<BehaviorTree ID=\"{id}\"><Sequence>{kids}</Sequence></BehaviorTree>\n"
+        ));
+    }
+    text.push_str("</root>\n");
+    let dir = project("bomb", &[("trees/main.xml", text.as_bytes())]);
+    refused(
+        &dir,
+        &[
+            &shown(&dir, "trees/main.xml"),
+            "nodes once SubTrees are inlined",
+        ],
+    );
+}
+
+#[test]
+fn invalid_utf8_in_xml() {
+    let mut bytes = b"<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"Main\">\n  <A x=\"".to_vec();
+    bytes.extend_from_slice(b"\xff\xfe\"/>\n</BehaviorTree>\n</root>\n");
+    let dir = project("utf8", &[("trees/main.xml", &bytes)]);
+    refused(
+        &dir,
+        &[
+            &format!("{}:3:9: ", shown(&dir, "trees/main.xml")),
+            "invalid UTF-8",
+        ],
+    );
+}
+
+#[test]
+fn nul_in_xml() {
+    let text = tree("", "<A\0/>");
+    let dir = project("nul", &[("trees/main.xml", text.as_bytes())]);
+    refused(
+        &dir,
+        &[&format!("{}:4:3: ", shown(&dir, "trees/main.xml")), "NUL"],
+    );
+}
+
+// --------------------------------------------------------------- TOML ----
+
+#[test]
+fn deep_toml_arrays_and_tables() {
+    let n = 100_000;
+    let arrays = format!(
+        "{MANIFEST}\n[contracts.A]\nsuccess = {}{}\n",
+        "[".repeat(n),
+        "]".repeat(n)
+    );
+    let dir = project("toml-arrays", &[("btltl.toml", arrays.as_bytes())]);
+    refused(
+        &dir,
+        &[&format!("{}:11:", shown(&dir, "btltl.toml")), "recursion"],
+    );
+
+    let tables = format!(
+        "[contracts.A]\nsuccess = {}1{}\n",
+        "{a=".repeat(n),
+        "}".repeat(n)
+    );
+    let dir = project("toml-tables", &[("contracts/c.toml", tables.as_bytes())]);
+    refused(
+        &dir,
+        &[
+            &format!("{}:2:", shown(&dir, "contracts/c.toml")),
+            "recursion",
+        ],
+    );
+
+    let dotted = format!("[contracts.{}]\nsuccess = \"a\"\n", vec!["a"; n].join("."));
+    let dir = project("toml-dotted", &[("contracts/c.toml", dotted.as_bytes())]);
+    refused(
+        &dir,
+        &[
+            &format!("{}:1:", shown(&dir, "contracts/c.toml")),
+            "recursion",
+        ],
+    );
+}
+
+#[test]
+fn huge_toml_files() {
+    let big = 16 * 1024 * 1024 + 1;
+    let manifest = format!("{MANIFEST}# {}\n", "x".repeat(big));
+    let dir = project("toml-huge", &[("btltl.toml", manifest.as_bytes())]);
+    refused(
+        &dir,
+        &[&format!("{}:1:1: ", shown(&dir, "btltl.toml")), "16 MiB"],
+    );
+
+    let contracts = format!("[contracts.A]\nsuccess = \"{}\"\n", "a".repeat(big));
+    let dir = project(
+        "toml-huge-contracts",
+        &[("contracts/c.toml", contracts.as_bytes())],
+    );
+    refused(
+        &dir,
+        &[
+            &format!("{}:1:1: ", shown(&dir, "contracts/c.toml")),
+            "16 MiB",
+        ],
+    );
+}
+
+#[test]
+fn invalid_utf8_and_nul_in_toml() {
+    let mut manifest = MANIFEST.as_bytes().to_vec();
+    manifest.extend_from_slice(b"# caf\xc3\x28\n");
+    let dir = project("toml-utf8", &[("btltl.toml", &manifest)]);
+    refused(
+        &dir,
+        &[
+            &format!("{}:9:6: ", shown(&dir, "btltl.toml")),
+            "invalid UTF-8",
+        ],
+    );
+
+    let contracts = "[contracts.A]\nsuccess = \"a\0\"\n";
+    let dir = project("toml-nul", &[("contracts/c.toml", contracts.as_bytes())]);
+    refused(
+        &dir,
+        &[
+            &format!("{}:2:13: ", shown(&dir, "contracts/c.toml")),
+            "NUL",
+        ],
+    );
+
+    // `verify --contracts FILE` reads through the same checks.
+    let dir = project("toml-nul-verify", &[("c.toml", contracts.as_bytes())]);
+    let (file, contracts) = (shown(&dir, "trees/main.xml"), shown(&dir, "c.toml"));
+    refused_by(
+        &dir,
+        &["verify", &file, "--spec", "G a", "--contracts", &contracts],
+        &[&format!("{contracts}:2:13: "), "NUL"],
+    );
+}
+
+// ----------------------------------------------------------- includes ----
+
+fn including(path_attrs: &str) -> String {
+    tree(
+        &format!("<include {path_attrs}/>"),
+        "<SubTree ID=\"Other\"/>",
+    )
+}
+
+fn other() -> String {
+    "<root BTCPP_format=\"4\"><BehaviorTree ID=\"Other\"><A/></BehaviorTree></root>\n".to_string()
+}
+
+#[test]
+fn includes_inside_the_project_are_followed() {
+    // A `..` that stays inside the project is fine; the included tree is
+    // only reachable through the include (it is not under trees/).
+    let dir = project(
+        "include-ok",
+        &[
+            (
+                "trees/main.xml",
+                including("path=\"../lib/other.xml\"").as_bytes(),
+            ),
+            ("lib/other.xml", other().as_bytes()),
+        ],
+    );
+    let (code, text) = btltl(&["check", dir.to_str().unwrap()]);
+    assert!(matches!(code, Some(0 | 1)), "{text}");
+    assert!(text.contains("spec:s"), "{text}");
+    // `verify FILE.xml`: the file's folder is the root, so this include is
+    // outside it and refused.
+    let file = shown(&dir, "trees/main.xml");
+    refused_by(
+        &dir,
+        &["verify", &file, "--spec", "G F a"],
+        &[&format!("{file}:2:1: "), "outside the project folder"],
+    );
+    // ... and one inside it is followed.
+    let dir = project(
+        "include-ok-verify",
+        &[
+            ("trees/main.xml", including("path=\"other.xml\"").as_bytes()),
+            ("trees/other.xml", other().as_bytes()),
+        ],
+    );
+    let (code, text) = btltl(&["verify", &shown(&dir, "trees/main.xml"), "--spec", "G F a"]);
+    assert!(matches!(code, Some(0 | 1)), "{text}");
+}
+
+#[test]
+fn include_escaping_with_dotdot() {
+    let dir = project(
+        "include-dotdot",
+        &[(
+            "trees/main.xml",
+            including("path=\"../../outside.xml\"").as_bytes(),
+        )],
+    );
+    std::fs::write(dir.parent().unwrap().join("outside.xml"), other()).ok();
+    refused(
+        &dir,
+        &[
+            &format!("{}:2:1: ", shown(&dir, "trees/main.xml")),
+            "\"../../outside.xml\"",
+        ],
+    );
+}
+
+#[test]
+fn include_with_an_absolute_path() {
+    let target = std::env::temp_dir().join(format!("btltl-hostile-{}-abs.xml", std::process::id()));
+    std::fs::write(&target, other()).unwrap();
+    let attrs = format!("path=\"{}\"", target.display());
+    let dir = project(
+        "include-abs",
+        &[("trees/main.xml", including(&attrs).as_bytes())],
+    );
+    refused(
+        &dir,
+        &[
+            &format!("{}:2:1: ", shown(&dir, "trees/main.xml")),
+            "absolute path",
+        ],
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn include_through_a_symlink_to_outside() {
+    let outside =
+        std::env::temp_dir().join(format!("btltl-hostile-{}-outside", std::process::id()));
+    std::fs::create_dir_all(&outside).unwrap();
+    std::fs::write(outside.join("other.xml"), other()).unwrap();
+    let dir = project(
+        "include-symlink",
+        &[(
+            "trees/main.xml",
+            including("path=\"link/other.xml\"").as_bytes(),
+        )],
+    );
+    std::os::unix::fs::symlink(&outside, dir.join("trees/link")).unwrap();
+    refused(
+        &dir,
+        &[
+            &format!("{}:2:1: ", shown(&dir, "trees/main.xml")),
+            "outside the project folder",
+        ],
+    );
+    // A symlink to a file, the same.
+    let dir = project(
+        "include-symlink-file",
+        &[("trees/main.xml", including("path=\"other.xml\"").as_bytes())],
+    );
+    std::os::unix::fs::symlink(outside.join("other.xml"), dir.join("trees/other.xml")).unwrap();
+    refused(
+        &dir,
+        &[
+            &format!("{}:2:1: ", shown(&dir, "trees/main.xml")),
+            "outside",
+        ],
+    );
+}
+
+#[test]
+fn include_from_a_ros_package() {
+    let dir = project(
+        "include-ros",
+        &[(
+            "trees/main.xml",
+            including("ros_pkg=\"nav2_bt\" path=\"trees/x.xml\"").as_bytes(),
+        )],
+    );
+    refused(
+        &dir,
+        &[
+            &format!("{}:2:1: ", shown(&dir, "trees/main.xml")),
+            "ROS package",
+        ],
+    );
+}
+
+#[test]
+fn include_cycle() {
+    let dir = project(
+        "include-cycle",
+        &[
+            (
+                "trees/main.xml",
+                including("path=\"../lib/a.xml\"").as_bytes(),
+            ),
+            (
+                "lib/a.xml",
+                b"<root BTCPP_format=\"4\">\n<include path=\"b.xml\"/></root>\n",
+            ),
+            (
+                "lib/b.xml",
+                b"<root BTCPP_format=\"4\">\n  <include path=\"a.xml\"/></root>\n",
+            ),
+        ],
+    );
+    refused(
+        &dir,
+        &[
+            &format!("{}:2:3: ", shown(&dir, "lib/b.xml")),
+            "include cycle",
+        ],
+    );
+}
+
+#[test]
+fn include_of_a_missing_file() {
+    let dir = project(
+        "include-missing",
+        &[("trees/main.xml", including("path=\"nope.xml\"").as_bytes())],
+    );
+    refused(
+        &dir,
+        &[
+            &format!("{}:2:1: ", shown(&dir, "trees/main.xml")),
+            "cannot be read",
+        ],
+    );
+}
