@@ -52,7 +52,14 @@ fn manifest_read_seeds() {
     assert!(replay("manifest_read", checks::manifest_read) >= 20);
 }
 
-/// The checks can fail: inputs that break what they assert are caught.
+/// A check that panics on a seed fails the replay.
+#[test]
+fn a_panicking_check_fails_the_replay() {
+    let caught = std::panic::catch_unwind(|| replay("xml_read", |_| panic!("a found bug")));
+    assert!(caught.is_err());
+}
+
+/// The checks can fail: positions outside the input are caught.
 #[test]
 fn the_checks_can_fail() {
     // An LTL check that is handed a parse error at a wrong position panics;
