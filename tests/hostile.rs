@@ -522,3 +522,23 @@ fn include_of_a_missing_file() {
         ],
     );
 }
+
+// ------------------------------------------------------------- output ----
+
+#[test]
+fn behavior_too_large_to_print() {
+    // Within every input limit, but its behavior, a shared graph of formulas,
+    // prints to about a gigabyte of text: `behavior` stops (a resource limit,
+    // exit 3) instead of printing it.
+    let n = 400;
+    let body: String = (0..n)
+        .map(|i| format!("<Sequence><L{i}/>"))
+        .collect::<String>()
+        + "<A/>"
+        + &"</Sequence>".repeat(n);
+    let dir = project("print", &[("trees/main.xml", tree("", &body).as_bytes())]);
+    let (code, text) = btltl(&["behavior", &shown(&dir, "trees/main.xml")]);
+    assert_eq!(code, Some(3), "{}", &text[..text.len().min(2000)]);
+    assert!(text.contains("too large to print"), "{text}");
+    assert!(text.len() < 1000, "printed {} bytes", text.len());
+}

@@ -173,6 +173,27 @@ pub fn run_verify(global: &Global, limits: &Limits, args: &VerifyArgs<'_>) -> i3
     report_plan(global, limits, &store, &plan)
 }
 
+/// The longest formula `behavior` prints (bytes of text, about).
+const MAX_PRINTED_BYTES: u64 = 16 << 20;
+
+/// About how long the text of `f` is (an upper bound, saturating): computed on
+/// the shared graph, children before parents.
+fn text_length(store: &Store, f: crate::ltl::F) -> u64 {
+    let mut len: std::collections::HashMap<crate::ltl::F, u64> = Default::default();
+    for g in store.subformulas(f) {
+        let own = match store.node(g) {
+            crate::ltl::Node::Ap(i) => store.ap_name(*i).len() as u64 + 2,
+            _ => 8,
+        };
+        let kids = store
+            .children(g)
+            .iter()
+            .fold(0u64, |acc, c| acc.saturating_add(len[c].saturating_add(4)));
+        len.insert(g, own.saturating_add(kids));
+    }
+    len[&f]
+}
+
 pub fn run_behavior(
     global: &Global,
     tree_file: Option<&Path>,
@@ -198,10 +219,23 @@ pub fn run_behavior(
     };
     let b = lowered.behavior();
     // Printed simplified: lowering leaves `p | !p` and the like behind.
-    let [s, f, g] = [b.success, b.failure, b.guarantee].map(|x| {
-        let simple = store.simplify(x);
-        store.to_text(simple)
-    });
+    let simple = [b.success, b.failure, b.guarantee].map(|x| store.simplify(x));
+    // Formulas are shared graphs and text is a tree: a deep tree of sequences
+    // prints to gigabytes. Past the limit, nothing is printed.
+    if let Some(len) = simple
+        .iter()
+        .map(|&x| text_length(&store, x))
+        .find(|&len| len > MAX_PRINTED_BYTES)
+    {
+        eprintln!(
+            "error: the behavior of {tree} is too large to print: a formula of about {} MiB \
+             as text (limit {} MiB)",
+            len >> 20,
+            MAX_PRINTED_BYTES >> 20
+        );
+        return exit::NO_VERDICT;
+    }
+    let [s, f, g] = simple.map(|x| store.to_text(x));
     let defaulted: Vec<&str> = lowered.defaulted.iter().map(|d| d.path.as_str()).collect();
     let abstractions: Vec<serde_json::Value> = lowered
         .abstractions
