@@ -390,19 +390,24 @@ fn includes_inside_the_project_are_followed() {
 
 #[test]
 fn include_escaping_with_dotdot() {
+    // The target exists (beside the project folder), so only confinement can
+    // refuse it.
+    let name = format!("btltl-hostile-{}-outside-dotdot.xml", std::process::id());
+    std::fs::write(std::env::temp_dir().join(&name), other()).unwrap();
+    let written = format!("../../{name}");
     let dir = project(
         "include-dotdot",
         &[(
             "trees/main.xml",
-            including("path=\"../../outside.xml\"").as_bytes(),
+            including(&format!("path=\"{written}\"")).as_bytes(),
         )],
     );
-    std::fs::write(dir.parent().unwrap().join("outside.xml"), other()).ok();
     refused(
         &dir,
         &[
             &format!("{}:2:1: ", shown(&dir, "trees/main.xml")),
-            "\"../../outside.xml\"",
+            &format!("\"{written}\""),
+            "outside the project folder",
         ],
     );
 }
