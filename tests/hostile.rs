@@ -365,7 +365,8 @@ fn includes_inside_the_project_are_followed() {
             ("lib/other.xml", other().as_bytes()),
         ],
     );
-    let (code, text) = btltl(&["check", dir.to_str().unwrap()]);
+    // (--no-cache: the refusal below checks that it writes no cache.)
+    let (code, text) = btltl(&["check", "--no-cache", dir.to_str().unwrap()]);
     assert!(matches!(code, Some(0 | 1)), "{text}");
     assert!(text.contains("spec:s"), "{text}");
     // `verify FILE.xml`: the file's folder is the root, so this include is

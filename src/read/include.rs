@@ -51,16 +51,27 @@ pub fn read_documents(files: &[PathBuf], root: &Path) -> Result<Vec<Document>, I
             root_dir.display()
         ))
     })?;
-    let listed: BTreeSet<PathBuf> = files
-        .iter()
-        .filter_map(|f| std::fs::canonicalize(f).ok())
+    // The listed files are read and parsed in parallel up front (a large
+    // repository has hundreds); includes are then followed in order.
+    use rayon::prelude::*;
+    let prefetched: Vec<(PathBuf, Result<Document, InputError>)> = files
+        .par_iter()
+        .filter_map(|f| {
+            let canonical = std::fs::canonicalize(f).ok()?;
+            let file: Arc<str> = Arc::from(f.to_string_lossy().as_ref());
+            let doc = crate::source::read_text(&canonical, &file)
+                .and_then(|text| crate::read::xml::parse_document(&text, &file));
+            Some((canonical, doc))
+        })
         .collect();
+    let listed: BTreeSet<PathBuf> = prefetched.iter().map(|(c, _)| c.clone()).collect();
     let mut loader = Loader {
         root,
         listed,
         seen: BTreeSet::new(),
         docs: Vec::new(),
         errors: InputErrors::default(),
+        prefetched: prefetched.into_iter().collect(),
     };
     for file in files {
         loader.read_listed(file);
@@ -77,6 +88,8 @@ struct Loader {
     seen: BTreeSet<PathBuf>,
     docs: Vec<Document>,
     errors: InputErrors,
+    /// Listed files already parsed, by canonical path (taken when read).
+    prefetched: std::collections::HashMap<PathBuf, Result<Document, InputError>>,
 }
 
 /// A file being read: its document's index, its canonical path and folder
@@ -144,8 +157,13 @@ impl Loader {
         self.seen.insert(canonical.clone());
         // Read through the canonical path (the one checked), named as shown.
         let file: Arc<str> = Arc::from(shown.to_string_lossy().as_ref());
-        let result = crate::source::read_text(&canonical, &file)
-            .and_then(|text| crate::read::xml::parse_document(&text, &file));
+        let result = match self.prefetched.remove(&canonical) {
+            // Parsed ahead, under the name it is listed as (an include may
+            // reach a listed file first; it is then named as listed).
+            Some(r) => r,
+            None => crate::source::read_text(&canonical, &file)
+                .and_then(|text| crate::read::xml::parse_document(&text, &file)),
+        };
         match result {
             Ok(mut doc) => {
                 if !listed {
