@@ -6,7 +6,7 @@ use crate::check::{CheckOptions, check_project};
 use crate::decide::Limits;
 use crate::lower::{self, Options};
 use crate::ltl::{Store, parse};
-use crate::obligation::{ObligationResult, Plan, plan_verify, run_all};
+use crate::obligation::{ObligationResult, plan_verify, run_all};
 use crate::read::manifest::{ContractSet, Manifest, Project};
 use crate::report::{self, exit};
 use crate::source::InputErrors;
@@ -36,19 +36,21 @@ fn manifest_path(path: Option<&Path>) -> Result<PathBuf, String> {
         .ok_or_else(|| format!("no btltl.toml in {} or any parent folder", start.display()))
 }
 
-fn print_results(global: &Global, store: &Store, results: &[ObligationResult]) {
-    match global.format {
-        Format::Json | Format::Sarif => {
+/// Print `results`; `sarif` says what SARIF locations are relative to and
+/// where the trees are (`None` for the other formats).
+fn print_results(
+    global: &Global,
+    store: &Store,
+    results: &[ObligationResult],
+    sarif: Option<&report::sarif::Context<'_>>,
+) {
+    match (global.format, sarif) {
+        (Format::Sarif, Some(ctx)) => outln!("{}", report::sarif::sarif(store, results, ctx)),
+        (Format::Json | Format::Sarif, _) => {
             outln!("{}", report::check::json(store, results));
         }
-        Format::Text => out!("{}", report::check::text(store, results, global.quiet)),
+        (Format::Text, _) => out!("{}", report::check::text(store, results, global.quiet)),
     }
-}
-
-fn report_plan(global: &Global, limits: &Limits, store: &Store, plan: &Plan) -> i32 {
-    let results = run_all(store, &plan.obligations, limits);
-    print_results(global, store, &results);
-    report::check::exit_code(&results)
 }
 
 pub fn run_check(global: &Global, path: Option<&Path>, options: &CheckOptions) -> i32 {
@@ -66,7 +68,29 @@ pub fn run_check(global: &Global, path: Option<&Path>, options: &CheckOptions) -
     for w in &run.warnings {
         eprintln!("warning: {w}");
     }
-    print_results(global, &run.store, &run.results);
+    if global.format == Format::Sarif {
+        let root = manifest.parent().unwrap_or(Path::new("."));
+        // The results name counterexample nodes by path; the positions are in
+        // the trees, read again only when there is a counterexample to place.
+        let project = run
+            .results
+            .iter()
+            .any(|r| r.counterexample.is_some())
+            .then(|| Project::load(&manifest, &mut Store::new()).ok())
+            .flatten();
+        let ctx = report::sarif::Context {
+            root: if root.as_os_str().is_empty() {
+                Path::new(".")
+            } else {
+                root
+            },
+            forest: project.as_ref().map(|p| &p.forest),
+            fallback: None,
+        };
+        print_results(global, &run.store, &run.results, Some(&ctx));
+    } else {
+        print_results(global, &run.store, &run.results, None);
+    }
     run.exit_code()
 }
 
@@ -167,8 +191,16 @@ pub fn run_verify(global: &Global, limits: &Limits, args: &VerifyArgs<'_>) -> i3
         Ok(l) => l,
         Err(e) => return print_input_errors(&e),
     };
+    let tree_pos = forest.tree(&tree).map(|t| t.pos.clone());
     let plan = plan_verify(&mut store, lowered, phi, env);
-    report_plan(global, limits, &store, &plan)
+    let results = run_all(&store, &plan.obligations, limits);
+    let ctx = report::sarif::Context {
+        root: Path::new("."),
+        forest: Some(&forest),
+        fallback: tree_pos,
+    };
+    print_results(global, &store, &results, Some(&ctx));
+    report::check::exit_code(&results)
 }
 
 pub fn run_behavior(

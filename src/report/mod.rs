@@ -2,6 +2,7 @@
 //! specifies). Nothing here decides anything.
 
 pub mod check;
+pub mod sarif;
 
 use crate::ltl::{Lasso, Store};
 use serde_json::{Map, Value, json};
