@@ -1,6 +1,7 @@
 //! The `btltl` command line (INTERFACE.md): argument parsing, dispatch, exit codes.
 
 mod check;
+mod hook;
 mod sat;
 
 /// Write to standard output; when the reader has gone away (`btltl ... | head`),
@@ -195,6 +196,29 @@ pub enum Command {
         #[arg(short = 'F', long = "file", value_name = "FILE", conflicts_with_all = ["lhs", "rhs"])]
         file: Option<PathBuf>,
     },
+    /// Git hooks that run `btltl check`.
+    Hook {
+        #[command(subcommand)]
+        action: HookCommand,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+pub enum HookCommand {
+    /// Install a pre-commit hook that runs `btltl check --quiet` on the
+    /// manifest of the repository at PATH (default: the current folder).
+    /// An existing hook is kept unless --chain or --force says otherwise.
+    Install {
+        /// A folder of the repository (the manifest is searched from there up).
+        path: Option<PathBuf>,
+        /// Keep an existing hook: move it to pre-commit.btltl-chained and run it
+        /// before btltl.
+        #[arg(long, conflicts_with = "force")]
+        chain: bool,
+        /// Replace an existing hook (a copy is kept beside it).
+        #[arg(long)]
+        force: bool,
+    },
 }
 
 /// Run the command line; returns the process exit code.
@@ -265,5 +289,15 @@ pub fn run(cli: Cli) -> i32 {
         Command::Entails { lhs, rhs, file } => {
             sat::run_entails(&cli.global, &limits, lhs, rhs, file)
         }
+        Command::Hook {
+            action: HookCommand::Install { path, chain, force },
+        } => hook::install(
+            path.as_deref(),
+            match (chain, force) {
+                (true, _) => hook::Existing::Chain,
+                (_, true) => hook::Existing::Force,
+                _ => hook::Existing::Refuse,
+            },
+        ),
     }
 }
