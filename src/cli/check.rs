@@ -24,7 +24,7 @@ fn print_input_errors(e: &InputErrors) -> i32 {
 
 /// The manifest for PATH: a `btltl.toml` file, or the nearest one from a folder
 /// up through its parents.
-fn manifest_path(path: Option<&Path>) -> Result<PathBuf, String> {
+pub(super) fn manifest_path(path: Option<&Path>) -> Result<PathBuf, String> {
     let start = path.unwrap_or(Path::new("."));
     if start.is_file() {
         return Ok(start.to_path_buf());

@@ -3,6 +3,7 @@
 mod check;
 mod hook;
 mod sat;
+mod watch;
 
 /// Write to standard output; when the reader has gone away (`btltl ... | head`),
 /// stop quietly instead of panicking as `println!` would.
@@ -196,6 +197,24 @@ pub enum Command {
         #[arg(short = 'F', long = "file", value_name = "FILE", conflicts_with_all = ["lhs", "rhs"])]
         file: Option<PathBuf>,
     },
+    /// `check`, then again on every change of a tree, a contract file or the
+    /// manifest, printing only what changed (Ctrl-C to stop).
+    Watch {
+        /// The manifest, or a folder to search from (then its parents).
+        path: Option<PathBuf>,
+        /// A leaf without a contract is an error instead of a default.
+        #[arg(long)]
+        strict: bool,
+        /// Decide everything afresh; read and write no cache.
+        #[arg(long, conflicts_with = "cache")]
+        no_cache: bool,
+        /// The cache folder (default: .btltl/cache beside the manifest).
+        #[arg(long, value_name = "DIR")]
+        cache: Option<PathBuf>,
+        /// Stop (exit 0) after N re-checks; for tests and scripts.
+        #[arg(long, hide = true, value_name = "N")]
+        max_rechecks: Option<usize>,
+    },
     /// Git hooks that run `btltl check`.
     Hook {
         #[command(subcommand)]
@@ -221,6 +240,24 @@ pub enum HookCommand {
     },
 }
 
+/// The options of `check` and `watch`.
+fn check_options(
+    strict: bool,
+    limits: Limits,
+    no_cache: bool,
+    cache: Option<&std::path::Path>,
+) -> crate::check::CheckOptions {
+    crate::check::CheckOptions {
+        strict,
+        limits,
+        cache: match (no_cache, cache) {
+            (true, _) => crate::check::CacheChoice::Off,
+            (false, Some(dir)) => crate::check::CacheChoice::Dir(dir.to_path_buf()),
+            (false, None) => crate::check::CacheChoice::Default,
+        },
+    }
+}
+
 /// Run the command line; returns the process exit code.
 pub fn run(cli: Cli) -> i32 {
     let limits = match cli.global.limits() {
@@ -243,16 +280,18 @@ pub fn run(cli: Cli) -> i32 {
             no_cache,
             cache,
         } => {
-            let options = crate::check::CheckOptions {
-                strict: *strict,
-                limits,
-                cache: match (no_cache, cache) {
-                    (true, _) => crate::check::CacheChoice::Off,
-                    (false, Some(dir)) => crate::check::CacheChoice::Dir(dir.clone()),
-                    (false, None) => crate::check::CacheChoice::Default,
-                },
-            };
+            let options = check_options(*strict, limits, *no_cache, cache.as_deref());
             check::run_check(&cli.global, path.as_deref(), &options)
+        }
+        Command::Watch {
+            path,
+            strict,
+            no_cache,
+            cache,
+            max_rechecks,
+        } => {
+            let options = check_options(*strict, limits, *no_cache, cache.as_deref());
+            watch::run_watch(&cli.global, path.as_deref(), &options, *max_rechecks)
         }
         Command::Verify {
             tree_file,
