@@ -6,7 +6,8 @@ use crate::check::{CheckOptions, check_project};
 use crate::decide::Limits;
 use crate::lower::{self, Options};
 use crate::ltl::{Store, parse};
-use crate::obligation::{ObligationResult, plan_verify, run_all};
+use crate::obligation::run::run_all_with_progress;
+use crate::obligation::{ObligationResult, plan_verify};
 use crate::read::manifest::{ContractSet, Manifest, Project};
 use crate::report::{self, exit};
 use crate::source::InputErrors;
@@ -193,7 +194,10 @@ pub fn run_verify(global: &Global, limits: &Limits, args: &VerifyArgs<'_>) -> i3
     };
     let tree_pos = forest.tree(&tree).map(|t| t.pos.clone());
     let plan = plan_verify(&mut store, lowered, phi, env);
-    let results = run_all(&store, &plan.obligations, limits);
+    let progress = super::progress::Progress::new(global);
+    progress.start(plan.obligations.len());
+    let results = run_all_with_progress(&store, &plan.obligations, limits, &|| progress.done());
+    progress.finish();
     let ctx = report::sarif::Context {
         root: Path::new("."),
         forest: Some(&forest),

@@ -2,6 +2,7 @@
 
 mod check;
 mod hook;
+mod progress;
 mod sat;
 mod watch;
 

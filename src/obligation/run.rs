@@ -244,8 +244,23 @@ pub fn run_one(store: &Store, ob: &Obligation, limits: &Limits) -> Result {
 
 /// Decide every obligation (in parallel) and return the results in order.
 pub fn run_all(store: &Store, obligations: &[Obligation], limits: &Limits) -> Vec<Result> {
+    run_all_with_progress(store, obligations, limits, &|| {})
+}
+
+/// [`run_all`], calling `on_done` (from whichever thread decided it) each
+/// time an obligation is decided: for progress bars.
+pub fn run_all_with_progress(
+    store: &Store,
+    obligations: &[Obligation],
+    limits: &Limits,
+    on_done: &(dyn Fn() + Sync),
+) -> Vec<Result> {
     obligations
         .par_iter()
-        .map(|ob| run_one(store, ob, limits))
+        .map(|ob| {
+            let r = run_one(store, ob, limits);
+            on_done();
+            r
+        })
         .collect()
 }
