@@ -283,7 +283,27 @@ formula = "G(ready -> F(done | !ready))"
     std::fs::write(dir.join("btltl.toml"), holding).unwrap();
     let (code, v, stderr) = btltl(&["check", "--no-cache", "--format", "sarif"], &dir);
     assert_eq!(code, Some(0), "{stderr}");
-    assert!(results(run_of(&v)).is_empty(), "{v}");
+    let run = run_of(&v);
+    assert!(results(run).is_empty(), "{v}");
+    assert_eq!(run["invocations"][0]["executionSuccessful"], true);
+
+    // Bad input: still a SARIF log, marked unsuccessful, the error located.
+    std::fs::write(
+        dir.join("btltl.toml"),
+        manifest("\n[[specs]]\nname = \"x\"\ntree = \"Main\"\nformula = \"G (\"\n"),
+    )
+    .unwrap();
+    let (code, v, stderr) = btltl(&["check", "--no-cache", "--format", "sarif"], &dir);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("btltl.toml:8:"), "{stderr}");
+    let run = run_of(&v);
+    assert!(results(run).is_empty());
+    let inv = &run["invocations"][0];
+    assert_eq!(inv["executionSuccessful"], false);
+    let note = &inv["toolExecutionNotifications"][0];
+    assert_eq!(note["level"], "error");
+    let (uri, line, _) = physical(&note["locations"][0]);
+    assert_eq!((uri, line), ("btltl.toml", 8));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -10,7 +10,7 @@ use crate::obligation::run::run_all_with_progress;
 use crate::obligation::{ObligationResult, plan_verify};
 use crate::read::manifest::{ContractSet, Manifest, Project};
 use crate::report::{self, exit};
-use crate::source::InputErrors;
+use crate::source::{InputError, InputErrors};
 use crate::tree::Forest;
 use serde_json::json;
 use std::collections::BTreeMap;
@@ -21,6 +21,16 @@ fn print_input_errors(e: &InputErrors) -> i32 {
         eprintln!("error: {err}");
     }
     exit::BAD_INPUT
+}
+
+/// Bad input of `check` or `verify`: the errors on standard error and, with
+/// `--format sarif`, a log that says the run failed and why (a CI upload step
+/// then gets a valid file instead of an empty one).
+fn bad_input(global: &Global, root: &Path, e: &InputErrors) -> i32 {
+    if global.format == Format::Sarif {
+        outln!("{}", report::sarif::input_errors(e, root));
+    }
+    print_input_errors(e)
 }
 
 /// The manifest for PATH: a `btltl.toml` file, or the nearest one from a folder
@@ -62,15 +72,18 @@ pub fn run_check(global: &Global, path: Option<&Path>, options: &CheckOptions) -
             return exit::BAD_INPUT;
         }
     };
+    let root = match manifest.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
     let run = match check_project(&manifest, options) {
         Ok(r) => r,
-        Err(e) => return print_input_errors(&e),
+        Err(e) => return bad_input(global, root, &e),
     };
     for w in &run.warnings {
         eprintln!("warning: {w}");
     }
     if global.format == Format::Sarif {
-        let root = manifest.parent().unwrap_or(Path::new("."));
         // The results name counterexample nodes by path; the positions are in
         // the trees, read again only when there is a counterexample to place.
         let project = run
@@ -80,11 +93,7 @@ pub fn run_check(global: &Global, path: Option<&Path>, options: &CheckOptions) -
             .then(|| Project::load(&manifest, &mut Store::new()).ok())
             .flatten();
         let ctx = report::sarif::Context {
-            root: if root.as_os_str().is_empty() {
-                Path::new(".")
-            } else {
-                root
-            },
+            root,
             forest: project.as_ref().map(|p| &p.forest),
             fallback: None,
         };
@@ -155,43 +164,29 @@ pub struct VerifyArgs<'a> {
 }
 
 pub fn run_verify(global: &Global, limits: &Limits, args: &VerifyArgs<'_>) -> i32 {
+    match verify(global, limits, args) {
+        Ok(code) => code,
+        Err(e) => bad_input(global, Path::new("."), &e),
+    }
+}
+
+fn verify(global: &Global, limits: &Limits, args: &VerifyArgs<'_>) -> Result<i32, InputErrors> {
+    let general = |e: String| InputErrors::from(InputError::general(e));
     let mut store = Store::new();
-    let (forest, behaviors, _) = match load_trees(&mut store, Some(args.tree_file), args.contracts)
-    {
-        Ok(x) => x,
-        Err(e) => return print_input_errors(&e),
-    };
-    let tree = match pick_tree(&forest, args.tree) {
-        Ok(t) => t,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return exit::BAD_INPUT;
-        }
-    };
-    let phi = match parse(&mut store, args.spec) {
-        Ok(f) => f,
-        Err(e) => {
-            eprintln!("error: <spec>:{e}");
-            return exit::BAD_INPUT;
-        }
-    };
+    let (forest, behaviors, _) = load_trees(&mut store, Some(args.tree_file), args.contracts)?;
+    let tree = pick_tree(&forest, args.tree).map_err(general)?;
+    let phi = parse(&mut store, args.spec).map_err(|e| general(format!("<spec>:{e}")))?;
     let env = match args.env {
-        Some(text) => match parse(&mut store, text) {
-            Ok(g) => Some(Behavior::new(store.ff(), store.ff(), g)),
-            Err(e) => {
-                eprintln!("error: <env>:{e}");
-                return exit::BAD_INPUT;
-            }
-        },
+        Some(text) => {
+            let g = parse(&mut store, text).map_err(|e| general(format!("<env>:{e}")))?;
+            Some(Behavior::new(store.ff(), store.ff(), g))
+        }
         None => None,
     };
     let options = Options {
         strict: args.strict,
     };
-    let lowered = match lower::lower(&mut store, &forest, &behaviors, &tree, &options) {
-        Ok(l) => l,
-        Err(e) => return print_input_errors(&e),
-    };
+    let lowered = lower::lower(&mut store, &forest, &behaviors, &tree, &options)?;
     let tree_pos = forest.tree(&tree).map(|t| t.pos.clone());
     let plan = plan_verify(&mut store, lowered, phi, env);
     let progress = super::progress::Progress::new(global);
@@ -204,7 +199,7 @@ pub fn run_verify(global: &Global, limits: &Limits, args: &VerifyArgs<'_>) -> i3
         fallback: tree_pos,
     };
     print_results(global, &store, &results, Some(&ctx));
-    report::check::exit_code(&results)
+    Ok(report::check::exit_code(&results))
 }
 
 pub fn run_behavior(

@@ -10,7 +10,7 @@
 
 use crate::ltl::Store;
 use crate::obligation::{Counterexample, ObligationResult, Status};
-use crate::source::SourcePos;
+use crate::source::{InputErrors, SourcePos};
 use crate::tree::{Forest, Kind};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
@@ -66,14 +66,47 @@ pub struct Context<'a> {
 /// The SARIF log of `results`.
 pub fn sarif(store: &Store, results: &[ObligationResult], ctx: &Context<'_>) -> Value {
     let root = absolute(ctx.root);
-    let rules: Vec<Value> = RULES
-        .iter()
-        .map(|(id, name, text)| json!({"id": id, "name": name, "shortDescription": {"text": text}}))
-        .collect();
     let out: Vec<Value> = results
         .iter()
         .filter(|r| r.status != Status::Holds)
         .map(|r| result(store, r, ctx, &root))
+        .collect();
+    let mut log = log(&root, out);
+    log["runs"][0]["invocations"] = json!([{
+        "executionSuccessful": true,
+        "exitCode": crate::report::check::exit_code(results),
+    }]);
+    log
+}
+
+/// The SARIF log of a run that stopped at bad input: no results, the run
+/// marked unsuccessful, one error notification per input error.
+pub fn input_errors(errors: &InputErrors, root: &Path) -> Value {
+    let root = absolute(root);
+    let notes: Vec<Value> = errors
+        .0
+        .iter()
+        .map(|e| {
+            let mut n = json!({"level": "error", "message": {"text": e.message}});
+            if let Some(pos) = &e.pos {
+                n["locations"] = json!([physical(pos, &root)]);
+            }
+            n
+        })
+        .collect();
+    let mut log = log(&root, Vec::new());
+    log["runs"][0]["invocations"] = json!([{
+        "executionSuccessful": false,
+        "exitCode": crate::report::exit::BAD_INPUT,
+        "toolExecutionNotifications": notes,
+    }]);
+    log
+}
+
+fn log(root: &Path, results: Vec<Value>) -> Value {
+    let rules: Vec<Value> = RULES
+        .iter()
+        .map(|(id, name, text)| json!({"id": id, "name": name, "shortDescription": {"text": text}}))
         .collect();
     json!({
         "$schema": SCHEMA,
@@ -84,9 +117,9 @@ pub fn sarif(store: &Store, results: &[ObligationResult], ctx: &Context<'_>) -> 
                 "version": env!("CARGO_PKG_VERSION"),
                 "rules": rules,
             }},
-            "originalUriBaseIds": {SRCROOT: {"uri": dir_uri(&root)}},
+            "originalUriBaseIds": {SRCROOT: {"uri": dir_uri(root)}},
             "columnKind": "unicodeCodePoints",
-            "results": out,
+            "results": results,
         }]
     })
 }
