@@ -246,5 +246,27 @@ fn the_installed_hook_blocks_a_commit_whose_spec_fails() {
     assert!(said.contains("FAILS") && said.contains("spec:s"), "{said}");
     let count = git(&dir, &["rev-list", "--count", "HEAD"]);
     assert_eq!(text(&count.stdout).trim(), "1");
+
+    // A linked worktree shares the hooks: installing from it finds btltl's.
+    let linked = dir.with_extension("linked");
+    let _ = std::fs::remove_dir_all(&linked);
+    let add = git(&dir, &["worktree", "add", "-q", linked.to_str().unwrap()]);
+    assert!(add.status.success(), "{}", text(&add.stderr));
+    let out = install(&linked, &[]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).contains("already installed"),
+        "{}",
+        text(&out.stdout)
+    );
+    // ... and blocks a failing commit there too (the hook checks that worktree).
+    std::fs::write(linked.join("btltl.toml"), manifest(FAILS)).unwrap();
+    assert!(git(&linked, &["add", "."]).status.success());
+    assert!(
+        !git(&linked, &["commit", "-q", "-m", "fails"])
+            .status
+            .success()
+    );
+    let _ = std::fs::remove_dir_all(&linked);
     let _ = std::fs::remove_dir_all(&dir);
 }
