@@ -101,7 +101,7 @@ fn result_text(run: &CheckRun, i: usize) -> String {
 }
 
 /// Print the difference between `before` and `run`; returns what is now seen.
-fn report(
+fn print_changes(
     global: &Global,
     number: usize,
     millis: f64,
@@ -253,7 +253,7 @@ pub fn run_watch(
                     eprintln!("warning: {w}");
                 }
                 let millis = start.elapsed().as_secs_f64() * 1e3;
-                seen = Some(report(global, number, millis, seen.as_deref(), &run));
+                seen = Some(print_changes(global, number, millis, seen.as_deref(), &run));
                 watch_outside(&mut debouncer);
             }
             Err(e) => {
@@ -291,10 +291,10 @@ pub fn run_watch(
             }
         }
         if global.format == Format::Text && !global.quiet {
+            let canon_dir = dir.canonicalize().unwrap_or_else(|_| dir.clone());
             let names: Vec<String> = changed
                 .iter()
                 .map(|p| {
-                    let canon_dir = dir.canonicalize().unwrap_or_else(|_| dir.clone());
                     p.strip_prefix(&canon_dir)
                         .or_else(|_| p.strip_prefix(&dir))
                         .unwrap_or(p)
