@@ -146,6 +146,13 @@ fn json_rechecks_print_only_what_changed_and_survive_bad_input() {
     );
     assert!(first["changed"][0]["was"].is_null());
 
+    // Files no pattern can match are not watched: no re-check (which would
+    // be run 1, with nothing changed). The pause lets one happen if it would.
+    std::fs::create_dir_all(dir.join("build/deep")).unwrap();
+    std::fs::write(dir.join("build/deep/other.toml"), "x = 1\n").unwrap();
+    std::fs::write(dir.join("build/deep/other.xml"), "<root/>\n").unwrap();
+    std::thread::sleep(Duration::from_millis(800));
+
     // SendData never sends: the fixed rover no longer satisfies `F sent`.
     edit(
         &dir.join("btltl.toml"),
@@ -208,6 +215,23 @@ fn json_rechecks_print_only_what_changed_and_survive_bad_input() {
         "{v}"
     );
     assert!(v["errors"].is_null());
+
+    // The contracts folder removed (bad input: the refinement's environment
+    // is gone), then made again: its new files are seen.
+    std::fs::remove_dir_all(dir.join("contracts")).unwrap();
+    let v = w.next_news();
+    assert!(v["errors"].is_array(), "{v}");
+    std::fs::create_dir_all(dir.join("contracts")).unwrap();
+    replace(&contracts, &good);
+    let v = w.next_news();
+    assert!(v["errors"].is_null(), "{v}");
+    let o = &v["changed"][0];
+    assert_eq!(o["id"], "refinement:G refines GetData", "{v}");
+    assert_eq!(
+        (&o["status"], &o["was"]),
+        (&"holds".into(), &"fails".into())
+    );
+    assert_eq!(v["changed"].as_array().unwrap().len(), 1, "{v}");
     drop(w);
     let _ = std::fs::remove_dir_all(&dir);
 }

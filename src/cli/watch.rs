@@ -1,12 +1,11 @@
 //! `btltl watch [PATH]`: `check`, then again whenever a tree, a contract file
 //! or the manifest changes, printing only what changed.
 //!
-//! The manifest's folder is watched recursively (debounced by 200 ms) and an
-//! event counts when it names a `.xml` or `.toml` file outside `.btltl/`; that
-//! covers files a glob will match once they exist. Tree and contract files
-//! outside the folder (`../trees/*.xml`) get their own folders watched. The
-//! watcher starts before the first check, so an edit made while checking is
-//! not lost. Each re-check goes through [`check_project`] (and so through its
+//! The folders the manifest's `trees` and `contracts` patterns can match are
+//! watched (see [`watch_roots`]; debounced by 200 ms), and an event counts
+//! when it names a `.xml` or `.toml` file outside `.btltl/`; that covers files
+//! a pattern will match once they exist. The watcher starts before the first
+//! check, so an edit made while checking is not lost. Each re-check goes through [`check_project`] (and so through its
 //! cache) and is compared with the last one that read its input: obligations
 //! whose status changed, that appeared or that disappeared are printed, then a
 //! one-line summary. Bad input prints the errors and keeps watching. Ctrl-C
@@ -16,11 +15,13 @@ use super::{Format, Global, outln};
 use crate::check::{CheckOptions, CheckRun, check_project};
 use crate::ltl::Store;
 use crate::obligation::{Source, Status};
+use crate::read::glob;
 use crate::read::manifest::Manifest;
 use crate::report::{self, exit};
 use crate::source::InputErrors;
-use notify_debouncer_full::notify::{EventKind, RecursiveMode};
-use notify_debouncer_full::{DebounceEventResult, new_debouncer};
+use notify_debouncer_full::notify::event::{CreateKind, ModifyKind, RemoveKind};
+use notify_debouncer_full::notify::{EventKind, RecursiveMode, Watcher};
+use notify_debouncer_full::{DebounceEventResult, Debouncer, FileIdCache, new_debouncer};
 use serde_json::{Value, json};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -65,19 +66,153 @@ fn relevant(path: &Path) -> bool {
     matches!(ext, Some("xml" | "toml")) && !path.components().any(|c| c.as_os_str() == ".btltl")
 }
 
-/// The folders of tree and contract files that lie outside `dir` (which is
-/// watched recursively anyway).
-fn outside_folders(manifest: &Path, dir: &Path) -> BTreeSet<PathBuf> {
-    let Ok(m) = Manifest::read_file(manifest, &mut Store::new()) else {
-        return BTreeSet::new();
+/// What to watch, read from the manifest: its own folder (not below it);
+/// for each `trees` and `contracts` pattern, the folder before its first
+/// wildcard, recursively (the nearest folder that exists, if that one does
+/// not yet); the folder of a pattern without wildcards; and the folders of
+/// the files the patterns match now. Not the whole folder tree: a workspace's
+/// `build/` or `target/` can hold more folders than inotify may watch. A
+/// manifest that cannot be read gives its whole folder, recursively.
+fn watch_roots(manifest: &Path, dir: &Path) -> Vec<(PathBuf, RecursiveMode)> {
+    let everything = vec![(dir.to_path_buf(), RecursiveMode::Recursive)];
+    let Ok(text) = std::fs::read_to_string(manifest) else {
+        return everything;
     };
-    let dir = dir.canonicalize().unwrap_or_else(|_| dir.to_path_buf());
-    m.tree_files
+    let Ok(table) = text.parse::<toml::Table>() else {
+        return everything;
+    };
+    let patterns: Vec<&str> = ["trees", "contracts"]
         .iter()
-        .chain(&m.contract_files)
-        .filter_map(|f| f.canonicalize().ok()?.parent().map(Path::to_path_buf))
-        .filter(|p| !p.starts_with(&dir))
-        .collect()
+        .filter_map(|key| table.get("project")?.get(key)?.as_array())
+        .flatten()
+        .filter_map(|v| v.as_str())
+        .collect();
+    let mut roots = vec![(dir.to_path_buf(), RecursiveMode::NonRecursive)];
+    for pattern in patterns {
+        let full = dir.join(pattern);
+        if !glob::has_wildcards(pattern) {
+            if let Some(parent) = full.parent() {
+                roots.push((parent.to_path_buf(), RecursiveMode::NonRecursive));
+            }
+            continue;
+        }
+        let segments: Vec<&str> = pattern.split('/').filter(|s| !s.is_empty()).collect();
+        let literal = segments
+            .iter()
+            .take_while(|seg| !glob::has_wildcards(seg))
+            .count();
+        let mut base = if pattern.starts_with('/') {
+            PathBuf::from("/")
+        } else {
+            dir.to_path_buf()
+        };
+        base.extend(&segments[..literal]);
+        let rest = &segments[literal..];
+        // `*.xml` matches in one folder; `**` or `*/x.xml` go deeper.
+        let mode = if rest.len() > 1 || rest.iter().any(|s| s.contains("**")) {
+            RecursiveMode::Recursive
+        } else {
+            RecursiveMode::NonRecursive
+        };
+        // A missing folder may appear anywhere below the nearest one that
+        // exists: watch that one, recursively.
+        let mut mode = mode;
+        while !base.is_dir() {
+            if !base.pop() {
+                break;
+            }
+            mode = RecursiveMode::Recursive;
+        }
+        if !base.is_dir() {
+            continue;
+        }
+        roots.push((base, mode));
+    }
+    if let Ok(m) = Manifest::read_file(manifest, &mut Store::new()) {
+        for f in m.tree_files.iter().chain(&m.contract_files) {
+            if let Some(parent) = f.parent() {
+                roots.push((parent.to_path_buf(), RecursiveMode::NonRecursive));
+            }
+        }
+    }
+    roots
+}
+
+/// A folder's identity, to notice one deleted and made again (its watch is
+/// gone with the old one).
+#[cfg(unix)]
+fn identity(path: &Path) -> Option<u64> {
+    use std::os::unix::fs::MetadataExt;
+    std::fs::metadata(path).ok().map(|m| m.ino())
+}
+
+#[cfg(not(unix))]
+fn identity(path: &Path) -> Option<u64> {
+    path.is_dir().then_some(0)
+}
+
+/// The folders being watched: canonical path, how, identity.
+#[derive(Default)]
+struct Watched(Vec<(PathBuf, RecursiveMode, Option<u64>)>);
+
+impl Watched {
+    /// Whether `path` is below a folder watched recursively.
+    fn in_recursive(&self, path: &Path) -> bool {
+        self.0
+            .iter()
+            .any(|(p, m, _)| *m == RecursiveMode::Recursive && path.starts_with(p) && path != p)
+    }
+
+    /// Whether `path` (canonical) is already covered in `mode`.
+    fn covers(&self, path: &Path, mode: RecursiveMode) -> bool {
+        self.0.iter().any(|(p, m, _)| match m {
+            RecursiveMode::Recursive => path.starts_with(p),
+            RecursiveMode::NonRecursive => p == path && mode == RecursiveMode::NonRecursive,
+        })
+    }
+
+    /// Watch what the manifest asks for now: drop folders that are gone or
+    /// were made again, add the roots not watched yet; returns those added.
+    fn update<W: Watcher, C: FileIdCache>(
+        &mut self,
+        debouncer: &mut Debouncer<W, C>,
+        manifest: &Path,
+        dir: &Path,
+    ) -> Vec<PathBuf> {
+        let mut added = Vec::new();
+        self.0.retain(|(p, _, id)| {
+            let same = identity(p) == *id && id.is_some();
+            if !same {
+                let _ = debouncer.unwatch(p);
+            }
+            same
+        });
+        let mut roots = watch_roots(manifest, dir);
+        // Recursive roots first, so that the folders below them are covered.
+        roots.sort_by_key(|(_, m)| *m != RecursiveMode::Recursive);
+        for (root, mode) in roots {
+            let Ok(root) = root.canonicalize() else {
+                continue;
+            };
+            if self.covers(&root, mode) {
+                continue;
+            }
+            if let Some(i) = self.0.iter().position(|(p, _, _)| *p == root) {
+                // Watched alone before, recursively now.
+                let _ = debouncer.unwatch(&root);
+                self.0.remove(i);
+            }
+            let id = identity(&root);
+            match debouncer.watch(&root, mode) {
+                Ok(()) => {
+                    added.push(root.clone());
+                    self.0.push((root, mode, id));
+                }
+                Err(e) => eprintln!("warning: cannot watch {}: {e}", root.display()),
+            }
+        }
+        added
+    }
 }
 
 fn errors_json(run: usize, e: &InputErrors) -> Value {
@@ -225,23 +360,12 @@ pub fn run_watch(
             return exit::NO_VERDICT;
         }
     };
-    if let Err(e) = debouncer.watch(&dir, RecursiveMode::Recursive) {
-        eprintln!("error: cannot watch {}: {e}", dir.display());
+    let mut watched = Watched::default();
+    let _ = watched.update(&mut debouncer, &manifest, &dir);
+    if watched.0.is_empty() {
+        eprintln!("error: cannot watch {}", dir.display());
         return exit::NO_VERDICT;
     }
-    let mut extra: BTreeSet<PathBuf> = BTreeSet::new();
-    let mut watch_outside = |debouncer: &mut notify_debouncer_full::Debouncer<_, _>| {
-        for folder in outside_folders(&manifest, &dir) {
-            if !extra.contains(&folder)
-                && debouncer
-                    .watch(&folder, RecursiveMode::NonRecursive)
-                    .is_ok()
-            {
-                extra.insert(folder);
-            }
-        }
-    };
-    watch_outside(&mut debouncer);
 
     let mut seen: Option<Vec<Seen>> = None;
     let mut number = 0;
@@ -254,7 +378,6 @@ pub fn run_watch(
                 }
                 let millis = start.elapsed().as_secs_f64() * 1e3;
                 seen = Some(print_changes(global, number, millis, seen.as_deref(), &run));
-                watch_outside(&mut debouncer);
             }
             Err(e) => {
                 for err in &e.0 {
@@ -285,9 +408,19 @@ pub fn run_watch(
                 eprintln!("error: the file watcher stopped");
                 return exit::NO_VERDICT;
             };
-            collect(batch, &mut changed);
+            let mut folders = Vec::new();
+            collect(batch, &mut changed, &mut folders);
             while let Ok(more) = rx.try_recv() {
-                collect(more, &mut changed);
+                collect(more, &mut changed, &mut folders);
+            }
+            // Files may be written into a new folder before the watcher
+            // follows it: a folder made (or moved) inside a recursive watch
+            // is a change.
+            changed.extend(folders.iter().filter(|f| watched.in_recursive(f)).cloned());
+            // The manifest may name new folders now, and a watched folder may
+            // have been replaced; a folder watched anew is a change too.
+            if !folders.is_empty() || !changed.is_empty() {
+                changed.extend(watched.update(&mut debouncer, &manifest, &dir));
             }
         }
         if global.format == Format::Text && !global.quiet {
@@ -307,11 +440,22 @@ pub fn run_watch(
     }
 }
 
-/// Add the relevant paths of a debounced batch to `into`.
-fn collect(batch: DebounceEventResult, into: &mut BTreeSet<PathBuf>) {
+/// Add the relevant paths of a debounced batch to `into`, and the folders
+/// made, removed or renamed to `folders`.
+fn collect(batch: DebounceEventResult, into: &mut BTreeSet<PathBuf>, folders: &mut Vec<PathBuf>) {
     match batch {
         Ok(events) => {
             for e in events {
+                match e.kind {
+                    EventKind::Create(CreateKind::Folder)
+                    | EventKind::Remove(RemoveKind::Folder) => {
+                        folders.extend(e.paths.iter().cloned());
+                    }
+                    EventKind::Modify(ModifyKind::Name(_)) => {
+                        folders.extend(e.paths.iter().filter(|p| p.is_dir()).cloned());
+                    }
+                    _ => {}
+                }
                 if matches!(e.kind, EventKind::Access(_)) {
                     continue;
                 }
