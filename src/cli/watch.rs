@@ -5,11 +5,11 @@
 //! watched (see [`watch_roots`]; debounced by 200 ms), and an event counts
 //! when it names a `.xml` or `.toml` file outside `.btltl/`; that covers files
 //! a pattern will match once they exist. The watcher starts before the first
-//! check, so an edit made while checking is not lost. Each re-check goes through [`check_project`] (and so through its
-//! cache) and is compared with the last one that read its input: obligations
-//! whose status changed, that appeared or that disappeared are printed, then a
-//! one-line summary. Bad input prints the errors and keeps watching. Ctrl-C
-//! ends it with exit 0.
+//! check, so an edit made while checking is not lost. Each re-check goes
+//! through [`check_project`] (and so through its cache) and is compared with
+//! the last one that read its input: obligations whose status changed, that
+//! appeared or that disappeared are printed, then a one-line summary. Bad
+//! input prints the errors and keeps watching. Ctrl-C ends it with exit 0.
 
 use super::{Format, Global, outln};
 use crate::check::{CheckOptions, CheckRun, check_project};
@@ -23,7 +23,7 @@ use notify_debouncer_full::notify::event::{CreateKind, ModifyKind, RemoveKind};
 use notify_debouncer_full::notify::{EventKind, RecursiveMode, Watcher};
 use notify_debouncer_full::{DebounceEventResult, Debouncer, FileIdCache, new_debouncer};
 use serde_json::{Value, json};
-use std::collections::BTreeSet;
+use std::collections::{BTreeSet, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
@@ -109,14 +109,13 @@ fn watch_roots(manifest: &Path, dir: &Path) -> Vec<(PathBuf, RecursiveMode)> {
         base.extend(&segments[..literal]);
         let rest = &segments[literal..];
         // `*.xml` matches in one folder; `**` or `*/x.xml` go deeper.
-        let mode = if rest.len() > 1 || rest.iter().any(|s| s.contains("**")) {
+        let mut mode = if rest.len() > 1 || rest.iter().any(|s| s.contains("**")) {
             RecursiveMode::Recursive
         } else {
             RecursiveMode::NonRecursive
         };
         // A missing folder may appear anywhere below the nearest one that
         // exists: watch that one, recursively.
-        let mut mode = mode;
         while !base.is_dir() {
             if !base.pop() {
                 break;
@@ -243,14 +242,20 @@ fn print_changes(
     before: Option<&[Seen]>,
     run: &CheckRun,
 ) -> Vec<Seen> {
-    let was = |id: &str| before.and_then(|b| b.iter().find(|s| s.id == id).map(|s| s.status));
+    let then: HashMap<&str, Status> = before
+        .unwrap_or_default()
+        .iter()
+        .map(|s| (s.id.as_str(), s.status))
+        .collect();
+    let now: HashSet<&str> = run.results.iter().map(|r| r.id.as_str()).collect();
+    let was = |id: &str| then.get(id).copied();
     let changed: Vec<usize> = (0..run.results.len())
         .filter(|&i| was(&run.results[i].id) != Some(run.results[i].status))
         .collect();
     let gone: Vec<&Seen> = before
         .unwrap_or_default()
         .iter()
-        .filter(|s| !run.results.iter().any(|r| r.id == s.id))
+        .filter(|s| !now.contains(s.id.as_str()))
         .collect();
     let unchanged = run.results.len() - changed.len();
     let from_cache = (0..run.results.len())
