@@ -6,6 +6,7 @@
 use super::{Format, Global};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
+use std::sync::Arc;
 use std::time::Duration;
 
 /// How long a run goes undrawn.
@@ -13,18 +14,17 @@ const DELAY: Duration = Duration::from_millis(300);
 
 pub struct Progress {
     bar: ProgressBar,
-    enabled: bool,
 }
 
 impl Progress {
-    /// A bar that may be drawn for this command line.
+    /// A bar that may be drawn for this command line; the clock starts now.
     pub fn new(global: &Global) -> Progress {
         let enabled =
             global.format == Format::Text && !global.quiet && std::io::stderr().is_terminal();
         Progress::with(enabled)
     }
 
-    /// A bar that is drawn (after the delay) only if `enabled`.
+    /// A bar that is drawn (once `DELAY` has passed) only if `enabled`.
     pub fn with(enabled: bool) -> Progress {
         let bar = ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::hidden());
         if let Ok(style) = ProgressStyle::with_template(
@@ -32,16 +32,8 @@ impl Progress {
         ) {
             bar.set_style(style.progress_chars("=> "));
         }
-        Progress { bar, enabled }
-    }
-
-    /// `total` more obligations are to be decided; starts the clock the first
-    /// time.
-    pub fn start(&self, total: usize) {
-        let first = self.bar.length() == Some(0);
-        self.bar.inc_length(total as u64);
-        if first && self.enabled {
-            let bar = self.bar.clone();
+        if enabled {
+            let bar = bar.clone();
             std::thread::spawn(move || {
                 std::thread::sleep(DELAY);
                 if !bar.is_finished() {
@@ -50,11 +42,28 @@ impl Progress {
                 }
             });
         }
+        Progress { bar }
+    }
+
+    /// `total` more obligations are to be decided.
+    pub fn start(&self, total: usize) {
+        self.bar.inc_length(total as u64);
     }
 
     /// One obligation is decided (called from any thread).
     pub fn done(&self) {
         self.bar.inc(1);
+    }
+
+    /// A callback told "`done` of `total` obligations are decided" (from any
+    /// thread), of the shape of the lead's `check::CheckOptions::progress`.
+    #[allow(dead_code)] // until `check` takes a progress callback
+    pub fn callback(&self) -> Arc<dyn Fn(usize, usize) + Send + Sync> {
+        let bar = self.bar.clone();
+        Arc::new(move |done, total| {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        })
     }
 
     /// How many obligations were reported done.
@@ -90,6 +99,11 @@ mod tests {
         });
         assert_eq!(p.position(), 3);
         assert_eq!(p.bar.length(), Some(3));
+        let report = p.callback();
+        std::thread::scope(|s| {
+            s.spawn(|| report(4, 9));
+        });
+        assert_eq!((p.position(), p.bar.length()), (4, Some(9)));
         p.finish();
         assert!(p.bar.is_finished());
     }
