@@ -125,7 +125,14 @@ fn log(root: &Path, results: Vec<Value>) -> Value {
 }
 
 fn result(store: &Store, r: &ObligationResult, ctx: &Context<'_>, root: &Path) -> Value {
-    let rule = r.id.split(':').next().unwrap_or(r.kind.name());
+    // The id's prefix names the kind; one without a rule of its own (a kind
+    // added later) is reported under its obligation's kind.
+    let prefix = r.id.split(':').next().unwrap_or_default();
+    let rule = if RULES.iter().any(|(id, _, _)| *id == prefix) {
+        prefix
+    } else {
+        r.kind.name()
+    };
     let level = match r.status {
         Status::Fails | Status::Error => "error",
         Status::Timeout | Status::Vacuous | Status::Holds => "warning",
@@ -145,6 +152,9 @@ fn result(store: &Store, r: &ObligationResult, ctx: &Context<'_>, root: &Path) -
     });
     if let Some(i) = RULES.iter().position(|(id, _, _)| *id == rule) {
         v["ruleIndex"] = json!(i);
+    }
+    if rule != prefix {
+        v["properties"]["kind"] = json!(prefix);
     }
     if let Some(pos) = r.pos.as_ref().or(ctx.fallback.as_ref()) {
         v["locations"] = json!([physical(pos, root)]);
