@@ -6,10 +6,11 @@ use crate::check::{CheckOptions, check_project};
 use crate::decide::Limits;
 use crate::lower::{self, Options};
 use crate::ltl::{Store, parse};
-use crate::obligation::{ObligationResult, Plan, plan_verify, run_all};
+use crate::obligation::run::run_all_with_progress;
+use crate::obligation::{ObligationResult, plan_verify};
 use crate::read::manifest::{ContractSet, Manifest, Project};
 use crate::report::{self, exit};
-use crate::source::InputErrors;
+use crate::source::{InputError, InputErrors};
 use crate::tree::Forest;
 use serde_json::json;
 use std::collections::BTreeMap;
@@ -22,9 +23,19 @@ fn print_input_errors(e: &InputErrors) -> i32 {
     exit::BAD_INPUT
 }
 
+/// Bad input of `check` or `verify`: the errors on standard error and, with
+/// `--format sarif`, a log that says the run failed and why (a CI upload step
+/// then gets a valid file instead of an empty one).
+fn bad_input(global: &Global, root: &Path, e: &InputErrors) -> i32 {
+    if global.format == Format::Sarif {
+        outln!("{}", report::sarif::input_errors(e, root));
+    }
+    print_input_errors(e)
+}
+
 /// The manifest for PATH: a `btltl.toml` file, or the nearest one from a folder
 /// up through its parents.
-fn manifest_path(path: Option<&Path>) -> Result<PathBuf, String> {
+pub(super) fn manifest_path(path: Option<&Path>) -> Result<PathBuf, String> {
     let start = path.unwrap_or(Path::new("."));
     if start.is_file() {
         return Ok(start.to_path_buf());
@@ -36,19 +47,21 @@ fn manifest_path(path: Option<&Path>) -> Result<PathBuf, String> {
         .ok_or_else(|| format!("no btltl.toml in {} or any parent folder", start.display()))
 }
 
-fn print_results(global: &Global, store: &Store, results: &[ObligationResult]) {
-    match global.format {
-        Format::Json | Format::Sarif => {
+/// Print `results`; `sarif` says what SARIF locations are relative to and
+/// where the trees are (`None` for the other formats).
+fn print_results(
+    global: &Global,
+    store: &Store,
+    results: &[ObligationResult],
+    sarif: Option<&report::sarif::Context<'_>>,
+) {
+    match (global.format, sarif) {
+        (Format::Sarif, Some(ctx)) => outln!("{}", report::sarif::sarif(store, results, ctx)),
+        (Format::Json | Format::Sarif, _) => {
             outln!("{}", report::check::json(store, results));
         }
-        Format::Text => out!("{}", report::check::text(store, results, global.quiet)),
+        (Format::Text, _) => out!("{}", report::check::text(store, results, global.quiet)),
     }
-}
-
-fn report_plan(global: &Global, limits: &Limits, store: &Store, plan: &Plan) -> i32 {
-    let results = run_all(store, &plan.obligations, limits);
-    print_results(global, store, &results);
-    report::check::exit_code(&results)
 }
 
 pub fn run_check(global: &Global, path: Option<&Path>, options: &CheckOptions) -> i32 {
@@ -59,14 +72,40 @@ pub fn run_check(global: &Global, path: Option<&Path>, options: &CheckOptions) -
             return exit::BAD_INPUT;
         }
     };
-    let run = match check_project(&manifest, options) {
+    let root = match manifest.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let progress = super::progress::Progress::new(global);
+    let mut options = options.clone();
+    options.progress = Some(progress.callback());
+    let run = check_project(&manifest, &options);
+    progress.finish();
+    let run = match run {
         Ok(r) => r,
-        Err(e) => return print_input_errors(&e),
+        Err(e) => return bad_input(global, root, &e),
     };
     for w in &run.warnings {
         eprintln!("warning: {w}");
     }
-    print_results(global, &run.store, &run.results);
+    if global.format == Format::Sarif {
+        // The results name counterexample nodes by path; the positions are in
+        // the trees, read again only when there is a counterexample to place.
+        let project = run
+            .results
+            .iter()
+            .any(|r| r.counterexample.is_some())
+            .then(|| Project::load(&manifest, &mut Store::new()).ok())
+            .flatten();
+        let ctx = report::sarif::Context {
+            root,
+            forest: project.as_ref().map(|p| &p.forest),
+            fallback: None,
+        };
+        print_results(global, &run.store, &run.results, Some(&ctx));
+    } else {
+        print_results(global, &run.store, &run.results, None);
+    }
     let code = run.exit_code();
     // The process ends here: freeing a large run's formulas and trees one by
     // one would only delay the exit.
@@ -136,45 +175,42 @@ pub struct VerifyArgs<'a> {
 }
 
 pub fn run_verify(global: &Global, limits: &Limits, args: &VerifyArgs<'_>) -> i32 {
+    match verify(global, limits, args) {
+        Ok(code) => code,
+        Err(e) => bad_input(global, Path::new("."), &e),
+    }
+}
+
+fn verify(global: &Global, limits: &Limits, args: &VerifyArgs<'_>) -> Result<i32, InputErrors> {
+    let general = |e: String| InputErrors::from(InputError::general(e));
     let mut store = Store::new();
-    let (forest, behaviors, _) = match load_trees(&mut store, Some(args.tree_file), args.contracts)
-    {
-        Ok(x) => x,
-        Err(e) => return print_input_errors(&e),
-    };
-    let tree = match pick_tree(&forest, args.tree) {
-        Ok(t) => t,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return exit::BAD_INPUT;
-        }
-    };
-    let phi = match parse(&mut store, args.spec) {
-        Ok(f) => f,
-        Err(e) => {
-            eprintln!("error: <spec>:{e}");
-            return exit::BAD_INPUT;
-        }
-    };
+    let (forest, behaviors, _) = load_trees(&mut store, Some(args.tree_file), args.contracts)?;
+    let tree = pick_tree(&forest, args.tree).map_err(general)?;
+    let phi = parse(&mut store, args.spec).map_err(|e| general(format!("<spec>:{e}")))?;
     let env = match args.env {
-        Some(text) => match parse(&mut store, text) {
-            Ok(g) => Some(Behavior::new(store.ff(), store.ff(), g)),
-            Err(e) => {
-                eprintln!("error: <env>:{e}");
-                return exit::BAD_INPUT;
-            }
-        },
+        Some(text) => {
+            let g = parse(&mut store, text).map_err(|e| general(format!("<env>:{e}")))?;
+            Some(Behavior::new(store.ff(), store.ff(), g))
+        }
         None => None,
     };
     let options = Options {
         strict: args.strict,
     };
-    let lowered = match lower::lower(&mut store, &forest, &behaviors, &tree, &options) {
-        Ok(l) => l,
-        Err(e) => return print_input_errors(&e),
-    };
+    let lowered = lower::lower(&mut store, &forest, &behaviors, &tree, &options)?;
+    let tree_pos = forest.tree(&tree).map(|t| t.pos.clone());
     let plan = plan_verify(&mut store, lowered, phi, env);
-    report_plan(global, limits, &store, &plan)
+    let progress = super::progress::Progress::new(global);
+    progress.start(plan.obligations.len());
+    let results = run_all_with_progress(&store, &plan.obligations, limits, &|| progress.done());
+    progress.finish();
+    let ctx = report::sarif::Context {
+        root: Path::new("."),
+        forest: Some(&forest),
+        fallback: tree_pos,
+    };
+    print_results(global, &store, &results, Some(&ctx));
+    Ok(report::check::exit_code(&results))
 }
 
 /// The longest formula `behavior` prints (bytes of text, about).

@@ -1,7 +1,10 @@
 //! The `btltl` command line (INTERFACE.md): argument parsing, dispatch, exit codes.
 
 mod check;
+mod hook;
+mod progress;
 mod sat;
+mod watch;
 
 /// Write to standard output; when the reader has gone away (`btltl ... | head`),
 /// stop quietly instead of panicking as `println!` would.
@@ -200,6 +203,66 @@ pub enum Command {
         #[arg(short = 'F', long = "file", value_name = "FILE", conflicts_with_all = ["lhs", "rhs"])]
         file: Option<PathBuf>,
     },
+    /// `check`, then again on every change of a tree, a contract file or the
+    /// manifest, printing only what changed (Ctrl-C to stop).
+    Watch {
+        /// The manifest, or a folder to search from (then its parents).
+        path: Option<PathBuf>,
+        /// A leaf without a contract is an error instead of a default.
+        #[arg(long)]
+        strict: bool,
+        /// Decide everything afresh; read and write no cache.
+        #[arg(long, conflicts_with = "cache")]
+        no_cache: bool,
+        /// The cache folder (default: .btltl/cache beside the manifest).
+        #[arg(long, value_name = "DIR")]
+        cache: Option<PathBuf>,
+        /// Stop (exit 0) after N re-checks; for tests and scripts.
+        #[arg(long, hide = true, value_name = "N")]
+        max_rechecks: Option<usize>,
+    },
+    /// Git hooks that run `btltl check`.
+    Hook {
+        #[command(subcommand)]
+        action: HookCommand,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+pub enum HookCommand {
+    /// Install a pre-commit hook that runs `btltl check --quiet` on the
+    /// manifest of the repository at PATH (default: the current folder).
+    /// An existing hook is kept unless --chain or --force says otherwise.
+    Install {
+        /// A folder of the repository (the manifest is searched from there up).
+        path: Option<PathBuf>,
+        /// Keep an existing hook: move it to pre-commit.btltl-chained and run it
+        /// before btltl.
+        #[arg(long, conflicts_with = "force")]
+        chain: bool,
+        /// Replace an existing hook (a copy is kept beside it).
+        #[arg(long)]
+        force: bool,
+    },
+}
+
+/// The options of `check` and `watch`.
+fn check_options(
+    strict: bool,
+    limits: Limits,
+    no_cache: bool,
+    cache: Option<&std::path::Path>,
+) -> crate::check::CheckOptions {
+    crate::check::CheckOptions {
+        strict,
+        limits,
+        cache: match (no_cache, cache) {
+            (true, _) => crate::check::CacheChoice::Off,
+            (false, Some(dir)) => crate::check::CacheChoice::Dir(dir.to_path_buf()),
+            (false, None) => crate::check::CacheChoice::Default,
+        },
+        progress: None,
+    }
 }
 
 /// Run the command line; returns the process exit code.
@@ -231,17 +294,18 @@ pub fn run(cli: Cli) -> i32 {
             no_cache,
             cache,
         } => {
-            let options = crate::check::CheckOptions {
-                strict: *strict,
-                limits,
-                cache: match (no_cache, cache) {
-                    (true, _) => crate::check::CacheChoice::Off,
-                    (false, Some(dir)) => crate::check::CacheChoice::Dir(dir.clone()),
-                    (false, None) => crate::check::CacheChoice::Default,
-                },
-                progress: None,
-            };
+            let options = check_options(*strict, limits, *no_cache, cache.as_deref());
             check::run_check(&cli.global, path.as_deref(), &options)
+        }
+        Command::Watch {
+            path,
+            strict,
+            no_cache,
+            cache,
+            max_rechecks,
+        } => {
+            let options = check_options(*strict, limits, *no_cache, cache.as_deref());
+            watch::run_watch(&cli.global, path.as_deref(), &options, *max_rechecks)
         }
         Command::Verify {
             tree_file,
@@ -278,5 +342,15 @@ pub fn run(cli: Cli) -> i32 {
         Command::Entails { lhs, rhs, file } => {
             sat::run_entails(&cli.global, &limits, lhs, rhs, file)
         }
+        Command::Hook {
+            action: HookCommand::Install { path, chain, force },
+        } => hook::install(
+            path.as_deref(),
+            match (chain, force) {
+                (true, _) => hook::Existing::Chain,
+                (_, true) => hook::Existing::Force,
+                _ => hook::Existing::Refuse,
+            },
+        ),
     }
 }
