@@ -25,7 +25,8 @@ pub const MAX_FILE_BYTES: u64 = 16 * 1024 * 1024;
 pub fn read_text(path: &Path, file: &Arc<str>) -> Result<String, InputError> {
     let cannot = |e: std::io::Error| InputError::in_file(file, format!("cannot read file: {e}"));
     let handle = std::fs::File::open(path).map_err(cannot)?;
-    let mut bytes = Vec::new();
+    // Room for a typical tree file, so that it is read in one call.
+    let mut bytes = Vec::with_capacity(32 << 10);
     // One byte past the cap tells a file at the cap from a larger one, without
     // trusting the size the file system reports (a device or a growing file).
     handle

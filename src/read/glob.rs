@@ -66,13 +66,37 @@ pub fn expand(base: &Path, pattern: &str) -> Vec<PathBuf> {
     out
 }
 
-fn sorted_entries(dir: &Path) -> Vec<(String, PathBuf)> {
+/// What a directory entry is, from the directory listing where it says
+/// (no system call per entry), following symbolic links otherwise.
+#[derive(Copy, Clone, PartialEq, Eq, PartialOrd, Ord, Debug)]
+enum Kind {
+    File,
+    Dir,
+    Other,
+}
+
+fn kind_of(path: &Path, listed: Option<std::fs::FileType>) -> Kind {
+    match listed {
+        Some(t) if t.is_file() => Kind::File,
+        Some(t) if t.is_dir() => Kind::Dir,
+        Some(t) if !t.is_symlink() => Kind::Other,
+        _ if path.is_file() => Kind::File,
+        _ if path.is_dir() => Kind::Dir,
+        _ => Kind::Other,
+    }
+}
+
+fn sorted_entries(dir: &Path) -> Vec<(String, PathBuf, Kind)> {
     let Ok(rd) = std::fs::read_dir(dir) else {
         return Vec::new();
     };
-    let mut v: Vec<(String, PathBuf)> = rd
+    let mut v: Vec<(String, PathBuf, Kind)> = rd
         .filter_map(Result::ok)
-        .map(|e| (e.file_name().to_string_lossy().into_owned(), e.path()))
+        .map(|e| {
+            let path = e.path();
+            let kind = kind_of(&path, e.file_type().ok());
+            (e.file_name().to_string_lossy().into_owned(), path, kind)
+        })
         .collect();
     v.sort();
     v
@@ -91,8 +115,8 @@ fn walk(dir: &Path, segments: &[&str], depth: usize, out: &mut Vec<PathBuf>) {
             walk(dir, rest, depth, out);
         }
         if depth < MAX_DEPTH {
-            for (name, path) in sorted_entries(dir) {
-                if !name.starts_with('.') && path.is_dir() {
+            for (name, path, kind) in sorted_entries(dir) {
+                if !name.starts_with('.') && kind == Kind::Dir {
                     walk(&path, segments, depth + 1, out);
                 }
             }
@@ -110,15 +134,15 @@ fn walk(dir: &Path, segments: &[&str], depth: usize, out: &mut Vec<PathBuf>) {
         }
         return;
     }
-    for (name, path) in sorted_entries(dir) {
+    for (name, path, kind) in sorted_entries(dir) {
         if !segment_matches(seg, &name) {
             continue;
         }
         if last {
-            if path.is_file() {
+            if kind == Kind::File {
                 out.push(path);
             }
-        } else if path.is_dir() {
+        } else if kind == Kind::Dir {
             walk(&path, rest, depth, out);
         }
     }

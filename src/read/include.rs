@@ -54,10 +54,12 @@ pub fn read_documents(files: &[PathBuf], root: &Path) -> Result<Vec<Document>, I
     // The listed files are read and parsed in parallel up front (a large
     // repository has hundreds); includes are then followed in order.
     use rayon::prelude::*;
+    let canonical_of = canonical_paths(files);
     let prefetched: Vec<(PathBuf, Result<Document, InputError>)> = files
         .par_iter()
-        .filter_map(|f| {
-            let canonical = std::fs::canonicalize(f).ok()?;
+        .zip(&canonical_of)
+        .filter_map(|(f, canonical)| {
+            let canonical = canonical.clone()?;
             let file: Arc<str> = Arc::from(f.to_string_lossy().as_ref());
             let doc = crate::source::read_text(&canonical, &file)
                 .and_then(|text| crate::read::xml::parse_document(&text, &file));
@@ -73,10 +75,41 @@ pub fn read_documents(files: &[PathBuf], root: &Path) -> Result<Vec<Document>, I
         errors: InputErrors::default(),
         prefetched: prefetched.into_iter().collect(),
     };
-    for file in files {
-        loader.read_listed(file);
+    for (file, canonical) in files.iter().zip(canonical_of) {
+        loader.read_listed(file, canonical);
     }
     loader.errors.into_result(loader.docs)
+}
+
+/// The canonical path of each file (`None` where there is none), resolving
+/// each folder once: a repository lists hundreds of files in a few folders,
+/// and `canonicalize` costs a system call per path component.
+fn canonical_paths(files: &[PathBuf]) -> Vec<Option<PathBuf>> {
+    let mut dirs: std::collections::HashMap<PathBuf, Option<PathBuf>> = Default::default();
+    files
+        .iter()
+        .map(|f| {
+            let is_link = std::fs::symlink_metadata(f).ok()?.file_type().is_symlink();
+            match (f.parent(), f.file_name()) {
+                (Some(dir), Some(name)) if !is_link => {
+                    let dir = dir.to_path_buf();
+                    let canonical_dir = dirs
+                        .entry(dir.clone())
+                        .or_insert_with(|| {
+                            let d = if dir.as_os_str().is_empty() {
+                                Path::new(".")
+                            } else {
+                                &dir
+                            };
+                            std::fs::canonicalize(d).ok()
+                        })
+                        .clone()?;
+                    Some(canonical_dir.join(name))
+                }
+                _ => std::fs::canonicalize(f).ok(),
+            }
+        })
+        .collect()
 }
 
 struct Loader {
@@ -104,8 +137,8 @@ struct Frame {
 impl Loader {
     /// Read one listed file and everything it includes (an explicit stack, so
     /// that a long chain of includes cannot overflow the call stack).
-    fn read_listed(&mut self, file: &Path) {
-        let canonical = std::fs::canonicalize(file).unwrap_or_else(|_| file.to_path_buf());
+    fn read_listed(&mut self, file: &Path, canonical: Option<PathBuf>) {
+        let canonical = canonical.unwrap_or_else(|| file.to_path_buf());
         if self.seen.contains(&canonical) {
             return;
         }
