@@ -181,6 +181,9 @@ fn decide_all(
             }
         }
     }
+    if let Some(cache) = cache {
+        cache.release();
+    }
     let store: &Store = store;
     // Equal keys are the same question: decide each once (the first in plan
     // order), and give its outcome to the others.

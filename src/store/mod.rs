@@ -58,6 +58,25 @@ pub const DB_FILE: &str = "verdicts.redb";
 pub struct Cache {
     secret: Secret,
     dir: PathBuf,
+    /// The handle reads go through, opened by the first read and kept for
+    /// the others of the run (each open costs reading the file's header).
+    reader: std::sync::Mutex<Option<Reader>>,
+}
+
+/// A read-only handle, or a writable one where the file needed repair.
+enum Reader {
+    ReadOnly(redb::ReadOnlyDatabase),
+    Writable(Database),
+}
+
+impl Reader {
+    fn begin_read(&self) -> Result<redb::ReadTransaction, String> {
+        match self {
+            Reader::ReadOnly(db) => db.begin_read(),
+            Reader::Writable(db) => db.begin_read(),
+        }
+        .map_err(|e| e.to_string())
+    }
 }
 
 /// A redb call that neither errors nor panics; a panic (redb may panic on a
@@ -112,6 +131,7 @@ impl Cache {
         Ok(Cache {
             secret,
             dir: dir.to_path_buf(),
+            reader: std::sync::Mutex::new(None),
         })
     }
 
@@ -173,19 +193,29 @@ impl Cache {
                 .collect::<Result<Vec<Option<Vec<u8>>>, String>>()
                 .map(Read::Values)
         };
-        let read_only = guarded("reading the cache", || {
-            let db = builder().open_read_only(&path).map_err(|e| e.to_string())?;
-            lookup(db.begin_read().map_err(|e| e.to_string())?)
-        });
-        match read_only {
-            Ok(r) => Ok(r),
-            Err(_) => {
-                let db = self.open_writable(warnings)?;
-                guarded("reading the cache", || {
-                    lookup(db.begin_read().map_err(|e| e.to_string())?)
-                })
-            }
+        let mut reader = self.reader.lock().unwrap_or_else(|e| e.into_inner());
+        if reader.is_none() {
+            let read_only = guarded("reading the cache", || {
+                builder().open_read_only(&path).map_err(|e| e.to_string())
+            });
+            *reader = Some(match read_only {
+                Ok(db) => Reader::ReadOnly(db),
+                Err(_) => Reader::Writable(self.open_writable(warnings)?),
+            });
         }
+        let handle = reader.as_ref().expect("opened above");
+        let r = guarded("reading the cache", || lookup(handle.begin_read()?));
+        if r.is_err() {
+            // Do not keep a handle that failed.
+            *reader = None;
+        }
+        r
+    }
+
+    /// Let go of the read handle (before a long decision phase, so the file
+    /// is held open only while it is used).
+    pub fn release(&self) {
+        self.reader.lock().unwrap_or_else(|e| e.into_inner()).take();
     }
 
     pub fn dir(&self) -> &Path {
@@ -284,7 +314,14 @@ impl Cache {
         if batches.iter().all(|(_, b)| b.is_empty()) {
             return;
         }
-        let db = match self.open_writable(warnings) {
+        // A read handle of this process is let go first: the write must see
+        // the file as the other processes do.
+        let kept = self.reader.lock().unwrap_or_else(|e| e.into_inner()).take();
+        let db = match kept {
+            Some(Reader::Writable(db)) => Ok(db),
+            _ => self.open_writable(warnings),
+        };
+        let db = match db {
             Ok(db) => db,
             Err(e) => {
                 warnings.push(format!("{}: {e}; verdicts not kept", self.dir.display()));
