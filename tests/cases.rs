@@ -6,12 +6,19 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
 
-fn check_json(dir: &Path) -> (Option<i32>, Value) {
-    let out = Command::new(env!("CARGO_BIN_EXE_btltl"))
-        .args(["check", "--format", "json"])
-        .arg(dir)
-        .output()
-        .expect("run btltl");
+/// `check --format json` with the cache in `cache` (a scratch folder: the
+/// shared cases must never get a `.btltl` folder), or without one.
+fn check_json_with(dir: &Path, cache: Option<&Path>) -> (Option<i32>, Value) {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_btltl"));
+    cmd.args(["check", "--format", "json"]).arg(dir);
+    match cache {
+        Some(c) => cmd
+            .arg("--cache")
+            .arg(c)
+            .env("BTLTL_SECRET_DIR", c.join("secret")),
+        None => cmd.arg("--no-cache"),
+    };
+    let out = cmd.output().expect("run btltl");
     let text = String::from_utf8_lossy(&out.stdout);
     let v = serde_json::from_str(&text).unwrap_or_else(|e| {
         panic!(
@@ -21,6 +28,10 @@ fn check_json(dir: &Path) -> (Option<i32>, Value) {
         )
     });
     (out.status.code(), v)
+}
+
+fn check_json(dir: &Path) -> (Option<i32>, Value) {
+    check_json_with(dir, None)
 }
 
 fn statuses(v: &Value) -> BTreeMap<String, String> {
@@ -77,9 +88,24 @@ fn shared_cases_agree_with_the_reference() {
     assert!(dirs.len() >= 10, "only {} cases", dirs.len());
     let mut specs = 0;
     let mut wrong = Vec::new();
+    let scratch = std::env::temp_dir().join(format!("btltl-cases-cache-{}", std::process::id()));
     for dir in &dirs {
         let (_, v) = check_json(dir);
         let got = statuses(&v);
+        // The same verdicts through the cache: stored, then read back.
+        let cache = scratch.join(dir.file_name().unwrap());
+        for round in ["cold", "warm"] {
+            let (_, c) = check_json_with(dir, Some(&cache));
+            assert_eq!(statuses(&c), got, "{}: {round} cache run", dir.display());
+            if round == "warm" {
+                assert_eq!(
+                    c["summary"]["decided"],
+                    0,
+                    "{}: warm run decided",
+                    dir.display()
+                );
+            }
+        }
         for (name, want) in expected(dir) {
             specs += 1;
             let id = format!("spec:{name}");
@@ -93,6 +119,7 @@ fn shared_cases_agree_with_the_reference() {
         }
         check_counterexamples(&v, dir);
     }
+    let _ = std::fs::remove_dir_all(&scratch);
     eprintln!(
         "{} cases, {specs} specs, {} disagreements",
         dirs.len(),
