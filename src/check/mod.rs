@@ -5,13 +5,14 @@
 //! tests all go through [`check_project`], so they see the same verdicts.
 
 mod flex;
+mod memo;
 
 use crate::decide::Limits;
 use crate::lower::{Options, Origin};
 use crate::ltl::{Store, evaluate};
 use crate::obligation::{
-    Expect, Kind, Obligation, ObligationResult, Outcome, Source, Status, decide, explain,
-    plan_project,
+    Expect, Kind, Obligation, ObligationResult, Outcome, Plan, Source, Status, decide, explain,
+    plan_project_skipping,
 };
 use crate::read::manifest::Project;
 use crate::report::{self, exit};
@@ -98,41 +99,218 @@ pub fn cache_dir(manifest: &Path, choice: &CacheChoice) -> Option<PathBuf> {
 /// Check the project whose manifest is `manifest`. Bad input is an `Err`, and
 /// then nothing has been written anywhere.
 pub fn check_project(manifest: &Path, options: &CheckOptions) -> Result<CheckRun, InputErrors> {
+    check_with(manifest, options, true)
+}
+
+/// [`check_project`], answering remembered specs from their plan records
+/// when `use_records`.
+fn check_with(
+    manifest: &Path,
+    options: &CheckOptions,
+    use_records: bool,
+) -> Result<CheckRun, InputErrors> {
     let mut store = Store::new();
     let project = Project::load(manifest, &mut store)?;
-    let plan = plan_project(
-        &project,
-        &mut store,
-        &Options {
-            strict: options.strict,
-        },
-    );
     let mut warnings = Vec::new();
-    // An ill-formed plan is bad input: leave the cache alone entirely.
-    let ill_formed = plan.obligations.iter().any(|o| o.planning_error.is_some());
     let cache = match cache_dir(manifest, &options.cache) {
-        Some(dir) if !ill_formed => match Cache::open(&dir) {
+        Some(dir) => match Cache::open(&dir) {
             Ok(c) => Some(c),
             Err(e) => {
                 warnings.push(format!("{}: {e}", dir.display()));
                 None
             }
         },
-        _ => None,
+        None => None,
     };
-    let results = decide_all(
+    // Specs whose planning is remembered and whose verdicts are all passes
+    // in the store: answered without lowering their trees.
+    let remembered = match &cache {
+        Some(c) if use_records => {
+            remembered_specs(&store, &project, options.strict, c, &mut warnings)
+        }
+        _ => BTreeMap::new(),
+    };
+    let plan = plan_project_skipping(
+        &project,
+        &mut store,
+        &Options {
+            strict: options.strict,
+        },
+        &|i| remembered.contains_key(&i),
+    );
+    // An ill-formed plan is bad input: write nothing to the cache.
+    let ill_formed = plan.obligations.iter().any(|o| o.planning_error.is_some());
+    let cache = cache.filter(|_| !ill_formed);
+    let keys: Vec<Option<Key>> = plan
+        .obligations
+        .iter()
+        .map(|ob| obligation_key(&store, ob))
+        .collect();
+    let records = plan_records(&store, &project, &plan, &keys, options.strict);
+    let planned = decide_all(
         &mut store,
         &plan.obligations,
+        &keys,
         options,
         cache.as_ref(),
         &mut warnings,
+        records,
     );
+    // Put the remembered specs' results back where their obligations would
+    // have been planned.
+    let mut results = Vec::with_capacity(planned.len());
+    let mut obligations = Vec::with_capacity(planned.len());
+    let mut planned = plan.obligations.into_iter().zip(planned).peekable();
+    let mut interfaces_of: Vec<Option<Vec<String>>> = Vec::new();
+    let mut at = 0;
+    for (position, index) in &plan.skipped {
+        while at < *position {
+            let (ob, r) = planned.next().expect("positions are within the plan");
+            obligations.push(ob);
+            results.push(r);
+            interfaces_of.push(None);
+            at += 1;
+        }
+        for (lite, outcome) in &remembered[index] {
+            let ob = memo::stand_in(&store, lite, &project, *index);
+            let mut r = explain(&store, &ob, outcome, 0.0);
+            r.source = Source::Cache;
+            r.key = Some(Key(lite.key).to_hex());
+            obligations.push(ob);
+            results.push(r);
+            interfaces_of.push(Some(lite.interfaces.clone()));
+        }
+    }
+    for (ob, r) in planned {
+        obligations.push(ob);
+        results.push(r);
+        interfaces_of.push(None);
+    }
+    credit_remembered(&mut results, &interfaces_of);
+    if !remembered.is_empty() && cache.as_ref().is_some_and(|c| c.damaged()) {
+        // The remembered specs' verdicts were in the damaged file: plan and
+        // decide them too, so the rebuilt cache has everything.
+        return check_with(manifest, options, false);
+    }
     Ok(CheckRun {
         store,
         results,
-        obligations: plan.obligations,
+        obligations,
         warnings,
     })
+}
+
+/// The remembered specs (by manifest index) whose every obligation has a
+/// passing verdict in the store, with those outcomes.
+fn remembered_specs(
+    store: &Store,
+    project: &Project,
+    strict: bool,
+    cache: &Cache,
+    warnings: &mut Vec<String>,
+) -> BTreeMap<usize, Vec<(memo::LiteObligation, Outcome)>> {
+    let n = project.manifest.specs.len();
+    let keys: Vec<[u8; 32]> = (0..n)
+        .map(|i| memo::record_key(store, project, i, strict))
+        .collect();
+    let records = cache.get_raw(Table::Plans, &keys, warnings);
+    let mut found: Vec<(usize, memo::PlanRecord)> = Vec::new();
+    for (i, r) in records.into_iter().enumerate() {
+        let Some(r) = r.and_then(|b| postcard::from_bytes::<memo::PlanRecord>(&b).ok()) else {
+            continue;
+        };
+        if memo::fingerprint(store, project, &r.reads) == r.fingerprint {
+            found.push((i, r));
+        }
+    }
+    let verdict_keys: Vec<Key> = found
+        .iter()
+        .flat_map(|(_, r)| r.obligations.iter().map(|o| Key(o.key)))
+        .collect();
+    let mut verdicts = cache.get_many(&verdict_keys, warnings).into_iter();
+    let mut out = BTreeMap::new();
+    for (i, r) in found {
+        let mut answered = Vec::new();
+        let mut all = true;
+        for lite in r.obligations {
+            let outcome = verdicts.next().flatten().and_then(|v| v.to_outcome(store));
+            match outcome {
+                Some(Outcome::Holds) => answered.push((lite, Outcome::Holds)),
+                Some(Outcome::Vacuous) if lite.has_runs => answered.push((lite, Outcome::Vacuous)),
+                _ => all = false,
+            }
+        }
+        if all && !answered.is_empty() {
+            out.insert(i, answered);
+        }
+    }
+    out
+}
+
+/// Plan records of the specs planned in this run (all of whose obligations
+/// are well-formed questions).
+fn plan_records(
+    store: &Store,
+    project: &Project,
+    plan: &Plan,
+    keys: &[Option<Key>],
+    strict: bool,
+) -> Vec<Batch> {
+    let mut by_spec: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+    for (i, s) in plan.spec_of.iter().enumerate() {
+        if let Some(s) = s {
+            by_spec.entry(*s).or_default().push(i);
+        }
+    }
+    let mut entries = Vec::new();
+    for (spec, members) in by_spec {
+        let Some(tree) = plan.obligations[members[0]].tree.as_ref() else {
+            continue;
+        };
+        let Some(planned) = members
+            .iter()
+            .map(|&i| {
+                let ob = &plan.obligations[i];
+                keys[i].map(|k| (ob, k.0, interfaces_used(ob)))
+            })
+            .collect::<Option<Vec<_>>>()
+        else {
+            continue;
+        };
+        let record = memo::record(store, project, &tree.reads, &planned);
+        entries.push((
+            memo::record_key(store, project, spec, strict),
+            postcard::to_stdvec(&record).expect("plain data encodes"),
+        ));
+    }
+    vec![(Table::Plans, entries)]
+}
+
+/// Remembered specs relying on an interface re-proved in this run are
+/// carried by it, as planned ones are (`credit_refinements`).
+fn credit_remembered(results: &mut [ObligationResult], interfaces_of: &[Option<Vec<String>>]) {
+    let status: BTreeMap<String, (Status, Source)> = results
+        .iter()
+        .map(|r| (r.id.clone(), (r.status, r.source.clone())))
+        .collect();
+    for (r, used) in results.iter_mut().zip(interfaces_of) {
+        let Some(used) = used else { continue };
+        let mut carried_by = Vec::new();
+        for id in used {
+            match status.get(id) {
+                Some((Status::Holds, Source::Decided)) => carried_by.push(id.clone()),
+                Some((Status::Holds, _)) => {}
+                Some((st, _)) => r.notes.push(format!(
+                    "relies on {id}, which is {}: this result holds only relative to that contract",
+                    st.name()
+                )),
+                None => {}
+            }
+        }
+        if !carried_by.is_empty() {
+            r.source = Source::Refinement(carried_by.join(", "));
+        }
+    }
 }
 
 /// Answer each obligation from the cache where it can, carry specs across
@@ -141,18 +319,16 @@ pub fn check_project(manifest: &Path, options: &CheckOptions) -> Result<CheckRun
 fn decide_all(
     store: &mut Store,
     obligations: &[Obligation],
+    keys: &[Option<Key>],
     options: &CheckOptions,
     cache: Option<&Cache>,
     warnings: &mut Vec<String>,
+    records: Vec<Batch>,
 ) -> Vec<ObligationResult> {
     let n = obligations.len();
-    let keys: Vec<Option<Key>> = obligations
-        .iter()
-        .map(|ob| obligation_key(store, ob))
-        .collect();
     let mut known: Vec<Option<Outcome>> = vec![None; n];
     if let Some(cache) = cache {
-        lookup_verdicts(store, obligations, &keys, cache, &mut known, warnings);
+        lookup_verdicts(store, obligations, keys, cache, &mut known, warnings);
     }
     // Specs whose question changed: try to carry their old proof.
     let mut carried: Vec<Option<(String, f64)>> = vec![None; n];
@@ -260,11 +436,30 @@ fn decide_all(
     if let Some(cache) = cache
         && !bad_input
     {
+        // Only a run with something to write opens the file for writing (a
+        // writable open syncs): a run answered from the cache stays read-only.
+        let has_records = records.iter().any(|(_, entries)| !entries.is_empty());
+        if !fresh.is_empty() || has_records || cache.damaged() {
+            cache.prepare_write(warnings);
+        }
+        if cache.damaged() {
+            // The file lost what it held: put back every verdict of this run,
+            // those it was able to serve included.
+            for (i, outcome) in known.iter().enumerate() {
+                if let (Some(o), Some(k)) = (outcome, keys[i])
+                    && carried[i].is_none()
+                    && let Some(v) = Stored::from_outcome(store, o)
+                {
+                    fresh.push((k, v));
+                }
+            }
+        }
         let mut batches = vec![(
             Table::Verdicts,
             fresh.iter().map(|(k, v)| (k.0, v.encode())).collect(),
         )];
         batches.extend(proof_records(store, obligations, &results));
+        batches.extend(records);
         cache.put_raw(&batches, warnings);
     }
     results

@@ -50,7 +50,7 @@ use crate::behavior::{self, Behavior};
 use crate::ltl::{F, Store};
 use crate::source::{InputError, InputErrors, SourcePos};
 use crate::tree::{Forest, Kind, LeafRole, NodeId, Tree, escape_segment};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// How deep trees may nest once SubTrees are inlined.
 pub const MAX_DEPTH: usize = 1000;
@@ -138,6 +138,19 @@ pub struct DefaultedLeaf {
     pub propositions: Vec<String>,
 }
 
+/// Everything a lowering looked up in the project, found or not: what its
+/// result depends on besides the tree's own document (see `check::memo`).
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Reads {
+    /// Contract keys consulted.
+    pub contracts: BTreeSet<String>,
+    /// Tree IDs looked up (the lowered tree and every SubTree inlined or
+    /// probed).
+    pub trees: BTreeSet<String>,
+    /// Node IDs whose `<TreeNodesModel>` entry was consulted.
+    pub models: BTreeSet<String>,
+}
+
 /// A lowered tree.
 #[derive(Clone, Debug)]
 pub struct Lowered {
@@ -152,6 +165,8 @@ pub struct Lowered {
     /// Every over-approximation used, in the order the nodes were lowered.
     pub abstractions: Vec<Abstraction>,
     by_path: BTreeMap<String, usize>,
+    /// What the lowering read from the project.
+    pub reads: Reads,
 }
 
 impl Lowered {
@@ -214,7 +229,9 @@ pub fn lower(
         abstractions: Vec::new(),
         strict_errors: InputErrors::default(),
         stack: vec![tree_id.to_string()],
+        reads: Reads::default(),
     };
+    l.reads.trees.insert(tree_id.to_string());
     let root = tree.root();
     let path = tree.node(root).path.clone();
     l.node(tree, root, path, 1)?;
@@ -235,6 +252,7 @@ pub fn lower(
         defaulted: l.defaulted,
         abstractions: l.abstractions,
         by_path,
+        reads: l.reads,
     })
 }
 
@@ -250,9 +268,22 @@ struct Lowerer<'a> {
     strict_errors: InputErrors,
     /// The trees being inlined, outermost first.
     stack: Vec<String>,
+    reads: Reads,
 }
 
 impl Lowerer<'_> {
+    /// A contract lookup, recorded.
+    fn contract(&mut self, key: &str) -> Option<Behavior> {
+        self.reads.contracts.insert(key.to_string());
+        self.contracts.get(key).copied()
+    }
+
+    /// Whether a tree with this ID exists, recorded.
+    fn has_tree(&mut self, id: &str) -> bool {
+        self.reads.trees.insert(id.to_string());
+        self.forest.tree(id).is_some()
+    }
+
     fn record(&mut self, tree: &Tree, node: NodeId, path: String, origin: Origin, part: PartId) {
         debug_assert_eq!(part, self.nodes.len(), "one part per node, in order");
         let n = tree.node(node);
@@ -307,7 +338,7 @@ impl Lowerer<'_> {
         let (mut part, mut skips) = match &n.kind {
             Kind::SubTree { id } => self.subtree(tree, node, path.clone(), id, depth)?,
             Kind::Leaf { id, role } => {
-                if self.forest.tree(id).is_some() {
+                if self.has_tree(id) {
                     self.subtree(tree, node, path.clone(), id, depth)?
                 } else {
                     (self.leaf_node(tree, node, path.clone(), id, *role), false)
@@ -392,7 +423,7 @@ impl Lowerer<'_> {
     /// the unconstrained default (children not lowered: they are never
     /// consulted).
     fn unknown(&mut self, tree: &Tree, node: NodeId, path: String, id: &str) -> (PartId, bool) {
-        if let Some(&b) = self.contracts.get(id) {
+        if let Some(b) = self.contract(id) {
             let origin = Origin::Contract {
                 key: id.to_string(),
             };
@@ -921,7 +952,7 @@ impl Lowerer<'_> {
             }
             _ => {}
         }
-        if let Some(&b) = self.contracts.get(id) {
+        if let Some(b) = self.contract(id) {
             let origin = Origin::Contract {
                 key: id.to_string(),
             };
@@ -936,11 +967,12 @@ impl Lowerer<'_> {
         }
         let condition = role == LeafRole::Condition
             || SYNCHRONOUS.contains(&id)
-            || (role == LeafRole::Unknown
-                && self
-                    .forest
+            || (role == LeafRole::Unknown && {
+                self.reads.models.insert(id.to_string());
+                self.forest
                     .model(id)
-                    .is_some_and(|m| m.category == crate::tree::Category::Condition));
+                    .is_some_and(|m| m.category == crate::tree::Category::Condition)
+            });
         let s_name = format!("{path}@s");
         let s = self.store.ap(&s_name);
         let (b, propositions) = if condition {
@@ -973,13 +1005,14 @@ impl Lowerer<'_> {
         target: &str,
         depth: usize,
     ) -> Result<(PartId, bool), InputErrors> {
-        if let Some(&b) = self.contracts.get(target) {
+        if let Some(b) = self.contract(target) {
             let origin = Origin::Interface {
                 tree: target.to_string(),
             };
             return Ok((self.leaf(tree, node, path, b, origin), false));
         }
         let pos = tree.node(node).pos.clone();
+        self.reads.trees.insert(target.to_string());
         let Some(inner) = self.forest.tree(target) else {
             let known: Vec<&str> = self.forest.tree_ids().collect();
             return Err(InputError::at(

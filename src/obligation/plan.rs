@@ -12,6 +12,13 @@ use std::sync::Arc;
 /// The obligations of a project, in a deterministic order.
 pub struct Plan {
     pub obligations: Vec<Obligation>,
+    /// Specs left out on request (`plan_project_skipping`): (the index in
+    /// `obligations` where theirs would have started, the spec's index in
+    /// the manifest), in manifest order.
+    pub skipped: Vec<(usize, usize)>,
+    /// For each obligation, the manifest index of the spec it belongs to
+    /// (the spec's own and its `pre:` obligations).
+    pub spec_of: Vec<Option<usize>>,
 }
 
 /// `G(s | f | g)` of an optional environment (`true` when there is none).
@@ -237,6 +244,18 @@ fn planning_error(id: String, kind: Kind, pos: Option<SourcePos>, message: Strin
 /// refinements, explicit refinements, specs, and the `F G pre` obligations of
 /// weak interfaces.
 pub fn plan_project(project: &Project, store: &mut Store, options: &Options) -> Plan {
+    plan_project_skipping(project, store, options, &|_| false)
+}
+
+/// [`plan_project`], leaving out the specs (by manifest index) that `skip`
+/// names, with their `pre:` obligations: the caller answers them otherwise.
+pub fn plan_project_skipping(
+    project: &Project,
+    store: &mut Store,
+    options: &Options,
+    skip: &dyn Fn(usize) -> bool,
+) -> Plan {
+    let mut skipped = Vec::new();
     let m = &project.manifest;
     let behaviors: BTreeMap<String, Behavior> = m.contracts.behaviors();
     let mut obligations = Vec::new();
@@ -328,7 +347,12 @@ pub fn plan_project(project: &Project, store: &mut Store, options: &Options) -> 
             )),
         }
     }
-    for spec in &m.specs {
+    let mut spec_of: Vec<Option<usize>> = vec![None; obligations.len()];
+    for (index, spec) in m.specs.iter().enumerate() {
+        if skip(index) {
+            skipped.push((obligations.len(), index));
+            continue;
+        }
         let id = format!("spec:{}", spec.name);
         let env_name = spec.environment.as_ref().map(|e| e.value.as_str());
         let env = env_name
@@ -380,8 +404,13 @@ pub fn plan_project(project: &Project, store: &mut Store, options: &Options) -> 
                 e.to_string(),
             )),
         }
+        spec_of.resize(obligations.len(), Some(index));
     }
-    Plan { obligations }
+    Plan {
+        obligations,
+        skipped,
+        spec_of,
+    }
 }
 
 /// The one obligation of `btltl verify`.
@@ -398,5 +427,7 @@ pub fn plan_verify(store: &mut Store, lowered: Lowered, phi: F, env: Option<Beha
     );
     Plan {
         obligations: vec![ob],
+        skipped: Vec::new(),
+        spec_of: vec![None],
     }
 }

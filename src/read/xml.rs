@@ -145,7 +145,13 @@ pub fn parse_document(text: &str, file: &Arc<str>) -> Result<Document, InputErro
             format!("malformed XML: {message}"),
         )
     })?;
-    Reader { xml: &xml, file }.document()
+    let mut doc = Reader { xml: &xml, file }.document()?;
+    let mut h = blake3::Hasher::new();
+    h.update(file.as_bytes());
+    h.update(b"\0");
+    h.update(text.as_bytes());
+    doc.content = *h.finalize().as_bytes();
+    Ok(doc)
 }
 
 struct Reader<'a, 'input> {
@@ -207,6 +213,7 @@ impl Reader<'_, '_> {
             trees: Vec::new(),
             models: BTreeMap::new(),
             includes: Vec::new(),
+            content: [0; 32],
         };
         // Models first: the trees of this file are classified with them.
         for child in elements(root).filter(|c| tag(*c) == "TreeNodesModel") {

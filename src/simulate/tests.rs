@@ -292,6 +292,7 @@ fn random_forest(rng: &mut Rng) -> Forest {
         trees: vec![b.finish()],
         models: BTreeMap::new(),
         includes: vec![],
+        content: [0; 32],
     };
     Forest::new(vec![doc]).unwrap()
 }

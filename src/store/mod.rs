@@ -33,6 +33,9 @@ pub enum Table {
     Proofs,
     /// Behavior hash → the behavior's formulas as text.
     Behaviors,
+    /// A spec (without its tree) → what its planning read and produced
+    /// (see `check::memo`).
+    Plans,
 }
 
 impl Table {
@@ -41,6 +44,7 @@ impl Table {
             Table::Verdicts => "verdicts",
             Table::Proofs => "proofs",
             Table::Behaviors => "behaviors",
+            Table::Plans => "plans",
         }
     }
 
@@ -61,6 +65,9 @@ pub struct Cache {
     /// The handle reads go through, opened by the first read and kept for
     /// the others of the run (each open costs reading the file's header).
     reader: std::sync::Mutex<Option<Reader>>,
+    /// Set when a read failed or the file was replaced in this run: then what
+    /// the file held is gone, and the run writes back everything it knows.
+    damaged: std::sync::atomic::AtomicBool,
 }
 
 /// A read-only handle, or a writable one where the file needed repair.
@@ -132,6 +139,7 @@ impl Cache {
             secret,
             dir: dir.to_path_buf(),
             reader: std::sync::Mutex::new(None),
+            damaged: std::sync::atomic::AtomicBool::new(false),
         })
     }
 
@@ -158,6 +166,7 @@ impl Cache {
                     "{}: {e}; the cache was deleted and is rebuilt",
                     path.display()
                 ));
+                self.mark_damaged();
                 std::fs::remove_file(&path).map_err(|e| format!("{}: {e}", path.display()))?;
                 open()
             }
@@ -212,6 +221,31 @@ impl Cache {
         r
     }
 
+    fn mark_damaged(&self) {
+        self.damaged
+            .store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// Whether this run found the file damaged (and so must write back all
+    /// it knows, not only what it decided).
+    pub fn damaged(&self) -> bool {
+        self.damaged.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// Open the file for writing now (keeping the handle for the write), so
+    /// that a file that cannot take writes is found, and replaced, before the
+    /// run decides what to write.
+    pub fn prepare_write(&self, warnings: &mut Vec<String>) {
+        let mut reader = self.reader.lock().unwrap_or_else(|e| e.into_inner());
+        if !matches!(*reader, Some(Reader::Writable(_))) {
+            *reader = None;
+            match self.open_writable(warnings) {
+                Ok(db) => *reader = Some(Reader::Writable(db)),
+                Err(_) => self.mark_damaged(),
+            }
+        }
+    }
+
     /// Let go of the read handle (before a long decision phase, so the file
     /// is held open only while it is used).
     pub fn release(&self) {
@@ -236,6 +270,7 @@ impl Cache {
             Ok(Read::Empty) => return keys.iter().map(|_| None).collect(),
             Err(e) => {
                 warnings.push(format!("{}: {e}; deciding afresh", self.dir.display()));
+                self.mark_damaged();
                 return keys.iter().map(|_| None).collect();
             }
         };

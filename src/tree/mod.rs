@@ -357,6 +357,9 @@ pub struct Document {
     pub models: BTreeMap<String, NodeModel>,
     /// `<include>`s as written; `read::include` follows them.
     pub includes: Vec<Include>,
+    /// blake3 of the file's name and text: everything a lowering can read
+    /// from this document (nodes, attributes, positions, models).
+    pub content: [u8; 32],
 }
 
 impl Document {
@@ -517,6 +520,7 @@ mod tests {
                 trees: vec![b.finish()],
                 models: BTreeMap::new(),
                 includes: vec![],
+                content: [0; 32],
             }
         };
         let err = Forest::new(vec![mk("a.xml"), mk("b.xml")]).unwrap_err();

@@ -1,0 +1,191 @@
+//! Planning memoised per spec: a spec whose inputs did not change is not
+//! lowered again.
+//!
+//! Lowering a spec's tree is a pure function of a few things: the spec
+//! (name, tree, formula, environment), the documents of the trees it reached,
+//! the contracts and `<TreeNodesModel>` entries it looked up (found or not),
+//! and the tool. `lower::Reads` records every lookup; a *plan record* keeps,
+//! under a key naming the spec, the fingerprint of those inputs and what the
+//! planning produced that a report needs (ids, cache keys, messages, notes).
+//! When the fingerprint of the recorded reads is unchanged and every
+//! obligation's verdict is in the store as a pass (`holds` or `vacuous`: no
+//! counterexample to explain on a tree), the spec is answered from the record
+//! and its tree is not lowered. Anything else plans the spec as usual.
+
+use crate::behavior::Behavior;
+use crate::lower::Reads;
+use crate::ltl::Store;
+use crate::obligation::{Check, Expect, Kind, Obligation, Severity};
+use crate::read::manifest::{Project, RefinementKind};
+use serde::{Deserialize, Serialize};
+
+/// What the report needs of one planned obligation.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Eq)]
+pub struct LiteObligation {
+    pub id: String,
+    /// `spec` (`pre:` obligations are specs too).
+    pub kind: String,
+    pub key: [u8; 32],
+    /// The checks' descriptions, in order.
+    pub whats: Vec<String>,
+    pub notes: Vec<String>,
+    /// The `interface:` obligations its proof relies on.
+    pub interfaces: Vec<String>,
+    pub has_runs: bool,
+}
+
+/// A spec's planning, as remembered.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Eq)]
+pub struct PlanRecord {
+    pub fingerprint: [u8; 32],
+    pub reads: Reads,
+    pub obligations: Vec<LiteObligation>,
+}
+
+fn behavior_bytes(h: &mut blake3::Hasher, store: &Store, b: &Behavior) {
+    for f in [b.success, b.failure, b.guarantee] {
+        h.update(&store.hash(f).0);
+    }
+}
+
+fn text(h: &mut blake3::Hasher, s: &str) {
+    h.update(&(s.len() as u64).to_le_bytes());
+    h.update(s.as_bytes());
+}
+
+/// The key of spec number `index`'s plan record.
+pub fn record_key(store: &Store, project: &Project, index: usize, strict: bool) -> [u8; 32] {
+    let m = &project.manifest;
+    let spec = &m.specs[index];
+    let mut h = blake3::Hasher::new();
+    h.update(b"btltl plan record\0");
+    h.update(&crate::store::SEMANTICS_VERSION.to_le_bytes());
+    text(&mut h, env!("CARGO_PKG_VERSION"));
+    h.update(&[strict as u8]);
+    text(&mut h, &spec.name);
+    text(&mut h, &spec.tree.value);
+    h.update(&store.hash(spec.formula.formula).0);
+    match &spec.environment {
+        Some(e) => {
+            text(&mut h, &e.value);
+            match m.contracts.environments.get(&e.value) {
+                Some(env) => behavior_bytes(&mut h, store, &env.behavior),
+                None => {
+                    h.update(b"no such environment");
+                }
+            }
+        }
+        None => {
+            h.update(b"no environment");
+        }
+    }
+    *h.finalize().as_bytes()
+}
+
+/// The fingerprint of what `reads` looked up, in the project as it is now.
+pub fn fingerprint(store: &Store, project: &Project, reads: &Reads) -> [u8; 32] {
+    let m = &project.manifest;
+    let forest = &project.forest;
+    let mut h = blake3::Hasher::new();
+    h.update(b"btltl plan reads\0");
+    let tree_doc = |h: &mut blake3::Hasher, id: &str| match forest.document_of(id) {
+        Some(d) => {
+            h.update(b"T");
+            h.update(&d.content);
+        }
+        None => {
+            h.update(b"-");
+        }
+    };
+    h.update(&(reads.contracts.len() as u64).to_le_bytes());
+    for key in &reads.contracts {
+        text(&mut h, key);
+        match m.contracts.contracts.get(key) {
+            Some(c) => {
+                h.update(b"C");
+                behavior_bytes(&mut h, store, &c.behavior);
+                // An interface's kind decides its notes and `pre:` obligations.
+                h.update(&[match c.refinement.as_ref().map(|k| k.value) {
+                    None => 0,
+                    Some(RefinementKind::Strong) => 1,
+                    Some(RefinementKind::Weak) => 2,
+                }]);
+                text(
+                    &mut h,
+                    c.environment.as_ref().map_or("", |e| e.value.as_str()),
+                );
+            }
+            None => {
+                h.update(b"-");
+            }
+        }
+        // Whether the key also names a tree makes it an interface.
+        tree_doc(&mut h, key);
+    }
+    h.update(&(reads.trees.len() as u64).to_le_bytes());
+    for id in &reads.trees {
+        text(&mut h, id);
+        tree_doc(&mut h, id);
+    }
+    h.update(&(reads.models.len() as u64).to_le_bytes());
+    for id in &reads.models {
+        text(&mut h, id);
+        match forest.model(id) {
+            Some(model) => text(&mut h, &format!("{:?}", model.category)),
+            None => {
+                h.update(b"-");
+            }
+        }
+    }
+    *h.finalize().as_bytes()
+}
+
+/// The record of a planned spec: its obligations (the spec and its `pre:`
+/// obligations) with their keys.
+pub fn record(
+    store: &Store,
+    project: &Project,
+    reads: &Reads,
+    planned: &[(&Obligation, [u8; 32], Vec<String>)],
+) -> PlanRecord {
+    PlanRecord {
+        fingerprint: fingerprint(store, project, reads),
+        reads: reads.clone(),
+        obligations: planned
+            .iter()
+            .map(|(ob, key, interfaces)| LiteObligation {
+                id: ob.id.clone(),
+                kind: ob.kind.name().to_string(),
+                key: *key,
+                whats: ob.checks.iter().map(|c| c.what.clone()).collect(),
+                notes: ob.notes.clone(),
+                interfaces: interfaces.clone(),
+                has_runs: ob.runs.is_some(),
+            })
+            .collect(),
+    }
+}
+
+/// An obligation standing for a remembered one, good for explaining a pass
+/// (its checks' formulas are placeholders and are never decided).
+pub fn stand_in(
+    store: &Store,
+    lite: &LiteObligation,
+    project: &Project,
+    index: usize,
+) -> Obligation {
+    let spec = &project.manifest.specs[index];
+    let mut ob = Obligation::new(lite.id.clone(), Kind::Spec, Some(spec.pos.clone()));
+    ob.checks = lite
+        .whats
+        .iter()
+        .map(|w| Check {
+            what: w.clone(),
+            formula: store.tt(),
+            expect: Expect::Unsat,
+            severity: Severity::Fails,
+        })
+        .collect();
+    ob.notes = lite.notes.clone();
+    ob
+}
