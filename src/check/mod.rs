@@ -166,9 +166,9 @@ fn check_with(
     for (position, index) in &plan.skipped {
         while at < *position {
             let (ob, r) = planned.next().expect("positions are within the plan");
+            interfaces_of.push(spec_interfaces(&ob));
             obligations.push(ob);
             results.push(r);
-            interfaces_of.push(None);
             at += 1;
         }
         for (lite, outcome) in &remembered[index] {
@@ -182,11 +182,11 @@ fn check_with(
         }
     }
     for (ob, r) in planned {
+        interfaces_of.push(spec_interfaces(&ob));
         obligations.push(ob);
         results.push(r);
-        interfaces_of.push(None);
     }
-    credit_remembered(&mut results, &interfaces_of);
+    credit_refinements(&mut results, &interfaces_of);
     if !remembered.is_empty() && cache.as_ref().is_some_and(|c| c.damaged()) {
         // The remembered specs' verdicts were in the damaged file: plan and
         // decide them too, so the rebuilt cache has everything.
@@ -284,33 +284,6 @@ fn plan_records(
         ));
     }
     vec![(Table::Plans, entries)]
-}
-
-/// Remembered specs relying on an interface re-proved in this run are
-/// carried by it, as planned ones are (`credit_refinements`).
-fn credit_remembered(results: &mut [ObligationResult], interfaces_of: &[Option<Vec<String>>]) {
-    let status: BTreeMap<String, (Status, Source)> = results
-        .iter()
-        .map(|r| (r.id.clone(), (r.status, r.source.clone())))
-        .collect();
-    for (r, used) in results.iter_mut().zip(interfaces_of) {
-        let Some(used) = used else { continue };
-        let mut carried_by = Vec::new();
-        for id in used {
-            match status.get(id) {
-                Some((Status::Holds, Source::Decided)) => carried_by.push(id.clone()),
-                Some((Status::Holds, _)) => {}
-                Some((st, _)) => r.notes.push(format!(
-                    "relies on {id}, which is {}: this result holds only relative to that contract",
-                    st.name()
-                )),
-                None => {}
-            }
-        }
-        if !carried_by.is_empty() {
-            r.source = Source::Refinement(carried_by.join(", "));
-        }
-    }
 }
 
 /// Answer each obligation from the cache where it can, carry specs across
@@ -426,11 +399,10 @@ fn decide_all(
             fresh.push((k, v));
         }
     }
-    let mut results: Vec<ObligationResult> = results
+    let results: Vec<ObligationResult> = results
         .into_iter()
         .map(|r| r.expect("every obligation is answered or decided"))
         .collect();
-    credit_refinements(obligations, &mut results);
     // Bad input anywhere: write nothing (the input must be fixed first).
     let bad_input = results.iter().any(|r| r.exit == exit::BAD_INPUT);
     if let Some(cache) = cache
@@ -631,23 +603,25 @@ fn interfaces_used(ob: &Obligation) -> Vec<String> {
     ids
 }
 
+/// For a spec, the interfaces its proof relies on.
+fn spec_interfaces(ob: &Obligation) -> Option<Vec<String>> {
+    (ob.kind == Kind::Spec).then(|| interfaces_used(ob))
+}
+
 /// The flexibility theorem in the report. A spec proved against a SubTree's
 /// interface contract does not change when only that SubTree's body does; it
 /// then comes from the cache while `interface:TREE` is decided again. When
 /// that refinement holds, the spec is *carried by refinement*; when it does
 /// not, the spec's proof stands only relative to the contract, and says so.
-fn credit_refinements(obligations: &[Obligation], results: &mut [ObligationResult]) {
+fn credit_refinements(results: &mut [ObligationResult], interfaces_of: &[Option<Vec<String>>]) {
     let status: BTreeMap<String, (Status, Source)> = results
         .iter()
         .map(|r| (r.id.clone(), (r.status, r.source.clone())))
         .collect();
-    for (ob, r) in obligations.iter().zip(results.iter_mut()) {
-        if ob.kind != Kind::Spec {
-            continue;
-        }
-        let used = interfaces_used(ob);
+    for (r, used) in results.iter_mut().zip(interfaces_of) {
+        let Some(used) = used else { continue };
         let mut carried_by = Vec::new();
-        for id in &used {
+        for id in used {
             match status.get(id) {
                 Some((Status::Holds, Source::Decided)) => carried_by.push(id.clone()),
                 Some((Status::Holds, _)) => {}
