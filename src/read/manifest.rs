@@ -310,13 +310,32 @@ impl Manifest {
             .into_iter()
             .filter(|p| own.is_none() || std::fs::canonicalize(p).ok() != own)
             .collect();
-        for path in manifest.contract_files.clone() {
-            match ContractSet::read_file_raw(&path, store) {
-                Ok((set, mut errs)) => {
+        // Contract files are read and their TOML parsed in parallel; their
+        // formulas then go into the one store in file order.
+        use rayon::prelude::*;
+        let texts: Vec<(Arc<str>, Result<String, InputErrors>)> = manifest
+            .contract_files
+            .par_iter()
+            .map(|path| {
+                let file = file_name(path);
+                let text = read_text(path, &file);
+                (file, text)
+            })
+            .collect();
+        let parsed: Vec<_> = texts
+            .par_iter()
+            .map(|(_, text)| text.as_ref().ok().map(|t| DeTable::parse(t)))
+            .collect();
+        for ((file, text), doc) in texts.iter().zip(parsed) {
+            match (text, doc) {
+                (Ok(text), Some(doc)) => {
+                    let (set, mut errs) = ContractSet::from_parsed(file, text, doc, store);
                     errors.0.append(&mut errs.0);
                     merge(&mut manifest.contracts, set, &mut errors);
                 }
-                Err(e) => errors.0.extend(e.0),
+                (Err(e), _) => errors.0.extend(e.0.iter().cloned()),
+                // A file that was read is always parsed (the map above).
+                (Ok(_), None) => {}
             }
         }
         check_environment_refs(
@@ -414,20 +433,21 @@ impl Manifest {
 impl ContractSet {
     /// Like [`ContractSet::read_file`] but hands back the errors beside the
     /// partial set (so that the manifest reports every file's errors at once).
-    fn read_file_raw(
-        path: &Path,
+    /// A contracts file whose TOML is already parsed (`doc`).
+    fn from_parsed<'t>(
+        file: &Arc<str>,
+        text: &'t str,
+        doc: Result<toml::Spanned<DeTable<'t>>, toml::de::Error>,
         store: &mut Store,
-    ) -> Result<(ContractSet, InputErrors), InputErrors> {
-        let file = file_name(path);
-        let text = read_text(path, &file)?;
+    ) -> (ContractSet, InputErrors) {
         let mut set = ContractSet::default();
         let mut errors = InputErrors::default();
-        let mut r = FileReader::new(&file, &text, &mut errors);
-        if let Some(doc) = r.parse() {
+        let mut r = FileReader::new(file, text, &mut errors);
+        if let Some(doc) = r.parsed(doc) {
             r.check_keys(&doc, &["contracts", "environments"], "a contracts file");
             r.contract_tables(&doc, store, &mut set);
         }
-        Ok((set, errors))
+        (set, errors)
     }
 }
 
@@ -545,7 +565,15 @@ impl<'a> FileReader<'a> {
     }
 
     fn parse(&mut self) -> Option<DeTable<'a>> {
-        match DeTable::parse(self.text) {
+        self.parsed(DeTable::parse(self.text))
+    }
+
+    /// The table of a parse of this file's text, or its error reported.
+    fn parsed(
+        &mut self,
+        result: Result<toml::Spanned<DeTable<'a>>, toml::de::Error>,
+    ) -> Option<DeTable<'a>> {
+        match result {
             Ok(doc) => Some(doc.into_inner()),
             Err(e) => {
                 let span = e.span().unwrap_or(0..0);
