@@ -3,6 +3,9 @@
 //! user's secret, forged, the file replaced by garbage — every verdict stays
 //! what a `--no-cache` run says, and the tampering is reported.
 
+mod common;
+use common::copy_dir;
+
 use btltl::store::{DB_FILE, Stored};
 use redb::{ReadableTable, TableDefinition};
 use serde_json::Value;
@@ -102,19 +105,6 @@ fn entries(db: &redb::Database) -> Vec<(Vec<u8>, Vec<u8>)> {
             (k.value().to_vec(), v.value().to_vec())
         })
         .collect()
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let target = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &target);
-        } else {
-            std::fs::copy(e.path(), target).unwrap();
-        }
-    }
 }
 
 fn statuses(json: &Value) -> BTreeMap<String, String> {

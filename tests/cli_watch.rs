@@ -2,6 +2,9 @@
 //! then only what an edit changes; bad input is reported and watching goes on;
 //! Ctrl-C ends it with exit 0.
 
+mod common;
+use common::copy_dir;
+
 use serde_json::Value;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -11,19 +14,6 @@ use std::time::Duration;
 
 /// Generous: the machine may be busy; nothing here measures time.
 const WAIT: Duration = Duration::from_secs(120);
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let target = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &target);
-        } else {
-            std::fs::copy(e.path(), target).unwrap();
-        }
-    }
-}
 
 fn rover_copy(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("btltl-watch-{}-{name}", std::process::id()));

@@ -3,6 +3,9 @@
 //! incremental run — carried, cached or decided — equals a `--no-cache` run's,
 //! and strongly refining edits really are carried.
 
+mod common;
+use common::copy_dir;
+
 use btltl::ltl::Store;
 use btltl::ltl::random::{FormulaGen, OpSet, Rng};
 use serde_json::Value;
@@ -263,17 +266,4 @@ fn a_strongly_refining_leaf_edit_carries_the_spec() {
         "{spec}"
     );
     assert_eq!(statuses(&j).len(), statuses(&repo.check(false)).len());
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let target = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &target);
-        } else {
-            std::fs::copy(e.path(), target).unwrap();
-        }
-    }
 }

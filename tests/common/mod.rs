@@ -159,3 +159,17 @@ pub fn show_lasso(s: &Store, w: &Lasso) -> String {
     let cycle: Vec<String> = w.cycle.iter().map(letter).collect();
     format!("{} ({})^w", prefix.join(" "), cycle.join(" "))
 }
+
+/// Copy a folder recursively (a fixture into a private scratch project).
+pub fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &target);
+        } else {
+            std::fs::copy(e.path(), target).unwrap();
+        }
+    }
+}
