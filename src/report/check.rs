@@ -5,6 +5,7 @@ use super::lasso_json;
 use crate::ltl::Store;
 use crate::obligation::{ObligationResult, Source, Status};
 use crate::simulate::Status as Tick;
+use serde::Serialize;
 use serde_json::{Value, json};
 
 /// The exit code of a whole run: bad input first, then missing verdicts, then
@@ -22,32 +23,81 @@ pub fn exit_code(results: &[ObligationResult]) -> i32 {
     }
 }
 
-pub fn json(store: &Store, results: &[ObligationResult]) -> Value {
-    let obligations: Vec<Value> = results
+/// One obligation as INTERFACE.md's JSON has it. Serialized straight from
+/// the results (fields in output order): a large run's report is written
+/// without building a `Value` tree first.
+#[derive(Serialize)]
+struct Entry<'a> {
+    id: &'a str,
+    kind: &'static str,
+    status: &'static str,
+    cached: bool,
+    source: &'static str,
+    millis: f64,
+    message: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    location: Option<Location<'a>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    key: Option<&'a str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    carried_by: Option<&'a str>,
+    #[serde(skip_serializing_if = "<[String]>::is_empty")]
+    notes: &'a [String],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    counterexample: Option<Value>,
+}
+
+#[derive(Serialize)]
+struct Location<'a> {
+    file: &'a str,
+    line: usize,
+    column: usize,
+}
+
+#[derive(Serialize)]
+struct Summary {
+    total: usize,
+    holds: usize,
+    fails: usize,
+    vacuous: usize,
+    error: usize,
+    timeout: usize,
+    cached: usize,
+    decided: usize,
+    carried: usize,
+}
+
+/// The whole report: `{"obligations": [...], "summary": {...}}`.
+#[derive(Serialize)]
+pub struct Report<'a> {
+    obligations: Vec<Entry<'a>>,
+    summary: Summary,
+}
+
+/// The JSON report of `results`, ready to serialize.
+pub fn report<'a>(store: &Store, results: &'a [ObligationResult]) -> Report<'a> {
+    let obligations = results
         .iter()
-        .map(|r| {
-            let mut v = json!({
-                "id": r.id,
-                "kind": r.kind.name(),
-                "status": r.status.name(),
-                "cached": r.source == Source::Cache,
-                "source": r.source.name(),
-                "millis": (r.millis * 1000.0).round() / 1000.0,
-                "message": r.message,
-            });
-            if let Some(pos) = &r.pos {
-                v["location"] = json!({"file": &*pos.file, "line": pos.line, "column": pos.column});
-            }
-            if let Some(key) = &r.key {
-                v["key"] = json!(key);
-            }
-            if let Source::Refinement(by) = &r.source {
-                v["carried_by"] = json!(by);
-            }
-            if !r.notes.is_empty() {
-                v["notes"] = json!(r.notes);
-            }
-            if let Some(c) = &r.counterexample {
+        .map(|r| Entry {
+            id: &r.id,
+            kind: r.kind.name(),
+            status: r.status.name(),
+            cached: r.source == Source::Cache,
+            source: r.source.name(),
+            millis: (r.millis * 1000.0).round() / 1000.0,
+            message: &r.message,
+            location: r.pos.as_ref().map(|pos| Location {
+                file: &pos.file,
+                line: pos.line,
+                column: pos.column,
+            }),
+            key: r.key.as_deref(),
+            carried_by: match &r.source {
+                Source::Refinement(by) => Some(by),
+                _ => None,
+            },
+            notes: &r.notes,
+            counterexample: r.counterexample.as_ref().map(|c| {
                 let mut cx = lasso_json(store, &c.shown, &c.lasso);
                 cx["running"] = json!(c.running);
                 let ticked: Vec<Value> = c
@@ -63,26 +113,41 @@ pub fn json(store: &Store, results: &[ObligationResult]) -> Value {
                     .collect();
                 cx["ticked"] = json!(ticked);
                 cx["logical"] = json!(true);
-                v["counterexample"] = cx;
-            }
-            v
+                cx
+            }),
         })
         .collect();
     let count = |s: Status| results.iter().filter(|r| r.status == s).count();
-    json!({
-        "obligations": obligations,
-        "summary": {
-            "total": results.len(),
-            "holds": count(Status::Holds),
-            "fails": count(Status::Fails),
-            "vacuous": count(Status::Vacuous),
-            "error": count(Status::Error),
-            "timeout": count(Status::Timeout),
-            "cached": results.iter().filter(|r| r.source == Source::Cache).count(),
-            "decided": results.iter().filter(|r| r.source == Source::Decided).count(),
-            "carried": results.iter().filter(|r| matches!(r.source, Source::Refinement(_))).count(),
-        }
-    })
+    Report {
+        obligations,
+        summary: Summary {
+            total: results.len(),
+            holds: count(Status::Holds),
+            fails: count(Status::Fails),
+            vacuous: count(Status::Vacuous),
+            error: count(Status::Error),
+            timeout: count(Status::Timeout),
+            cached: results.iter().filter(|r| r.source == Source::Cache).count(),
+            decided: results
+                .iter()
+                .filter(|r| r.source == Source::Decided)
+                .count(),
+            carried: results
+                .iter()
+                .filter(|r| matches!(r.source, Source::Refinement(_)))
+                .count(),
+        },
+    }
+}
+
+/// The JSON report as text (one line).
+pub fn json_text(store: &Store, results: &[ObligationResult]) -> String {
+    serde_json::to_string(&report(store, results)).expect("a report serializes")
+}
+
+/// The JSON report as a value (for callers that compare or edit it).
+pub fn json(store: &Store, results: &[ObligationResult]) -> Value {
+    serde_json::to_value(report(store, results)).expect("a report serializes")
 }
 
 fn tick_name(t: Option<Tick>) -> &'static str {
