@@ -177,6 +177,17 @@ pub struct Manifest {
     pub refinements: Vec<Refinement>,
 }
 
+/// How far [`Manifest::parse_with`] goes beyond the manifest's own text.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+enum Expand {
+    /// Patterns are checked, not expanded; no file is read.
+    No,
+    /// Patterns are expanded and the contract files read.
+    Patterns,
+    /// Also the tree files, at the same time as the contract files.
+    AndReadTrees,
+}
+
 /// A manifest with its trees read and every reference checked.
 #[derive(Clone, Debug)]
 pub struct Project {
@@ -188,8 +199,17 @@ impl Project {
     /// Read the manifest at `path`, its contract files and its trees, and check
     /// every reference.
     pub fn load(path: &Path, store: &mut Store) -> Result<Project, InputErrors> {
-        let manifest = Manifest::read_file(path, store)?;
-        let forest = manifest.read_trees()?;
+        let file = file_name(path);
+        let text = read_text(path, &file)?;
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let (manifest, forest) =
+            Manifest::parse_with(&text, &file, &dir, store, Expand::AndReadTrees);
+        let manifest = manifest?;
+        let forest = match forest {
+            Some(forest) => forest?,
+            // The tree patterns had errors: those are in `manifest`'s.
+            None => manifest.read_trees()?,
+        };
         manifest.check_references(&forest)?;
         Ok(Project { manifest, forest })
     }
@@ -231,7 +251,7 @@ impl Manifest {
         dir: &Path,
         store: &mut Store,
     ) -> Result<Manifest, InputErrors> {
-        Manifest::parse_with(text, file, dir, store, true)
+        Manifest::parse_with(text, file, dir, store, Expand::Patterns).0
     }
 
     /// Like [`Manifest::parse`] but without touching the file system: the
@@ -242,16 +262,22 @@ impl Manifest {
         file: &Arc<str>,
         store: &mut Store,
     ) -> Result<Manifest, InputErrors> {
-        Manifest::parse_with(text, file, Path::new(""), store, false)
+        Manifest::parse_with(text, file, Path::new(""), store, Expand::No).0
     }
 
+    /// The manifest, and with [`Expand::AndReadTrees`] its forest (`None`
+    /// when the tree patterns themselves had errors, or the manifest could not
+    /// be parsed at all).
     fn parse_with(
         text: &str,
         file: &Arc<str>,
         dir: &Path,
         store: &mut Store,
-        expand: bool,
-    ) -> Result<Manifest, InputErrors> {
+        expand: Expand,
+    ) -> (
+        Result<Manifest, InputErrors>,
+        Option<Result<Forest, InputErrors>>,
+    ) {
         let mut errors = InputErrors::default();
         let mut manifest = Manifest {
             file: Arc::clone(file),
@@ -264,7 +290,7 @@ impl Manifest {
         };
         let mut r = FileReader::new(file, text, &mut errors);
         let Some(doc) = r.parse() else {
-            return Err(errors);
+            return (Err(errors), None);
         };
         r.check_keys(
             &doc,
@@ -278,17 +304,31 @@ impl Manifest {
             "the manifest",
         );
         let (tree_patterns, contract_patterns) = r.project(&doc);
-        r.contract_tables(&doc, store, &mut manifest.contracts);
-        manifest.specs = r.specs(&doc, store);
-        manifest.refinements = r.refinements(&doc);
-        if !expand {
+        // The trees need only their patterns: they are read (on other
+        // threads) while the rest of the manifest and the contract files are
+        // parsed, which needs the one store.
+        let mut tree_errors = InputErrors::default();
+        let tree_files = match expand {
+            Expand::No => Vec::new(),
+            _ => expand_patterns(dir, &tree_patterns, &mut tree_errors),
+        };
+        let read_trees = expand == Expand::AndReadTrees && tree_errors.is_empty();
+        let (forest, ()) = rayon::join(
+            || read_trees.then(|| super::include::read_forest(&tree_files, dir)),
+            || {
+                r.contract_tables(&doc, store, &mut manifest.contracts);
+                manifest.specs = r.specs(&doc, store);
+                manifest.refinements = r.refinements(&doc);
+            },
+        );
+        if expand == Expand::No {
             check_environment_refs(
                 &manifest.contracts,
                 &manifest.specs,
                 &manifest.refinements,
                 &mut errors,
             );
-            return errors.into_result(manifest);
+            return (errors.into_result(manifest), None);
         }
 
         let own = std::fs::canonicalize(
@@ -299,7 +339,8 @@ impl Manifest {
             ),
         )
         .ok();
-        manifest.tree_files = expand_patterns(dir, &tree_patterns, &mut errors);
+        errors.0.append(&mut tree_errors.0);
+        manifest.tree_files = tree_files;
         if manifest.tree_files.is_empty() && !tree_patterns.is_empty() && errors.is_empty() {
             errors.push(InputError::at(
                 tree_patterns[0].pos.clone(),
@@ -344,7 +385,7 @@ impl Manifest {
             &manifest.refinements,
             &mut errors,
         );
-        errors.into_result(manifest)
+        (errors.into_result(manifest), forest)
     }
 
     /// Read every tree file, and every file they include (confined to the
