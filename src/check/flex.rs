@@ -333,7 +333,7 @@ pub fn proof_key(store: &Store, spec: &Obligation, q: &SpecQuestion) -> [u8; 32]
     let mut h = blake3::Hasher::new();
     h.update(b"btltl proof record\0");
     h.update(&crate::store::SEMANTICS_VERSION.to_le_bytes());
-    h.update(env!("CARGO_PKG_VERSION").as_bytes());
+    h.update(crate::store::key::BUILD_ID.as_bytes());
     h.update(b"\0");
     h.update(spec.id.as_bytes());
     h.update(b"\0");

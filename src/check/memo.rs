@@ -60,7 +60,7 @@ pub fn record_key(store: &Store, project: &Project, index: usize, strict: bool) 
     let mut h = blake3::Hasher::new();
     h.update(b"btltl plan record\0");
     h.update(&crate::store::SEMANTICS_VERSION.to_le_bytes());
-    text(&mut h, env!("CARGO_PKG_VERSION"));
+    text(&mut h, crate::store::key::BUILD_ID);
     h.update(&[strict as u8]);
     text(&mut h, &spec.name);
     text(&mut h, &spec.tree.value);

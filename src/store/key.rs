@@ -6,8 +6,9 @@
 //! and formulas are named by their Merkle content hash, which is independent
 //! of the store and the process. So two obligations with equal keys are the
 //! same question wherever they occur, and a key changes exactly when the
-//! question does. The semantics version and the tool version are hashed in
-//! too, so a change of the decision procedure never reuses old answers.
+//! question does. The semantics version and the build ([`BUILD_ID`], a hash
+//! of the tool's sources) are hashed in too, so a change of the decision
+//! procedure never reuses old answers, even between two builds of one version.
 
 use crate::ltl::Store;
 use crate::obligation::{Expect, Obligation, Severity};
@@ -15,6 +16,11 @@ use crate::obligation::{Expect, Obligation, Severity};
 /// Bump when a change could make the same formula get another verdict or
 /// another meaning (the decision procedure, the stored value's layout).
 pub const SEMANTICS_VERSION: u32 = 1;
+
+/// This build of btltl: a blake3 of its sources and locked dependencies (see
+/// `build.rs`). Hashed into every key of what a run derives and keeps, so no
+/// build trusts another's work.
+pub const BUILD_ID: &str = env!("BTLTL_BUILD_ID");
 
 /// A 32-byte blake3 digest naming one question.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -35,7 +41,7 @@ pub fn obligation_key(store: &Store, ob: &Obligation) -> Option<Key> {
     let mut h = blake3::Hasher::new();
     h.update(b"btltl obligation\0");
     h.update(&SEMANTICS_VERSION.to_le_bytes());
-    h.update(env!("CARGO_PKG_VERSION").as_bytes());
+    h.update(BUILD_ID.as_bytes());
     h.update(b"\0");
     h.update(&(ob.checks.len() as u64).to_le_bytes());
     for check in &ob.checks {
