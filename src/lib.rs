@@ -11,6 +11,12 @@
 //! command line over all of it. `synth` generates synthetic repositories for
 //! tests and benchmarks.
 
+/// This build of btltl: a blake3 of its sources and locked dependencies (see
+/// `build.rs`). Hashed into the key of everything a run derives and the cache
+/// keeps (verdicts, plan records, parsed files), so no build trusts another's
+/// work.
+pub const BUILD_ID: &str = env!("BTLTL_BUILD_ID");
+
 pub mod bdd;
 pub mod behavior;
 pub mod check;

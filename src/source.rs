@@ -25,8 +25,11 @@ pub const MAX_FILE_BYTES: u64 = 16 * 1024 * 1024;
 pub fn read_text(path: &Path, file: &Arc<str>) -> Result<String, InputError> {
     let cannot = |e: std::io::Error| InputError::in_file(file, format!("cannot read file: {e}"));
     let handle = std::fs::File::open(path).map_err(cannot)?;
-    // Room for a typical tree file, so that it is read in one call.
-    let mut bytes = Vec::with_capacity(32 << 10);
+    // Room for the file as the file system reports it (and one byte more, to
+    // see the end in the same call), so a project of many small files does
+    // not touch a large fresh buffer for each; the size is only a hint.
+    let hint = handle.metadata().map(|m| m.len()).unwrap_or(0);
+    let mut bytes = Vec::with_capacity(hint.min(MAX_FILE_BYTES) as usize + 1);
     // One byte past the cap tells a file at the cap from a larger one, without
     // trusting the size the file system reports (a device or a growing file).
     handle
@@ -76,7 +79,9 @@ pub fn decode(bytes: Vec<u8>, file: &Arc<str>) -> Result<String, InputError> {
 
 /// A place in an input file: 1-based line and column (the column counts
 /// characters, not bytes).
-#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(
+    Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
 pub struct SourcePos {
     /// The file as it was named to the reader (not canonicalised).
     pub file: Arc<str>,

@@ -21,7 +21,7 @@ use crate::ltl::{F, FALSE, Store, TRUE};
 
 /// `(success, failure, guarantee)`: what a (sub)tree returns and what it
 /// guarantees while RUNNING. The formulas live in a caller-supplied [`Store`].
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub struct Behavior {
     /// Propositional: the tree returns SUCCESS exactly when this holds.
     pub success: F,

@@ -88,7 +88,7 @@ pub fn fingerprint(store: &Store, project: &Project, reads: &Reads) -> [u8; 32] 
     let forest = &project.forest;
     let mut h = blake3::Hasher::new();
     h.update(b"btltl plan reads\0");
-    let tree_doc = |h: &mut blake3::Hasher, id: &str| match forest.document_of(id) {
+    let tree_doc = |h: &mut blake3::Hasher, id: &str| match forest.outline_of(id) {
         Some(d) => {
             h.update(b"T");
             h.update(&d.content);

@@ -15,6 +15,7 @@ use crate::obligation::{
     plan_project_skipping,
 };
 use crate::read::manifest::Project;
+use crate::read::memo::{Memo, Recall};
 use crate::report::{self, exit};
 use crate::source::InputErrors;
 use crate::store::{Batch, Cache, Key, Stored, Table, obligation_key};
@@ -110,7 +111,6 @@ fn check_with(
     use_records: bool,
 ) -> Result<CheckRun, InputErrors> {
     let mut store = Store::new();
-    let project = Project::load(manifest, &mut store)?;
     let mut warnings = Vec::new();
     let cache = match cache_dir(manifest, &options.cache) {
         Some(dir) => match Cache::open(&dir) {
@@ -122,6 +122,26 @@ fn check_with(
         },
         None => None,
     };
+    // Files read before are brought back from the cache, not parsed again.
+    let recall = cache.as_ref().map(|cache| CacheRecall {
+        cache,
+        warnings: Default::default(),
+    });
+    let mut parse_memo = match &recall {
+        Some(r) => Memo::new(r),
+        None => Memo::off(),
+    };
+    let project = Project::load_with(manifest, &mut store, &mut parse_memo)?;
+    if let Some(r) = &recall {
+        warnings.append(&mut r.warnings.lock().unwrap_or_else(|e| e.into_inner()));
+    }
+    if parse_memo.unusable > 0 {
+        warnings.push(format!(
+            "{} remembered parse(s) could not be used: the files were parsed again",
+            parse_memo.unusable
+        ));
+    }
+    let parsed: Batch = (Table::Parsed, std::mem::take(&mut parse_memo.fresh));
     // Specs whose planning is remembered and whose verdicts are all passes
     // in the store: answered without lowering their trees.
     let remembered = match &cache {
@@ -146,7 +166,8 @@ fn check_with(
         .iter()
         .map(|ob| obligation_key(&store, ob))
         .collect();
-    let records = plan_records(&store, &project, &plan, &keys, options.strict);
+    let mut records = plan_records(&store, &project, &plan, &keys, options.strict);
+    records.push(parsed);
     let planned = decide_all(
         &mut store,
         &plan.obligations,
@@ -198,6 +219,25 @@ fn check_with(
         obligations,
         warnings,
     })
+}
+
+/// The cache as the reader's memo of parsed files: read-only (the input is
+/// not known to be good yet), its warnings kept for the run's.
+struct CacheRecall<'c> {
+    cache: &'c Cache,
+    warnings: std::sync::Mutex<Vec<String>>,
+}
+
+impl Recall for CacheRecall<'_> {
+    fn recall(&self, keys: &[[u8; 32]]) -> Vec<Option<Vec<u8>>> {
+        let mut w = Vec::new();
+        let found = self.cache.get_raw_read_only(Table::Parsed, keys, &mut w);
+        self.warnings
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .append(&mut w);
+        found
+    }
 }
 
 /// The remembered specs (by manifest index) whose every obligation has a

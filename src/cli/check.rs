@@ -58,7 +58,7 @@ fn print_results(
     match (global.format, sarif) {
         (Format::Sarif, Some(ctx)) => outln!("{}", report::sarif::sarif(store, results, ctx)),
         (Format::Json | Format::Sarif, _) => {
-            outln!("{}", report::check::json_text(store, results));
+            super::write_json_line(&report::check::report(store, results));
         }
         (Format::Text, _) => out!("{}", report::check::text(store, results, global.quiet)),
     }

@@ -20,6 +20,24 @@ fn write_out(args: std::fmt::Arguments<'_>) {
     }
 }
 
+/// `value` as one line of JSON on standard output, streamed (a large report
+/// is not built as a string first); errors as in [`write_out`].
+fn write_json_line(value: &impl serde::Serialize) {
+    use std::io::Write;
+    let mut out = std::io::BufWriter::with_capacity(64 << 10, std::io::stdout().lock());
+    let written = serde_json::to_writer(&mut out, value)
+        .map_err(std::io::Error::from)
+        .and_then(|()| out.write_all(b"\n"))
+        .and_then(|()| out.flush());
+    if let Err(e) = written {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: writing the output: {e}");
+        std::process::exit(crate::report::exit::NO_VERDICT);
+    }
+}
+
 /// `println!` through [`write_out`].
 macro_rules! outln {
     ($($arg:tt)*) => {

@@ -281,7 +281,7 @@ impl Lowerer<'_> {
     /// Whether a tree with this ID exists, recorded.
     fn has_tree(&mut self, id: &str) -> bool {
         self.reads.trees.insert(id.to_string());
-        self.forest.tree(id).is_some()
+        self.forest.has_tree(id)
     }
 
     fn record(&mut self, tree: &Tree, node: NodeId, path: String, origin: Origin, part: PartId) {

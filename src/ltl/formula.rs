@@ -11,8 +11,11 @@
 use rustc_hash::FxHashMap;
 
 /// The id of a formula inside its [`Store`]. Ids are only meaningful for the store
-/// that made them.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+/// that made them: one serializes as its bare id, which means something only
+/// next to an export of its store ([`super::portable`]).
+#[derive(
+    Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
 pub struct F(pub(crate) u32);
 
 impl F {
@@ -186,6 +189,13 @@ impl Store {
     /// The index of an atomic proposition already known by that name.
     pub fn ap_lookup(&self, name: &str) -> Option<u32> {
         self.ap_index.get(name).copied()
+    }
+
+    /// Intern a node that is already in normal form, as the constructors
+    /// left it (for [`super::portable`], which brings back nodes a store
+    /// built): no normalisation is applied.
+    pub(crate) fn intern_normalised(&mut self, node: Node) -> F {
+        self.intern(node)
     }
 
     fn intern(&mut self, node: Node) -> F {

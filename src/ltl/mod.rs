@@ -7,6 +7,7 @@ pub mod formula;
 pub mod lasso;
 pub mod nnf;
 pub mod parse;
+pub mod portable;
 pub mod print;
 pub mod random;
 pub mod simplify;

@@ -266,7 +266,7 @@ pub fn plan_project_skipping(
     }
     // Interface contracts: the tree must refine the contract it is used as.
     for (key, c) in &m.contracts.contracts {
-        if project.forest.tree(key).is_none() {
+        if !project.forest.has_tree(key) {
             continue;
         }
         let kind = c

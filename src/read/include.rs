@@ -21,9 +21,11 @@
 //! - a cycle of includes (BehaviorTree.CPP would recurse without end);
 //! - a missing or unreadable file, and more than [`MAX_FILES`] files in all.
 
+use super::memo::{self, Memo};
 use crate::source::{InputError, InputErrors};
-use crate::tree::{Document, Forest, Include};
-use std::collections::BTreeSet;
+use crate::tree::{Forest, Include, Part};
+use std::collections::{HashMap, HashSet};
+use std::ffi::OsString;
 use std::path::{Component, Path, PathBuf};
 use std::sync::Arc;
 
@@ -34,12 +36,27 @@ pub const MAX_FILES: usize = 10_000;
 /// Read `files` and every file they include (confined to `root`) into a
 /// [`Forest`].
 pub fn read_forest(files: &[PathBuf], root: &Path) -> Result<Forest, InputErrors> {
-    Forest::new(read_documents(files, root)?)
+    read_forest_with(files, root, &mut Memo::off())
+}
+
+/// [`read_forest`], keeping listed files that `memo` has seen (same name,
+/// same text, this build) as outlines, parsed only if one of their trees is
+/// needed; the outlines of files parsed now go to `memo.fresh`.
+pub fn read_forest_with(
+    files: &[PathBuf],
+    root: &Path,
+    memo: &mut Memo<'_>,
+) -> Result<Forest, InputErrors> {
+    Forest::from_parts(read_parts(files, root, memo)?)
 }
 
 /// Read `files` (in order) and, after each, the files it includes, depth
 /// first; every error of every file is reported.
-pub fn read_documents(files: &[PathBuf], root: &Path) -> Result<Vec<Document>, InputErrors> {
+fn read_parts(
+    files: &[PathBuf],
+    root: &Path,
+    memo: &mut Memo<'_>,
+) -> Result<Vec<Part>, InputErrors> {
     let root_dir = if root.as_os_str().is_empty() {
         Path::new(".")
     } else {
@@ -55,25 +72,99 @@ pub fn read_documents(files: &[PathBuf], root: &Path) -> Result<Vec<Document>, I
     // repository has hundreds); includes are then followed in order.
     use rayon::prelude::*;
     let canonical_of = canonical_paths(files);
-    let prefetched: Vec<(PathBuf, Result<Document, InputError>)> = files
+    let texts: Vec<(PathBuf, Arc<str>, Result<String, InputError>)> = files
         .par_iter()
         .zip(&canonical_of)
         .filter_map(|(f, canonical)| {
             let canonical = canonical.clone()?;
             let file: Arc<str> = Arc::from(f.to_string_lossy().as_ref());
-            let doc = crate::source::read_text(&canonical, &file)
-                .and_then(|text| crate::read::xml::parse_document(&text, &file));
-            Some((canonical, doc))
+            let text = crate::source::read_text(&canonical, &file);
+            Some((canonical, file, text))
         })
         .collect();
-    let listed: BTreeSet<PathBuf> = prefetched.iter().map(|(c, _)| c.clone()).collect();
+    // A file this build has parsed before, with this name and text, comes
+    // back as its outline; the others are parsed now, in parallel.
+    let contents: Vec<Option<[u8; 32]>> = texts
+        .par_iter()
+        .map(|(_, file, text)| {
+            let text = text.as_ref().ok().filter(|_| memo.is_on())?;
+            Some(crate::read::xml::content_hash(file, text))
+        })
+        .collect();
+    let keys: Vec<[u8; 32]> = contents.iter().flatten().map(memo::outline_key).collect();
+    let mut found = memo.recall(&keys).into_iter();
+    let recalled: Vec<Option<Vec<u8>>> = contents
+        .iter()
+        .map(|c| c.and_then(|_| found.next().flatten()))
+        .collect();
+    let read: Vec<(PathBuf, Result<Part, InputError>, Fresh)> = texts
+        .into_par_iter()
+        .zip(recalled)
+        .zip(&contents)
+        .map(|(((canonical, file, text), bytes), content)| {
+            let text = match text {
+                Ok(t) => t,
+                Err(e) => return (canonical, Err(e), Fresh::Nothing),
+            };
+            let outline = bytes
+                .as_ref()
+                .map(|b| memo::recall_outline(b, &file, content));
+            match outline {
+                Some(Some(outline)) => {
+                    let part = Part::Outlined {
+                        outline,
+                        text: Arc::from(text),
+                        parse: |text, file| crate::read::xml::parse_document(text, file).ok(),
+                    };
+                    (canonical, Ok(part), Fresh::Nothing)
+                }
+                unusable => {
+                    let doc = crate::read::xml::parse_document(&text, &file);
+                    let fresh = match (&doc, content) {
+                        (Ok(doc), Some(c)) => Fresh::Entry(
+                            memo::outline_key(c),
+                            memo::remember_outline(&doc.outline()),
+                        ),
+                        _ => Fresh::Nothing,
+                    };
+                    let fresh = match (unusable, fresh) {
+                        (Some(None), Fresh::Entry(k, v)) => Fresh::Replacing(k, v),
+                        (_, f) => f,
+                    };
+                    (canonical, doc.map(Part::Parsed), fresh)
+                }
+            }
+        })
+        .collect();
+    let mut prefetched = Vec::with_capacity(read.len());
+    for (canonical, part, fresh) in read {
+        match fresh {
+            Fresh::Nothing => {}
+            Fresh::Entry(k, v) => memo.fresh.push((k, v)),
+            Fresh::Replacing(k, v) => {
+                memo.unusable += 1;
+                memo.fresh.push((k, v));
+            }
+        }
+        if matches!(part, Ok(Part::Outlined { .. })) {
+            memo.recalled += 1;
+        }
+        prefetched.push((canonical, part));
+    }
+    let listed: HashSet<OsString> = prefetched
+        .iter()
+        .map(|(c, _)| c.as_os_str().to_owned())
+        .collect();
     let mut loader = Loader {
         root,
         listed,
-        seen: BTreeSet::new(),
+        seen: HashSet::new(),
         docs: Vec::new(),
         errors: InputErrors::default(),
-        prefetched: prefetched.into_iter().collect(),
+        prefetched: prefetched
+            .into_iter()
+            .map(|(c, part)| (c.into_os_string(), part))
+            .collect(),
     };
     for (file, canonical) in files.iter().zip(canonical_of) {
         loader.read_listed(file, canonical);
@@ -112,17 +203,27 @@ fn canonical_paths(files: &[PathBuf]) -> Vec<Option<PathBuf>> {
         .collect()
 }
 
+/// What reading one listed file leaves for the memo.
+enum Fresh {
+    Nothing,
+    Entry([u8; 32], Vec<u8>),
+    /// An entry that was there but could not be used, parsed again.
+    Replacing([u8; 32], Vec<u8>),
+}
+
 struct Loader {
     /// Canonical project root.
     root: PathBuf,
-    /// Canonical paths of the listed files.
-    listed: BTreeSet<PathBuf>,
+    /// Canonical paths of the listed files. (Paths as plain strings: a
+    /// canonical path has one spelling, and string hashing is much cheaper
+    /// than `Path`'s component-wise hashing and comparison.)
+    listed: HashSet<OsString>,
     /// Canonical paths of the files read (or being read).
-    seen: BTreeSet<PathBuf>,
-    docs: Vec<Document>,
+    seen: HashSet<OsString>,
+    docs: Vec<Part>,
     errors: InputErrors,
-    /// Listed files already parsed, by canonical path (taken when read).
-    prefetched: std::collections::HashMap<PathBuf, Result<Document, InputError>>,
+    /// Listed files already read, by canonical path (taken when read).
+    prefetched: HashMap<OsString, Result<Part, InputError>>,
 }
 
 /// A file being read: its document's index, its canonical path and folder
@@ -139,7 +240,7 @@ impl Loader {
     /// that a long chain of includes cannot overflow the call stack).
     fn read_listed(&mut self, file: &Path, canonical: Option<PathBuf>) {
         let canonical = canonical.unwrap_or_else(|| file.to_path_buf());
-        if self.seen.contains(&canonical) {
+        if self.seen.contains(canonical.as_os_str()) {
             return;
         }
         let Some(first) = self.read(file, canonical, true) else {
@@ -147,7 +248,7 @@ impl Loader {
         };
         let mut stack = vec![first];
         while let Some(top) = stack.last_mut() {
-            let Some(include) = self.docs[top.doc].includes.get(top.next).cloned() else {
+            let Some(include) = self.docs[top.doc].includes().get(top.next).cloned() else {
                 stack.pop();
                 continue;
             };
@@ -158,7 +259,7 @@ impl Loader {
             if let Some(i) = stack.iter().position(|f| f.canonical == canonical) {
                 let chain: Vec<String> = stack[i..]
                     .iter()
-                    .map(|f| self.docs[f.doc].file.to_string())
+                    .map(|f| self.docs[f.doc].file().to_string())
                     .chain([shown.to_string_lossy().into_owned()])
                     .collect();
                 self.errors.push(InputError::at(
@@ -167,10 +268,10 @@ impl Loader {
                 ));
                 continue;
             }
-            if self.seen.contains(&canonical) {
+            if self.seen.contains(canonical.as_os_str()) {
                 continue;
             }
-            let listed = self.listed.contains(&canonical);
+            let listed = self.listed.contains(canonical.as_os_str());
             if let Some(frame) = self.read(&shown, canonical, listed) {
                 stack.push(frame);
             }
@@ -187,20 +288,21 @@ impl Loader {
             ));
             return None;
         }
-        self.seen.insert(canonical.clone());
+        self.seen.insert(canonical.as_os_str().to_owned());
         // Read through the canonical path (the one checked), named as shown.
         let file: Arc<str> = Arc::from(shown.to_string_lossy().as_ref());
-        let result = match self.prefetched.remove(&canonical) {
+        let result = match self.prefetched.remove(canonical.as_os_str()) {
             // Parsed ahead, under the name it is listed as (an include may
             // reach a listed file first; it is then named as listed).
             Some(r) => r,
             None => crate::source::read_text(&canonical, &file)
-                .and_then(|text| crate::read::xml::parse_document(&text, &file)),
+                .and_then(|text| crate::read::xml::parse_document(&text, &file))
+                .map(Part::Parsed),
         };
         match result {
             Ok(mut doc) => {
                 if !listed {
-                    doc.main_tree = None;
+                    doc.drop_main_tree();
                 }
                 self.docs.push(doc);
                 Some(Frame {

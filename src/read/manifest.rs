@@ -20,10 +20,12 @@
 //! the `contract:KEY` obligation, not checked here.
 
 use super::glob;
+use super::memo::{self, Memo};
 use crate::behavior::Behavior;
 use crate::ltl::{F, FALSE, Store, TRUE, parse};
 use crate::source::{InputError, InputErrors, LineIndex, SourcePos};
 use crate::tree::Forest;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -35,14 +37,14 @@ use toml::de::{DeTable, DeValue};
 pub const MANIFEST_NAME: &str = "btltl.toml";
 
 /// A value from a TOML file with the position of its first character.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Located<T> {
     pub value: T,
     pub pos: SourcePos,
 }
 
 /// A formula read from a TOML string.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Formula {
     pub formula: F,
     /// The formula's text as written (after TOML unescaping).
@@ -52,14 +54,14 @@ pub struct Formula {
 }
 
 /// Strong (`Ag ⊨ Bg` as well) or weak refinement (Definition 5.5).
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum RefinementKind {
     Strong,
     Weak,
 }
 
 /// One `[contracts.KEY]` table.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Contract {
     /// The node ID (XML tag or `ID` attribute) or `<BehaviorTree ID>`.
     pub key: String,
@@ -80,7 +82,7 @@ pub struct Contract {
 }
 
 /// One `[environments.NAME]` table: an ordinary behavior.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Environment {
     pub name: String,
     pub pos: SourcePos,
@@ -120,13 +122,48 @@ pub struct Refinement {
 
 /// The contracts and environments of one TOML file without a `[project]`
 /// (a `contracts` file of the manifest, or `verify --contracts FILE`).
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct ContractSet {
     pub contracts: BTreeMap<String, Contract>,
     pub environments: BTreeMap<String, Environment>,
 }
 
 impl ContractSet {
+    /// Replace every formula id by `f` of it (for [`super::memo`], which
+    /// moves sets between stores); `None` as soon as `f` gives `None`.
+    pub(crate) fn map_formulas(&mut self, f: &mut dyn FnMut(F) -> Option<F>) -> Option<()> {
+        fn behavior(b: &mut Behavior, f: &mut dyn FnMut(F) -> Option<F>) -> Option<()> {
+            b.success = f(b.success)?;
+            b.failure = f(b.failure)?;
+            b.guarantee = f(b.guarantee)?;
+            Some(())
+        }
+        fn formula(x: &mut Option<Formula>, f: &mut dyn FnMut(F) -> Option<F>) -> Option<()> {
+            if let Some(x) = x {
+                x.formula = f(x.formula)?;
+            }
+            Some(())
+        }
+        for c in self.contracts.values_mut() {
+            behavior(&mut c.behavior, f)?;
+            for x in [
+                &mut c.success,
+                &mut c.failure,
+                &mut c.guarantee,
+                &mut c.condition,
+            ] {
+                formula(x, f)?;
+            }
+        }
+        for e in self.environments.values_mut() {
+            behavior(&mut e.behavior, f)?;
+            for x in [&mut e.success, &mut e.failure, &mut e.guarantee] {
+                formula(x, f)?;
+            }
+        }
+        Some(())
+    }
+
     /// The behavior of every contract, by key: what `lower` takes.
     pub fn behaviors(&self) -> BTreeMap<String, Behavior> {
         self.contracts
@@ -199,11 +236,21 @@ impl Project {
     /// Read the manifest at `path`, its contract files and its trees, and check
     /// every reference.
     pub fn load(path: &Path, store: &mut Store) -> Result<Project, InputErrors> {
+        Project::load_with(path, store, &mut Memo::off())
+    }
+
+    /// [`Project::load`], bringing back what `memo` remembers instead of
+    /// parsing it again, and adding what it parses to `memo.fresh`.
+    pub fn load_with(
+        path: &Path,
+        store: &mut Store,
+        memo: &mut Memo<'_>,
+    ) -> Result<Project, InputErrors> {
         let file = file_name(path);
         let text = read_text(path, &file)?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let (manifest, forest) =
-            Manifest::parse_with(&text, &file, &dir, store, Expand::AndReadTrees);
+            Manifest::parse_with(&text, &file, &dir, store, Expand::AndReadTrees, memo);
         let manifest = manifest?;
         let forest = match forest {
             Some(forest) => forest?,
@@ -251,7 +298,7 @@ impl Manifest {
         dir: &Path,
         store: &mut Store,
     ) -> Result<Manifest, InputErrors> {
-        Manifest::parse_with(text, file, dir, store, Expand::Patterns).0
+        Manifest::parse_with(text, file, dir, store, Expand::Patterns, &mut Memo::off()).0
     }
 
     /// Like [`Manifest::parse`] but without touching the file system: the
@@ -262,7 +309,15 @@ impl Manifest {
         file: &Arc<str>,
         store: &mut Store,
     ) -> Result<Manifest, InputErrors> {
-        Manifest::parse_with(text, file, Path::new(""), store, Expand::No).0
+        Manifest::parse_with(
+            text,
+            file,
+            Path::new(""),
+            store,
+            Expand::No,
+            &mut Memo::off(),
+        )
+        .0
     }
 
     /// The manifest, and with [`Expand::AndReadTrees`] its forest (`None`
@@ -274,6 +329,7 @@ impl Manifest {
         dir: &Path,
         store: &mut Store,
         expand: Expand,
+        memo: &mut Memo<'_>,
     ) -> (
         Result<Manifest, InputErrors>,
         Option<Result<Forest, InputErrors>>,
@@ -304,24 +360,10 @@ impl Manifest {
             "the manifest",
         );
         let (tree_patterns, contract_patterns) = r.project(&doc);
-        // The trees need only their patterns: they are read (on other
-        // threads) while the rest of the manifest and the contract files are
-        // parsed, which needs the one store.
-        let mut tree_errors = InputErrors::default();
-        let tree_files = match expand {
-            Expand::No => Vec::new(),
-            _ => expand_patterns(dir, &tree_patterns, &mut tree_errors),
-        };
-        let read_trees = expand == Expand::AndReadTrees && tree_errors.is_empty();
-        let (forest, ()) = rayon::join(
-            || read_trees.then(|| super::include::read_forest(&tree_files, dir)),
-            || {
-                r.contract_tables(&doc, store, &mut manifest.contracts);
-                manifest.specs = r.specs(&doc, store);
-                manifest.refinements = r.refinements(&doc);
-            },
-        );
         if expand == Expand::No {
+            r.contract_tables(&doc, store, &mut manifest.contracts);
+            manifest.specs = r.specs(&doc, store);
+            manifest.refinements = r.refinements(&doc);
             check_environment_refs(
                 &manifest.contracts,
                 &manifest.specs,
@@ -330,7 +372,12 @@ impl Manifest {
             );
             return (errors.into_result(manifest), None);
         }
-
+        // The trees need only their patterns: they are read on one side while
+        // the rest of the manifest and the contract files, which need the one
+        // store, are read on the other.
+        let mut tree_errors = InputErrors::default();
+        let tree_files = expand_patterns(dir, &tree_patterns, &mut tree_errors);
+        let read_trees = expand == Expand::AndReadTrees && tree_errors.is_empty();
         let own = std::fs::canonicalize(
             dir.join(
                 Path::new(file.as_ref())
@@ -339,6 +386,26 @@ impl Manifest {
             ),
         )
         .ok();
+        let mut pattern_errors = InputErrors::default();
+        let contract_files: Vec<PathBuf> =
+            expand_patterns(dir, &contract_patterns, &mut pattern_errors)
+                .into_iter()
+                .filter(|p| own.is_none() || std::fs::canonicalize(p).ok() != own)
+                .collect();
+        let mut tree_memo = memo.sibling();
+        let (forest, files_read) = rayon::join(
+            || {
+                read_trees
+                    .then(|| super::include::read_forest_with(&tree_files, dir, &mut tree_memo))
+            },
+            || {
+                r.contract_tables(&doc, store, &mut manifest.contracts);
+                manifest.specs = r.specs(&doc, store);
+                manifest.refinements = r.refinements(&doc);
+                read_contract_files(&contract_files, store, memo)
+            },
+        );
+        memo.absorb(tree_memo);
         errors.0.append(&mut tree_errors.0);
         manifest.tree_files = tree_files;
         if manifest.tree_files.is_empty() && !tree_patterns.is_empty() && errors.is_empty() {
@@ -347,36 +414,12 @@ impl Manifest {
                 "the `trees` patterns match no file",
             ));
         }
-        manifest.contract_files = expand_patterns(dir, &contract_patterns, &mut errors)
-            .into_iter()
-            .filter(|p| own.is_none() || std::fs::canonicalize(p).ok() != own)
-            .collect();
-        // Contract files are read and their TOML parsed in parallel; their
-        // formulas then go into the one store in file order.
-        use rayon::prelude::*;
-        let texts: Vec<(Arc<str>, Result<String, InputErrors>)> = manifest
-            .contract_files
-            .par_iter()
-            .map(|path| {
-                let file = file_name(path);
-                let text = read_text(path, &file);
-                (file, text)
-            })
-            .collect();
-        let parsed: Vec<_> = texts
-            .par_iter()
-            .map(|(_, text)| text.as_ref().ok().map(|t| DeTable::parse(t)))
-            .collect();
-        for ((file, text), doc) in texts.iter().zip(parsed) {
-            match (text, doc) {
-                (Ok(text), Some(doc)) => {
-                    let (set, mut errs) = ContractSet::from_parsed(file, text, doc, store);
-                    errors.0.append(&mut errs.0);
-                    merge(&mut manifest.contracts, set, &mut errors);
-                }
-                (Err(e), _) => errors.0.extend(e.0.iter().cloned()),
-                // A file that was read is always parsed (the map above).
-                (Ok(_), None) => {}
+        errors.0.append(&mut pattern_errors.0);
+        manifest.contract_files = contract_files;
+        for (set, mut file_errors) in files_read {
+            errors.0.append(&mut file_errors.0);
+            if let Some(set) = set {
+                merge(&mut manifest.contracts, set, &mut errors);
             }
         }
         check_environment_refs(
@@ -409,7 +452,7 @@ impl Manifest {
             }
         };
         for spec in &self.specs {
-            if forest.tree(&spec.tree.value).is_none() {
+            if !forest.has_tree(&spec.tree.value) {
                 errors.push(InputError::at(
                     spec.tree.pos.clone(),
                     format!(
@@ -422,7 +465,7 @@ impl Manifest {
             }
         }
         for r in &self.refinements {
-            if forest.tree(&r.implementation.value).is_none() {
+            if !forest.has_tree(&r.implementation.value) {
                 errors.push(InputError::at(
                     r.implementation.pos.clone(),
                     format!(
@@ -448,7 +491,7 @@ impl Manifest {
             }
         }
         for c in self.contracts.contracts.values() {
-            if forest.tree(&c.key).is_some() {
+            if forest.has_tree(&c.key) {
                 continue;
             }
             let field = c
@@ -490,6 +533,82 @@ impl ContractSet {
         }
         (set, errors)
     }
+}
+
+/// Read contract files: in parallel, then their formulas into the one store
+/// in file order. A file this build parsed before (same name, same text)
+/// comes back from `memo` instead. Per file, in order: its contracts (`None`
+/// when it could not be read) and its errors.
+fn read_contract_files(
+    files: &[PathBuf],
+    store: &mut Store,
+    memo: &mut Memo<'_>,
+) -> Vec<(Option<ContractSet>, InputErrors)> {
+    use rayon::prelude::*;
+    let texts: Vec<(Arc<str>, Result<String, InputErrors>)> = files
+        .par_iter()
+        .map(|path| {
+            let file = file_name(path);
+            let text = read_text(path, &file);
+            (file, text)
+        })
+        .collect();
+    let keys: Vec<Option<[u8; 32]>> = texts
+        .iter()
+        .map(|(file, text)| {
+            let text = text.as_ref().ok().filter(|_| memo.is_on())?;
+            Some(memo::contracts_key(file, text))
+        })
+        .collect();
+    let wanted: Vec<[u8; 32]> = keys.iter().flatten().copied().collect();
+    let mut found = memo.recall(&wanted).into_iter();
+    let recalled: Vec<Option<Vec<u8>>> = keys
+        .iter()
+        .map(|k| k.and_then(|_| found.next().flatten()))
+        .collect();
+    // TOML for the files not recalled, in parallel.
+    let parsed: Vec<_> = texts
+        .par_iter()
+        .zip(&recalled)
+        .map(|((_, text), r)| match r {
+            Some(_) => None,
+            None => text.as_ref().ok().map(|t| DeTable::parse(t)),
+        })
+        .collect();
+    let mut out = Vec::with_capacity(texts.len());
+    for (((file, text), doc), (bytes, key)) in
+        texts.iter().zip(parsed).zip(recalled.iter().zip(&keys))
+    {
+        let text = match text {
+            Ok(text) => text,
+            Err(e) => {
+                out.push((None, e.clone()));
+                continue;
+            }
+        };
+        let remembered = bytes.as_ref().and_then(|b| {
+            let set = memo::recall_contracts(b, store);
+            if set.is_none() {
+                memo.unusable += 1;
+            }
+            set
+        });
+        if let Some(set) = remembered {
+            memo.recalled += 1;
+            out.push((Some(set), InputErrors::default()));
+            continue;
+        }
+        let doc = doc.unwrap_or_else(|| DeTable::parse(text));
+        let (set, errs) = ContractSet::from_parsed(file, text, doc, store);
+        if let Some(key) = key
+            && errs.is_empty()
+        {
+            memo.fresh
+                .push((*key, memo::remember_contracts(store, &set)));
+        }
+        out.push((Some(set), errs));
+    }
+    out
 }
 
 fn file_name(path: &Path) -> Arc<str> {

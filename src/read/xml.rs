@@ -146,12 +146,17 @@ pub fn parse_document(text: &str, file: &Arc<str>) -> Result<Document, InputErro
         )
     })?;
     let mut doc = Reader { xml: &xml, file }.document()?;
+    doc.content = content_hash(file, text);
+    Ok(doc)
+}
+
+/// [`Document::content`] of `text` read as `file`.
+pub fn content_hash(file: &str, text: &str) -> [u8; 32] {
     let mut h = blake3::Hasher::new();
     h.update(file.as_bytes());
     h.update(b"\0");
     h.update(text.as_bytes());
-    doc.content = *h.finalize().as_bytes();
-    Ok(doc)
+    *h.finalize().as_bytes()
 }
 
 struct Reader<'a, 'input> {

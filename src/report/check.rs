@@ -140,11 +140,6 @@ pub fn report<'a>(store: &Store, results: &'a [ObligationResult]) -> Report<'a> 
     }
 }
 
-/// The JSON report as text (one line).
-pub fn json_text(store: &Store, results: &[ObligationResult]) -> String {
-    serde_json::to_string(&report(store, results)).expect("a report serializes")
-}
-
 /// The JSON report as a value (for callers that compare or edit it).
 pub fn json(store: &Store, results: &[ObligationResult]) -> Value {
     serde_json::to_value(report(store, results)).expect("a report serializes")

@@ -17,10 +17,7 @@ use crate::obligation::{Expect, Obligation, Severity};
 /// another meaning (the decision procedure, the stored value's layout).
 pub const SEMANTICS_VERSION: u32 = 1;
 
-/// This build of btltl: a blake3 of its sources and locked dependencies (see
-/// `build.rs`). Hashed into every key of what a run derives and keeps, so no
-/// build trusts another's work.
-pub const BUILD_ID: &str = env!("BTLTL_BUILD_ID");
+pub use crate::BUILD_ID;
 
 /// A 32-byte blake3 digest naming one question.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]

@@ -36,6 +36,9 @@ pub enum Table {
     /// A spec (without its tree) → what its planning read and produced
     /// (see `check::memo`).
     Plans,
+    /// A file's name, text and the build → what reading it produced (see
+    /// `read::memo`).
+    Parsed,
 }
 
 impl Table {
@@ -45,6 +48,7 @@ impl Table {
             Table::Proofs => "proofs",
             Table::Behaviors => "behaviors",
             Table::Plans => "plans",
+            Table::Parsed => "parsed",
         }
     }
 
@@ -120,6 +124,13 @@ fn mark_cache_dir(dir: &Path) {
     }
 }
 
+/// Whether a read may repair (rewrite) a file that needs it.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+enum Repair {
+    Allowed,
+    NotNow,
+}
+
 /// What a read found.
 enum Read {
     Values(Vec<Option<Vec<u8>>>),
@@ -179,6 +190,7 @@ impl Cache {
         table: Table,
         keys: &[[u8; 32]],
         warnings: &mut Vec<String>,
+        repair: Repair,
     ) -> Result<Read, String> {
         let path = self.db_path();
         if !path.exists() {
@@ -207,9 +219,11 @@ impl Cache {
             let read_only = guarded("reading the cache", || {
                 builder().open_read_only(&path).map_err(|e| e.to_string())
             });
-            *reader = Some(match read_only {
-                Ok(db) => Reader::ReadOnly(db),
-                Err(_) => Reader::Writable(self.open_writable(warnings)?),
+            *reader = Some(match (read_only, repair) {
+                (Ok(db), _) => Reader::ReadOnly(db),
+                (Err(_), Repair::Allowed) => Reader::Writable(self.open_writable(warnings)?),
+                // Not now: the caller does without (and a later read repairs).
+                (Err(_), Repair::NotNow) => return Ok(Read::Empty),
             });
         }
         let handle = reader.as_ref().expect("opened above");
@@ -265,9 +279,32 @@ impl Cache {
         keys: &[[u8; 32]],
         warnings: &mut Vec<String>,
     ) -> Vec<Option<Vec<u8>>> {
-        let raw = match self.read(table, keys, warnings) {
+        self.get_raw_with(table, keys, warnings, Repair::Allowed)
+    }
+
+    /// [`Cache::get_raw`] that never writes: a file that needs repair (or
+    /// cannot be read) gives nothing, and is left as it is. For reads made
+    /// before the run knows its input is good (bad input writes nothing).
+    pub fn get_raw_read_only(
+        &self,
+        table: Table,
+        keys: &[[u8; 32]],
+        warnings: &mut Vec<String>,
+    ) -> Vec<Option<Vec<u8>>> {
+        self.get_raw_with(table, keys, warnings, Repair::NotNow)
+    }
+
+    fn get_raw_with(
+        &self,
+        table: Table,
+        keys: &[[u8; 32]],
+        warnings: &mut Vec<String>,
+        repair: Repair,
+    ) -> Vec<Option<Vec<u8>>> {
+        let raw = match self.read(table, keys, warnings, repair) {
             Ok(Read::Values(v)) => v,
             Ok(Read::Empty) => return keys.iter().map(|_| None).collect(),
+            Err(_) if repair == Repair::NotNow => return keys.iter().map(|_| None).collect(),
             Err(e) => {
                 warnings.push(format!("{}: {e}; deciding afresh", self.dir.display()));
                 self.mark_damaged();

@@ -5,7 +5,10 @@
 //! an arena of [`Node`]s, each with its [`Kind`], the XML tag, all attributes
 //! (ports are data, nothing is interpreted beyond the kind), its source position
 //! and a [path](#paths). A [`Forest`] gathers the documents of a project and
-//! resolves tree IDs across files.
+//! resolves tree IDs across files. An [`Outline`] is what a document says
+//! about itself without its trees' nodes (IDs, models, includes): a forest can
+//! hold a document as its outline and its text, and parse the text only when
+//! one of its trees is asked for (see `read::memo`).
 //!
 //! Nothing here knows about behaviors: the model records, and `lower` decides
 //! what can be given a semantics.
@@ -308,7 +311,7 @@ pub fn sibling_segments<'a>(ids: impl Iterator<Item = &'a str>) -> Vec<String> {
 }
 
 /// What a `<TreeNodesModel>` entry declares a node ID to be.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Category {
     Action,
     Condition,
@@ -318,7 +321,7 @@ pub enum Category {
 }
 
 /// A declared port of a node model.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Port {
     /// `input_port`, `output_port` or `inout_port`.
     pub direction: String,
@@ -327,7 +330,7 @@ pub struct Port {
 }
 
 /// One entry of a `<TreeNodesModel>`.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct NodeModel {
     pub id: String,
     pub category: Category,
@@ -336,7 +339,7 @@ pub struct NodeModel {
 }
 
 /// One `<include path="...">` of a document.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Include {
     pub path: String,
     /// v4's `ros_pkg` attribute: `path` is then inside that ROS package.
@@ -367,12 +370,109 @@ impl Document {
     pub fn tree(&self, id: &str) -> Option<&Tree> {
         self.trees.iter().find(|t| t.id == id)
     }
+
+    /// What this document says about itself, without its trees' nodes.
+    pub fn outline(&self) -> Outline {
+        Outline {
+            file: Arc::clone(&self.file),
+            format: self.format.clone(),
+            main_tree: self.main_tree.clone(),
+            trees: self
+                .trees
+                .iter()
+                .map(|t| (t.id.clone(), t.pos.clone()))
+                .collect(),
+            models: self.models.clone(),
+            includes: self.includes.clone(),
+            content: self.content,
+        }
+    }
+}
+
+/// A [`Document`] without its trees' nodes: everything a project needs of a
+/// file it does not lower (which trees it defines, and where; its models and
+/// includes; the hash of its text).
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Outline {
+    pub file: Arc<str>,
+    pub format: Option<String>,
+    pub main_tree: Option<String>,
+    /// Each `<BehaviorTree>`'s ID and position, in document order.
+    pub trees: Vec<(String, SourcePos)>,
+    pub models: BTreeMap<String, NodeModel>,
+    pub includes: Vec<Include>,
+    pub content: [u8; 32],
+}
+
+/// How a forest parses a document it holds as outline and text.
+pub type Parser = fn(&str, &Arc<str>) -> Option<Document>;
+
+/// A document of a forest: parsed, or outlined with its text (parsed the
+/// first time one of its trees is asked for).
+#[derive(Clone, Debug)]
+pub enum Part {
+    Parsed(Document),
+    /// The outline of `text`'s parse, as a parse of it would give; `parse`
+    /// makes the document.
+    Outlined {
+        outline: Outline,
+        text: Arc<str>,
+        parse: Parser,
+    },
+}
+
+impl Part {
+    pub fn file(&self) -> &Arc<str> {
+        match self {
+            Part::Parsed(d) => &d.file,
+            Part::Outlined { outline, .. } => &outline.file,
+        }
+    }
+
+    pub fn includes(&self) -> &[Include] {
+        match self {
+            Part::Parsed(d) => &d.includes,
+            Part::Outlined { outline, .. } => &outline.includes,
+        }
+    }
+
+    /// Forget `main_tree_to_execute` (BehaviorTree.CPP ignores it in an
+    /// included file).
+    pub fn drop_main_tree(&mut self) {
+        match self {
+            Part::Parsed(d) => d.main_tree = None,
+            Part::Outlined { outline, .. } => outline.main_tree = None,
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+struct Held {
+    outline: Outline,
+    document: std::sync::OnceLock<Option<Document>>,
+    /// The text and parser of a document not parsed yet.
+    deferred: Option<(Arc<str>, Parser)>,
+}
+
+impl Held {
+    fn document(&self) -> Option<&Document> {
+        self.document
+            .get_or_init(|| {
+                let (text, parse) = self.deferred.as_ref()?;
+                let mut doc = parse(text, &self.outline.file)?;
+                // As the reader left it (an included file's main tree is
+                // dropped, for one).
+                doc.main_tree = self.outline.main_tree.clone();
+                Some(doc)
+            })
+            .as_ref()
+    }
 }
 
 /// The documents of a project, with tree IDs resolved across files.
 #[derive(Clone, Debug, Default)]
 pub struct Forest {
-    documents: Vec<Document>,
+    documents: Vec<Held>,
     /// Tree ID -> (document index, tree index).
     trees: BTreeMap<String, (usize, usize)>,
 }
@@ -381,42 +481,69 @@ impl Forest {
     /// Gather documents; a tree ID defined twice (in one file or two) is an
     /// error naming both places.
     pub fn new(documents: Vec<Document>) -> Result<Forest, InputErrors> {
+        Forest::from_parts(documents.into_iter().map(Part::Parsed).collect())
+    }
+
+    /// [`Forest::new`] for documents some of which are only outlined.
+    pub fn from_parts(parts: Vec<Part>) -> Result<Forest, InputErrors> {
+        let documents: Vec<Held> = parts
+            .into_iter()
+            .map(|p| match p {
+                Part::Parsed(doc) => Held {
+                    outline: doc.outline(),
+                    document: std::sync::OnceLock::from(Some(doc)),
+                    deferred: None,
+                },
+                Part::Outlined {
+                    outline,
+                    text,
+                    parse,
+                } => Held {
+                    outline,
+                    document: std::sync::OnceLock::new(),
+                    deferred: Some((text, parse)),
+                },
+            })
+            .collect();
         let mut errors = InputErrors::default();
         let mut trees: BTreeMap<String, (usize, usize)> = BTreeMap::new();
         for (d, doc) in documents.iter().enumerate() {
-            for (t, tree) in doc.trees.iter().enumerate() {
-                if let Some(&(d0, t0)) = trees.get(&tree.id) {
-                    let first = &documents[d0].trees[t0].pos;
+            for (t, (id, pos)) in doc.outline.trees.iter().enumerate() {
+                if let Some(&(d0, t0)) = trees.get(id) {
+                    let first = &documents[d0].outline.trees[t0].1;
                     errors.push(InputError::at(
-                        tree.pos.clone(),
-                        format!(
-                            "BehaviorTree ID \"{}\" is already defined at {first}",
-                            tree.id
-                        ),
+                        pos.clone(),
+                        format!("BehaviorTree ID \"{id}\" is already defined at {first}"),
                     ));
                 } else {
-                    trees.insert(tree.id.clone(), (d, t));
+                    trees.insert(id.clone(), (d, t));
                 }
             }
         }
         errors.into_result(Forest { documents, trees })
     }
 
-    /// The documents, in the order given.
-    pub fn documents(&self) -> &[Document] {
-        &self.documents
+    /// The documents' outlines, in the order given.
+    pub fn outlines(&self) -> impl Iterator<Item = &Outline> {
+        self.documents.iter().map(|d| &d.outline)
     }
 
-    /// The tree with ID `id`, from whichever file defines it.
+    /// Whether some file defines tree `id` (without parsing anything).
+    pub fn has_tree(&self, id: &str) -> bool {
+        self.trees.contains_key(id)
+    }
+
+    /// The tree with ID `id`, from whichever file defines it (parsing that
+    /// file now if it was only outlined).
     pub fn tree(&self, id: &str) -> Option<&Tree> {
         let &(d, t) = self.trees.get(id)?;
-        Some(&self.documents[d].trees[t])
+        self.documents[d].document()?.trees.get(t)
     }
 
-    /// The document that defines tree `id`.
-    pub fn document_of(&self, id: &str) -> Option<&Document> {
+    /// The outline of the document that defines tree `id`.
+    pub fn outline_of(&self, id: &str) -> Option<&Outline> {
         let &(d, _) = self.trees.get(id)?;
-        Some(&self.documents[d])
+        Some(&self.documents[d].outline)
     }
 
     /// Every tree ID, sorted.
@@ -427,15 +554,23 @@ impl Forest {
     /// The model entry for node ID `id` from any document (the first file that
     /// declares it, in document order).
     pub fn model(&self, id: &str) -> Option<&NodeModel> {
-        self.documents.iter().find_map(|d| d.models.get(id))
+        self.documents.iter().find_map(|d| d.outline.models.get(id))
     }
 
     /// The main trees named by `main_tree_to_execute`, in document order.
     pub fn main_trees(&self) -> Vec<&str> {
         self.documents
             .iter()
-            .filter_map(|d| d.main_tree.as_deref())
+            .filter_map(|d| d.outline.main_tree.as_deref())
             .collect()
+    }
+
+    /// How many documents have been parsed (for tests of laziness).
+    pub fn parsed_count(&self) -> usize {
+        self.documents
+            .iter()
+            .filter(|d| d.document.get().is_some())
+            .count()
     }
 }
 

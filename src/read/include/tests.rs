@@ -46,11 +46,11 @@ fn included_trees_join_once_through_diamonds_and_listing() {
     let forest = read_forest(&[dir.join("main.xml"), dir.join("c.xml")], &dir)
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(ids(&forest), ["B", "C", "D", "Main"]);
-    assert_eq!(forest.documents().len(), 4);
+    assert_eq!(forest.outlines().count(), 4);
     // Only the listed file's main tree counts (b.xml is included only).
     assert_eq!(forest.main_trees(), ["Main"]);
     // Included files are named relative to the including file, folded.
-    let names: Vec<&str> = forest.documents().iter().map(|d| &*d.file).collect();
+    let names: Vec<&str> = forest.outlines().map(|d| &*d.file).collect();
     assert!(names[2].ends_with("diamond/d.xml"), "{names:?}");
     assert!(
         !names
