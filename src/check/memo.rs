@@ -1,5 +1,5 @@
-//! Planning memoised per spec: a spec whose inputs did not change is not
-//! lowered again.
+//! Planning memoised per unit (a spec, or an interface contract's refinement
+//! check): a unit whose inputs did not change is not lowered again.
 //!
 //! Lowering a spec's tree is a pure function of a few things: the spec
 //! (name, tree, formula, environment), the documents of the trees it reached,
@@ -10,12 +10,14 @@
 //! When the fingerprint of the recorded reads is unchanged and every
 //! obligation's verdict is in the store as a pass (`holds` or `vacuous`: no
 //! counterexample to explain on a tree), the spec is answered from the record
-//! and its tree is not lowered. Anything else plans the spec as usual.
+//! and its tree is not lowered. Anything else plans the spec as usual. An
+//! interface's check is the same with the contract (behavior, refinement kind,
+//! environment) in place of the spec, and its subtree's body as the tree.
 
 use crate::behavior::Behavior;
 use crate::lower::Reads;
 use crate::ltl::Store;
-use crate::obligation::{Check, Expect, Kind, Obligation, Severity};
+use crate::obligation::{Check, Expect, Kind, Obligation, Severity, Unit};
 use crate::read::manifest::{Project, RefinementKind};
 use serde::{Deserialize, Serialize};
 
@@ -53,23 +55,20 @@ fn text(h: &mut blake3::Hasher, s: &str) {
     h.update(s.as_bytes());
 }
 
-/// The key of spec number `index`'s plan record.
-pub fn record_key(store: &Store, project: &Project, index: usize, strict: bool) -> [u8; 32] {
+/// The key of a unit's plan record: everything its planning used besides
+/// what [`fingerprint`] covers (the spec, or the interface contract itself).
+pub fn record_key(store: &Store, project: &Project, unit: &Unit, strict: bool) -> [u8; 32] {
     let m = &project.manifest;
-    let spec = &m.specs[index];
     let mut h = blake3::Hasher::new();
     h.update(b"btltl plan record\0");
     h.update(&crate::store::SEMANTICS_VERSION.to_le_bytes());
     text(&mut h, crate::store::key::BUILD_ID);
     h.update(&[strict as u8]);
-    text(&mut h, &spec.name);
-    text(&mut h, &spec.tree.value);
-    h.update(&store.hash(spec.formula.formula).0);
-    match &spec.environment {
+    let environment = |h: &mut blake3::Hasher, name: Option<&str>| match name {
         Some(e) => {
-            text(&mut h, &e.value);
-            match m.contracts.environments.get(&e.value) {
-                Some(env) => behavior_bytes(&mut h, store, &env.behavior),
+            text(h, e);
+            match m.contracts.environments.get(e) {
+                Some(env) => behavior_bytes(h, store, &env.behavior),
                 None => {
                     h.update(b"no such environment");
                 }
@@ -77,6 +76,32 @@ pub fn record_key(store: &Store, project: &Project, index: usize, strict: bool) 
         }
         None => {
             h.update(b"no environment");
+        }
+    };
+    match unit {
+        Unit::Spec(index) => {
+            let spec = &m.specs[*index];
+            text(&mut h, &spec.name);
+            text(&mut h, &spec.tree.value);
+            h.update(&store.hash(spec.formula.formula).0);
+            environment(&mut h, spec.environment.as_ref().map(|e| e.value.as_str()));
+        }
+        Unit::Interface(key) => {
+            h.update(b"interface\0");
+            text(&mut h, key);
+            match m.contracts.contracts.get(key) {
+                Some(c) => {
+                    behavior_bytes(&mut h, store, &c.behavior);
+                    h.update(&[match c.refinement.as_ref().map(|k| k.value) {
+                        None | Some(RefinementKind::Strong) => 1,
+                        Some(RefinementKind::Weak) => 2,
+                    }]);
+                    environment(&mut h, c.environment.as_ref().map(|e| e.value.as_str()));
+                }
+                None => {
+                    h.update(b"no such contract");
+                }
+            }
         }
     }
     *h.finalize().as_bytes()
@@ -172,10 +197,17 @@ pub fn stand_in(
     store: &Store,
     lite: &LiteObligation,
     project: &Project,
-    index: usize,
+    unit: &Unit,
 ) -> Obligation {
-    let spec = &project.manifest.specs[index];
-    let mut ob = Obligation::new(lite.id.clone(), Kind::Spec, Some(spec.pos.clone()));
+    let m = &project.manifest;
+    let (kind, pos) = match unit {
+        Unit::Spec(index) => (Kind::Spec, Some(m.specs[*index].pos.clone())),
+        Unit::Interface(key) => (
+            Kind::Refinement,
+            m.contracts.contracts.get(key).map(|c| c.pos.clone()),
+        ),
+    };
+    let mut ob = Obligation::new(lite.id.clone(), kind, pos);
     ob.checks = lite
         .whats
         .iter()

@@ -11,8 +11,8 @@ use crate::decide::Limits;
 use crate::lower::{Options, Origin};
 use crate::ltl::{Store, evaluate};
 use crate::obligation::{
-    Expect, Kind, Obligation, ObligationResult, Outcome, Plan, Source, Status, decide, explain,
-    plan_project_skipping,
+    Expect, Kind, Obligation, ObligationResult, Outcome, Plan, Source, Status, Unit, decide,
+    explain, plan_project_skipping,
 };
 use crate::read::manifest::Project;
 use crate::read::memo::{Memo, Recall};
@@ -142,11 +142,12 @@ fn check_with(
         ));
     }
     let parsed: Batch = (Table::Parsed, std::mem::take(&mut parse_memo.fresh));
-    // Specs whose planning is remembered and whose verdicts are all passes
-    // in the store: answered without lowering their trees.
+    // Units (specs, interface checks) whose planning is remembered and whose
+    // verdicts are all passes in the store: answered without lowering their
+    // trees.
     let remembered = match &cache {
         Some(c) if use_records => {
-            remembered_specs(&store, &project, options.strict, c, &mut warnings)
+            remembered_units(&store, &project, options.strict, c, &mut warnings)
         }
         _ => BTreeMap::new(),
     };
@@ -156,7 +157,7 @@ fn check_with(
         &Options {
             strict: options.strict,
         },
-        &|i| remembered.contains_key(&i),
+        &|u| remembered.contains_key(u),
     );
     // An ill-formed plan is bad input: write nothing to the cache.
     let ill_formed = plan.obligations.iter().any(|o| o.planning_error.is_some());
@@ -177,14 +178,14 @@ fn check_with(
         &mut warnings,
         records,
     );
-    // Put the remembered specs' results back where their obligations would
+    // Put the remembered units' results back where their obligations would
     // have been planned.
     let mut results = Vec::with_capacity(planned.len());
     let mut obligations = Vec::with_capacity(planned.len());
     let mut planned = plan.obligations.into_iter().zip(planned).peekable();
     let mut interfaces_of: Vec<Option<Vec<String>>> = Vec::new();
     let mut at = 0;
-    for (position, index) in &plan.skipped {
+    for (position, unit) in &plan.skipped {
         while at < *position {
             let (ob, r) = planned.next().expect("positions are within the plan");
             interfaces_of.push(spec_interfaces(&ob));
@@ -192,14 +193,14 @@ fn check_with(
             results.push(r);
             at += 1;
         }
-        for (lite, outcome) in &remembered[index] {
-            let ob = memo::stand_in(&store, lite, &project, *index);
+        for (lite, outcome) in &remembered[unit] {
+            let ob = memo::stand_in(&store, lite, &project, unit);
             let mut r = explain(&store, &ob, outcome, 0.0);
             r.source = Source::Cache;
             r.key = Some(Key(lite.key).to_hex());
             obligations.push(ob);
             results.push(r);
-            interfaces_of.push(Some(lite.interfaces.clone()));
+            interfaces_of.push(matches!(unit, Unit::Spec(_)).then(|| lite.interfaces.clone()));
         }
     }
     for (ob, r) in planned {
@@ -240,27 +241,40 @@ impl Recall for CacheRecall<'_> {
     }
 }
 
-/// The remembered specs (by manifest index) whose every obligation has a
-/// passing verdict in the store, with those outcomes.
-fn remembered_specs(
+/// Every unit a plan of `project` has: each interface check, each spec.
+fn units(project: &Project) -> Vec<Unit> {
+    let m = &project.manifest;
+    m.contracts
+        .contracts
+        .keys()
+        .filter(|k| project.forest.has_tree(k))
+        .map(|k| Unit::Interface(k.clone()))
+        .chain((0..m.specs.len()).map(Unit::Spec))
+        .collect()
+}
+
+/// The remembered units whose every obligation has a passing verdict in the
+/// store, with those outcomes.
+fn remembered_units(
     store: &Store,
     project: &Project,
     strict: bool,
     cache: &Cache,
     warnings: &mut Vec<String>,
-) -> BTreeMap<usize, Vec<(memo::LiteObligation, Outcome)>> {
-    let n = project.manifest.specs.len();
-    let keys: Vec<[u8; 32]> = (0..n)
-        .map(|i| memo::record_key(store, project, i, strict))
+) -> BTreeMap<Unit, Vec<(memo::LiteObligation, Outcome)>> {
+    let units = units(project);
+    let keys: Vec<[u8; 32]> = units
+        .iter()
+        .map(|u| memo::record_key(store, project, u, strict))
         .collect();
     let records = cache.get_raw(Table::Plans, &keys, warnings);
-    let mut found: Vec<(usize, memo::PlanRecord)> = Vec::new();
-    for (i, r) in records.into_iter().enumerate() {
+    let mut found: Vec<(Unit, memo::PlanRecord)> = Vec::new();
+    for (unit, r) in units.into_iter().zip(records) {
         let Some(r) = r.and_then(|b| postcard::from_bytes::<memo::PlanRecord>(&b).ok()) else {
             continue;
         };
         if memo::fingerprint(store, project, &r.reads) == r.fingerprint {
-            found.push((i, r));
+            found.push((unit, r));
         }
     }
     let verdict_keys: Vec<Key> = found
@@ -287,7 +301,7 @@ fn remembered_specs(
     out
 }
 
-/// Plan records of the specs planned in this run (all of whose obligations
+/// Plan records of the units planned in this run (all of whose obligations
 /// are well-formed questions).
 fn plan_records(
     store: &Store,
@@ -296,14 +310,14 @@ fn plan_records(
     keys: &[Option<Key>],
     strict: bool,
 ) -> Vec<Batch> {
-    let mut by_spec: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
-    for (i, s) in plan.spec_of.iter().enumerate() {
-        if let Some(s) = s {
-            by_spec.entry(*s).or_default().push(i);
+    let mut by_unit: BTreeMap<&Unit, Vec<usize>> = BTreeMap::new();
+    for (i, u) in plan.unit_of.iter().enumerate() {
+        if let Some(u) = u {
+            by_unit.entry(u).or_default().push(i);
         }
     }
     let mut entries = Vec::new();
-    for (spec, members) in by_spec {
+    for (unit, members) in by_unit {
         let Some(tree) = plan.obligations[members[0]].tree.as_ref() else {
             continue;
         };
@@ -319,7 +333,7 @@ fn plan_records(
         };
         let record = memo::record(store, project, &tree.reads, &planned);
         entries.push((
-            memo::record_key(store, project, spec, strict),
+            memo::record_key(store, project, unit, strict),
             postcard::to_stdvec(&record).expect("plain data encodes"),
         ));
     }

@@ -9,7 +9,7 @@
 pub mod plan;
 pub mod run;
 
-pub use plan::{Plan, plan_project, plan_project_skipping, plan_verify};
+pub use plan::{Plan, Unit, plan_project, plan_project_skipping, plan_verify};
 pub use run::{
     Counterexample, Outcome, Result as ObligationResult, Source, Status, decide, explain, run_all,
 };

@@ -9,16 +9,27 @@ use crate::source::SourcePos;
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
+/// A part of the plan that is planned, or remembered, as a whole: one
+/// spec (its own obligation and its `pre:` obligations), or one interface
+/// contract's refinement check.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Unit {
+    /// By manifest index.
+    Spec(usize),
+    /// By contract key (a tree ID).
+    Interface(String),
+}
+
 /// The obligations of a project, in a deterministic order.
 pub struct Plan {
     pub obligations: Vec<Obligation>,
-    /// Specs left out on request (`plan_project_skipping`): (the index in
-    /// `obligations` where theirs would have started, the spec's index in
-    /// the manifest), in manifest order.
-    pub skipped: Vec<(usize, usize)>,
-    /// For each obligation, the manifest index of the spec it belongs to
-    /// (the spec's own and its `pre:` obligations).
-    pub spec_of: Vec<Option<usize>>,
+    /// Units left out on request (`plan_project_skipping`): (the index in
+    /// `obligations` where theirs would have started, the unit), in plan
+    /// order.
+    pub skipped: Vec<(usize, Unit)>,
+    /// For each obligation, the unit it belongs to (contract and explicit
+    /// refinement obligations belong to none).
+    pub unit_of: Vec<Option<Unit>>,
 }
 
 /// `G(s | f | g)` of an optional environment (`true` when there is none).
@@ -247,18 +258,20 @@ pub fn plan_project(project: &Project, store: &mut Store, options: &Options) -> 
     plan_project_skipping(project, store, options, &|_| false)
 }
 
-/// [`plan_project`], leaving out the specs (by manifest index) that `skip`
-/// names, with their `pre:` obligations: the caller answers them otherwise.
+/// [`plan_project`], leaving out the units that `skip` names (a spec with its
+/// `pre:` obligations, an interface's refinement check): the caller answers
+/// them otherwise.
 pub fn plan_project_skipping(
     project: &Project,
     store: &mut Store,
     options: &Options,
-    skip: &dyn Fn(usize) -> bool,
+    skip: &dyn Fn(&Unit) -> bool,
 ) -> Plan {
     let mut skipped = Vec::new();
     let m = &project.manifest;
-    let behaviors: BTreeMap<String, Behavior> = m.contracts.behaviors();
+    let mut behaviors: BTreeMap<String, Behavior> = m.contracts.behaviors();
     let mut obligations = Vec::new();
+    let mut unit_of: Vec<Option<Unit>> = Vec::new();
     let mut interfaces: BTreeMap<String, RefinementKind> = BTreeMap::new();
 
     for (key, c) in &m.contracts.contracts {
@@ -275,6 +288,12 @@ pub fn plan_project_skipping(
             .map(|k| k.value)
             .unwrap_or(RefinementKind::Strong);
         interfaces.insert(key.clone(), kind);
+        let unit = Unit::Interface(key.clone());
+        if skip(&unit) {
+            skipped.push((obligations.len(), unit));
+            continue;
+        }
+        unit_of.resize(obligations.len(), None);
         let id = format!("interface:{key}");
         let env = c
             .environment
@@ -282,10 +301,13 @@ pub fn plan_project_skipping(
             .and_then(|e| m.contracts.environments.get(&e.value))
             .map(|e| e.behavior);
         // The implementation is the tree's own body, lowered without using its
-        // own interface for itself.
-        let mut own = behaviors.clone();
-        own.remove(key);
-        match lower::lower(store, &project.forest, &own, key, options) {
+        // own interface for itself (taken out for the moment, not copied).
+        let own = behaviors.remove(key);
+        let lowered = lower::lower(store, &project.forest, &behaviors, key, options);
+        if let Some(b) = own {
+            behaviors.insert(key.clone(), b);
+        }
+        match lowered {
             Ok(l) => obligations.push(refinement_obligation(
                 store,
                 id,
@@ -303,6 +325,7 @@ pub fn plan_project_skipping(
                 e.to_string(),
             )),
         }
+        unit_of.resize(obligations.len(), Some(unit));
     }
     for r in &m.refinements {
         let id = format!("refinement:{}", r.name);
@@ -320,15 +343,18 @@ pub fn plan_project_skipping(
             .as_ref()
             .and_then(|e| m.contracts.environments.get(&e.value))
             .map(|e| e.behavior);
-        let mut own = behaviors.clone();
-        own.remove(&r.implementation.value);
-        match lower::lower(
+        let own = behaviors.remove(&r.implementation.value);
+        let lowered = lower::lower(
             store,
             &project.forest,
-            &own,
+            &behaviors,
             &r.implementation.value,
             options,
-        ) {
+        );
+        if let Some(b) = own {
+            behaviors.insert(r.implementation.value.clone(), b);
+        }
+        match lowered {
             Ok(l) => obligations.push(refinement_obligation(
                 store,
                 id,
@@ -347,10 +373,10 @@ pub fn plan_project_skipping(
             )),
         }
     }
-    let mut spec_of: Vec<Option<usize>> = vec![None; obligations.len()];
+    unit_of.resize(obligations.len(), None);
     for (index, spec) in m.specs.iter().enumerate() {
-        if skip(index) {
-            skipped.push((obligations.len(), index));
+        if skip(&Unit::Spec(index)) {
+            skipped.push((obligations.len(), Unit::Spec(index)));
             continue;
         }
         let id = format!("spec:{}", spec.name);
@@ -404,12 +430,12 @@ pub fn plan_project_skipping(
                 e.to_string(),
             )),
         }
-        spec_of.resize(obligations.len(), Some(index));
+        unit_of.resize(obligations.len(), Some(Unit::Spec(index)));
     }
     Plan {
         obligations,
         skipped,
-        spec_of,
+        unit_of,
     }
 }
 
@@ -428,6 +454,6 @@ pub fn plan_verify(store: &mut Store, lowered: Lowered, phi: F, env: Option<Beha
     Plan {
         obligations: vec![ob],
         skipped: Vec::new(),
-        spec_of: vec![None],
+        unit_of: vec![None],
     }
 }
