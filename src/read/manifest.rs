@@ -164,6 +164,39 @@ impl ContractSet {
         Some(())
     }
 
+    /// Apply `f` to every source position (for [`super::memo`], which keeps
+    /// them without their file name).
+    pub(crate) fn map_positions(&mut self, f: &mut dyn FnMut(&mut SourcePos)) {
+        fn formula(x: &mut Option<Formula>, f: &mut dyn FnMut(&mut SourcePos)) {
+            if let Some(x) = x {
+                f(&mut x.pos);
+            }
+        }
+        for c in self.contracts.values_mut() {
+            f(&mut c.pos);
+            for x in [
+                &mut c.success,
+                &mut c.failure,
+                &mut c.guarantee,
+                &mut c.condition,
+            ] {
+                formula(x, f);
+            }
+            if let Some(r) = &mut c.refinement {
+                f(&mut r.pos);
+            }
+            if let Some(e) = &mut c.environment {
+                f(&mut e.pos);
+            }
+        }
+        for e in self.environments.values_mut() {
+            f(&mut e.pos);
+            for x in [&mut e.success, &mut e.failure, &mut e.guarantee] {
+                formula(x, f);
+            }
+        }
+    }
+
     /// The behavior of every contract, by key: what `lower` takes.
     pub fn behaviors(&self) -> BTreeMap<String, Behavior> {
         self.contracts
@@ -587,7 +620,7 @@ fn read_contract_files(
             }
         };
         let remembered = bytes.as_ref().and_then(|b| {
-            let set = memo::recall_contracts(b, store);
+            let set = memo::recall_contracts(b, file, store);
             if set.is_none() {
                 memo.unusable += 1;
             }

@@ -16,8 +16,10 @@
 use super::manifest::ContractSet;
 use crate::ltl::portable::{Exporter, Portable};
 use crate::ltl::{F, Store};
+use crate::source::SourcePos;
 use crate::tree::Outline;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// Where remembered parses come from.
 pub trait Recall: Sync {
@@ -104,15 +106,31 @@ pub fn outline_key(content: &[u8; 32]) -> [u8; 32] {
     *h.finalize().as_bytes()
 }
 
+/// Every position of an outline (all in its own file).
+fn outline_positions(o: &mut Outline, f: &mut dyn FnMut(&mut SourcePos)) {
+    o.trees.iter_mut().for_each(|(_, p)| f(p));
+    o.models.values_mut().for_each(|m| f(&mut m.pos));
+    o.includes.iter_mut().for_each(|i| f(&mut i.pos));
+}
+
 pub fn remember_outline(outline: &Outline) -> Vec<u8> {
-    postcard::to_stdvec(outline).expect("plain data encodes")
+    // Positions are kept without the file name: they are all in this file.
+    let mut outline = outline.clone();
+    let none: Arc<str> = Arc::from("");
+    outline_positions(&mut outline, &mut |p| p.file = Arc::clone(&none));
+    postcard::to_stdvec(&outline).expect("plain data encodes")
 }
 
 /// The outline `bytes` hold, if they hold one of this file (`file`, with
 /// content hash `content`); `None` when they do not.
 pub fn recall_outline(bytes: &[u8], file: &str, content: &Option<[u8; 32]>) -> Option<Outline> {
-    let outline: Outline = postcard::from_bytes(bytes).ok()?;
-    (Some(outline.content) == *content && &*outline.file == file).then_some(outline)
+    let mut outline: Outline = postcard::from_bytes(bytes).ok()?;
+    if Some(outline.content) != *content || &*outline.file != file {
+        return None;
+    }
+    let file = Arc::clone(&outline.file);
+    outline_positions(&mut outline, &mut |p| p.file = Arc::clone(&file));
+    Some(outline)
 }
 
 /// A contract file's parse, its formulas named by position in `formulas`.
@@ -129,6 +147,9 @@ pub fn remember_contracts(store: &Store, set: &ContractSet) -> Vec<u8> {
     portable
         .map_formulas(&mut |f| Some(F(ex.export(f))))
         .expect("exporting names every formula");
+    // Positions without the file name (the key has it): all are in the file.
+    let none: Arc<str> = Arc::from("");
+    portable.map_positions(&mut |p| p.file = Arc::clone(&none));
     let entry = RememberedContracts {
         formulas: ex.finish(),
         set: portable,
@@ -138,11 +159,12 @@ pub fn remember_contracts(store: &Store, set: &ContractSet) -> Vec<u8> {
 
 /// The contract set `bytes` hold, its formulas put into `store`; `None` when
 /// the bytes are not such an entry.
-pub fn recall_contracts(bytes: &[u8], store: &mut Store) -> Option<ContractSet> {
+pub fn recall_contracts(bytes: &[u8], file: &Arc<str>, store: &mut Store) -> Option<ContractSet> {
     let entry: RememberedContracts = postcard::from_bytes(bytes).ok()?;
     let made = entry.formulas.import(store)?;
     let mut set = entry.set;
     set.map_formulas(&mut |F(p)| made.get(p as usize).copied())?;
+    set.map_positions(&mut |p| p.file = Arc::clone(file));
     Some(set)
 }
 

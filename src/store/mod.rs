@@ -409,9 +409,17 @@ impl Cache {
                 for (k, payload) in entries {
                     let mut bytes = self.secret.mac(which.name(), k, payload).to_vec();
                     bytes.extend_from_slice(payload);
-                    table
-                        .insert(k.as_slice(), bytes.as_slice())
-                        .map_err(|e| e.to_string())?;
+                    // Content-addressed entries are mostly there already:
+                    // an insert would still copy the B-tree path it touches.
+                    let same = table
+                        .get(k.as_slice())
+                        .map_err(|e| e.to_string())?
+                        .is_some_and(|v| v.value() == bytes.as_slice());
+                    if !same {
+                        table
+                            .insert(k.as_slice(), bytes.as_slice())
+                            .map_err(|e| e.to_string())?;
+                    }
                 }
             }
             tx.commit().map_err(|e| e.to_string())
