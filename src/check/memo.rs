@@ -19,6 +19,7 @@ use crate::lower::Reads;
 use crate::ltl::Store;
 use crate::obligation::{Check, Expect, Kind, Obligation, Severity, Unit};
 use crate::read::manifest::{Project, RefinementKind};
+use crate::tree::Category;
 use serde::{Deserialize, Serialize};
 
 /// What the report needs of one planned obligation.
@@ -156,7 +157,16 @@ pub fn fingerprint(store: &Store, project: &Project, reads: &Reads) -> [u8; 32] 
     for id in &reads.models {
         text(&mut h, id);
         match forest.model(id) {
-            Some(model) => text(&mut h, &format!("{:?}", model.category)),
+            Some(model) => text(
+                &mut h,
+                match model.category {
+                    Category::Action => "Action",
+                    Category::Condition => "Condition",
+                    Category::Control => "Control",
+                    Category::Decorator => "Decorator",
+                    Category::SubTree => "SubTree",
+                },
+            ),
             None => {
                 h.update(b"-");
             }

@@ -268,15 +268,15 @@ fn remembered_units(
         .map(|u| memo::record_key(store, project, u, strict))
         .collect();
     let records = cache.get_raw(Table::Plans, &keys, warnings);
-    let mut found: Vec<(Unit, memo::PlanRecord)> = Vec::new();
-    for (unit, r) in units.into_iter().zip(records) {
-        let Some(r) = r.and_then(|b| postcard::from_bytes::<memo::PlanRecord>(&b).ok()) else {
-            continue;
-        };
-        if memo::fingerprint(store, project, &r.reads) == r.fingerprint {
-            found.push((unit, r));
-        }
-    }
+    // Decoding and fingerprinting hundreds of records: pure, so in parallel.
+    let found: Vec<(Unit, memo::PlanRecord)> = units
+        .into_par_iter()
+        .zip(records)
+        .filter_map(|(unit, r)| {
+            let r = postcard::from_bytes::<memo::PlanRecord>(&r?).ok()?;
+            (memo::fingerprint(store, project, &r.reads) == r.fingerprint).then_some((unit, r))
+        })
+        .collect();
     let verdict_keys: Vec<Key> = found
         .iter()
         .flat_map(|(_, r)| r.obligations.iter().map(|o| Key(o.key)))
