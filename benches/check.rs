@@ -69,11 +69,14 @@ impl Fixture {
     fn check(&self, extra: &[&str]) -> Duration {
         let cpu0 = children_cpu();
         let t = Instant::now();
+        // The report goes nowhere (as `> /dev/null` would send it): reading
+        // 700 KB of JSON through a pipe is the harness's cost, not btltl's.
         let out = Command::new(BIN)
             .arg("check")
             .arg(&self.project)
             .args(["--format", "json", "--quiet"])
             .args(extra)
+            .stdout(std::process::Stdio::null())
             .output()
             .expect("run btltl");
         let took = t.elapsed();
@@ -155,7 +158,7 @@ fn ms(d: Duration) -> f64 {
 
 /// Medians of a few runs each, printed against the floors.
 fn floors(repo: &mut Fixture, big: &Fixture) {
-    const N: usize = 3;
+    const N: usize = 5;
     let cold = median((0..N).map(|_| timed(repo.check(&["--no-cache"]))).collect());
     let cold_cache = median(
         (0..N)
