@@ -42,6 +42,14 @@ pub enum Table {
 }
 
 impl Table {
+    pub const ALL: [Table; 5] = [
+        Table::Verdicts,
+        Table::Proofs,
+        Table::Behaviors,
+        Table::Plans,
+        Table::Parsed,
+    ];
+
     pub fn name(self) -> &'static str {
         match self {
             Table::Verdicts => "verdicts",
@@ -66,6 +74,8 @@ pub const DB_FILE: &str = "verdicts.redb";
 pub struct Cache {
     secret: Secret,
     dir: PathBuf,
+    /// The build whose entries this file is for (see [`Cache::put_raw`]).
+    build: String,
     /// The handle reads go through, opened by the first read and kept for
     /// the others of the run (each open costs reading the file's header).
     reader: std::sync::Mutex<Option<Reader>>,
@@ -124,6 +134,9 @@ fn mark_cache_dir(dir: &Path) {
     }
 }
 
+/// Which build the entries of a file are for: `"build"` → its id.
+const META: TableDefinition<'static, &'static str, &'static [u8]> = TableDefinition::new("meta");
+
 /// Whether a read may repair (rewrite) a file that needs it.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 enum Repair {
@@ -149,9 +162,18 @@ impl Cache {
         Ok(Cache {
             secret,
             dir: dir.to_path_buf(),
+            build: crate::BUILD_ID.to_string(),
             reader: std::sync::Mutex::new(None),
             damaged: std::sync::atomic::AtomicBool::new(false),
         })
+    }
+
+    /// [`Cache::open`] as if by another build (for tests of eviction).
+    #[cfg(test)]
+    fn open_as(dir: &Path, build: &str) -> Result<Cache, String> {
+        let mut c = Cache::open(dir)?;
+        c.build = build.to_string();
+        Ok(c)
     }
 
     fn db_path(&self) -> PathBuf {
@@ -373,6 +395,25 @@ impl Cache {
         Some(payload.to_vec())
     }
 
+    /// Every key hashes the build in, so another build's entries can never
+    /// be read by this one: when the file was last written by another build
+    /// (or before builds were recorded), its tables are emptied first, so
+    /// that rebuilding btltl does not grow the cache by a whole project's
+    /// worth each time. Two builds sharing one cache evict each other.
+    fn evict_other_builds(&self, tx: &redb::WriteTransaction) -> Result<(), redb::Error> {
+        let mut meta = tx.open_table(META)?;
+        let ours = self.build.as_bytes();
+        if meta.get("build")?.is_some_and(|v| v.value() == ours) {
+            return Ok(());
+        }
+        meta.insert("build", ours)?;
+        drop(meta);
+        for t in Table::ALL {
+            tx.delete_table(t.definition())?;
+        }
+        Ok(())
+    }
+
     /// Record verdicts in one write transaction.
     pub fn put_many(&self, entries: &[(Key, Stored)], warnings: &mut Vec<String>) {
         let raw: Vec<([u8; 32], Vec<u8>)> =
@@ -402,6 +443,7 @@ impl Cache {
         };
         let r = guarded("writing the cache", || {
             let tx = db.begin_write().map_err(|e| e.to_string())?;
+            self.evict_other_builds(&tx).map_err(|e| e.to_string())?;
             for (which, entries) in batches {
                 let mut table = tx
                     .open_table(which.definition())
@@ -427,5 +469,49 @@ impl Cache {
         if let Err(e) = r {
             warnings.push(format!("{}: {e}; verdicts not kept", self.dir.display()));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("btltl-store-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        dir
+    }
+
+    fn get(cache: &Cache, table: Table, key: [u8; 32]) -> Option<Vec<u8>> {
+        let mut w = Vec::new();
+        let v = cache.get_raw(table, &[key], &mut w).remove(0);
+        assert!(w.is_empty(), "{w:?}");
+        v
+    }
+
+    #[test]
+    fn a_write_by_another_build_evicts_this_ones_entries() {
+        let dir = scratch("evict");
+        let a = Cache::open_as(&dir, "build A").unwrap();
+        let mut w = Vec::new();
+        a.put_raw(&[(Table::Verdicts, vec![([1; 32], b"a".to_vec())])], &mut w);
+        a.put_raw(&[(Table::Plans, vec![([2; 32], b"b".to_vec())])], &mut w);
+        assert!(w.is_empty(), "{w:?}");
+        drop(a);
+        // The same build keeps what it wrote, across writes and opens.
+        let a = Cache::open_as(&dir, "build A").unwrap();
+        assert_eq!(get(&a, Table::Verdicts, [1; 32]), Some(b"a".to_vec()));
+        assert_eq!(get(&a, Table::Plans, [2; 32]), Some(b"b".to_vec()));
+        drop(a);
+        // Another build's first write empties every table first.
+        let b = Cache::open_as(&dir, "build B").unwrap();
+        b.put_raw(&[(Table::Parsed, vec![([3; 32], b"c".to_vec())])], &mut w);
+        assert!(w.is_empty(), "{w:?}");
+        drop(b);
+        let b = Cache::open_as(&dir, "build B").unwrap();
+        assert_eq!(get(&b, Table::Verdicts, [1; 32]), None);
+        assert_eq!(get(&b, Table::Plans, [2; 32]), None);
+        assert_eq!(get(&b, Table::Parsed, [3; 32]), Some(b"c".to_vec()));
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }
