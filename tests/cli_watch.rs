@@ -283,3 +283,44 @@ fn ctrl_c_exits_zero() {
     assert_eq!(w.exit_code(), Some(0));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_included_file_outside_the_patterns_is_watched_too() {
+    let dir = rover_copy("include");
+    // G's file moves out of `trees/` (the only pattern) and is included by
+    // the rover's file instead.
+    std::fs::create_dir_all(dir.join("lib")).unwrap();
+    std::fs::rename(dir.join("trees/get_data.xml"), dir.join("lib/get_data.xml")).unwrap();
+    edit(
+        &dir.join("trees/rover.xml"),
+        "<root BTCPP_format=\"4\" main_tree_to_execute=\"MarsRoverFixed\">",
+        "<root BTCPP_format=\"4\" main_tree_to_execute=\"MarsRoverFixed\">\n  <include path=\"../lib/get_data.xml\"/>",
+    );
+    let w = Watch::start(&dir, &["--format", "json"]);
+    let first: Value = serde_json::from_str(&w.line()).unwrap();
+    assert_eq!(first["run"], 0, "{first}");
+    assert!(first["errors"].is_null(), "the include is read: {first}");
+    let id = "refinement:G refines GetData";
+    let before = first["changed"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["id"] == id)
+        .unwrap_or_else(|| panic!("{id} in {first}"))["status"]
+        .clone();
+    // Without Analyse, G's success no longer equals GetData's.
+    edit(
+        &dir.join("lib/get_data.xml"),
+        "<Action ID=\"Analyse\"/>",
+        "",
+    );
+    let v = w.next_news();
+    let o = v["changed"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["id"] == id)
+        .unwrap_or_else(|| panic!("{id} re-checked after the included file changed: {v}"));
+    assert_eq!((&o["was"], &o["status"]), (&before, &"fails".into()), "{v}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

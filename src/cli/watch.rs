@@ -70,9 +70,10 @@ fn relevant(path: &Path) -> bool {
 /// for each `trees` and `contracts` pattern, the folder before its first
 /// wildcard, recursively (the nearest folder that exists, if that one does
 /// not yet); the folder of a pattern without wildcards; and the folders of
-/// the files the patterns match now. Not the whole folder tree: a workspace's
-/// `build/` or `target/` can hold more folders than inotify may watch. A
-/// manifest that cannot be read gives its whole folder, recursively.
+/// the files the patterns match now, and of the files they include. Not the
+/// whole folder tree: a workspace's `build/` or `target/` can hold more
+/// folders than inotify may watch. A manifest that cannot be read gives its
+/// whole folder, recursively.
 fn watch_roots(manifest: &Path, dir: &Path) -> Vec<(PathBuf, RecursiveMode)> {
     let everything = vec![(dir.to_path_buf(), RecursiveMode::Recursive)];
     let Ok(text) = std::fs::read_to_string(manifest) else {
@@ -131,6 +132,15 @@ fn watch_roots(manifest: &Path, dir: &Path) -> Vec<(PathBuf, RecursiveMode)> {
         for f in m.tree_files.iter().chain(&m.contract_files) {
             if let Some(parent) = f.parent() {
                 roots.push((parent.to_path_buf(), RecursiveMode::NonRecursive));
+            }
+        }
+        // Files reached through `<include>` may lie where no pattern looks:
+        // their folders too (as the reader names them, from here).
+        if let Ok(forest) = m.read_trees() {
+            for o in forest.outlines() {
+                if let Some(parent) = Path::new(&*o.file).parent() {
+                    roots.push((parent.to_path_buf(), RecursiveMode::NonRecursive));
+                }
             }
         }
     }
