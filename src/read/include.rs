@@ -91,12 +91,11 @@ fn read_parts(
             Some(crate::read::xml::content_hash(file, text))
         })
         .collect();
-    let keys: Vec<[u8; 32]> = contents.iter().flatten().map(memo::outline_key).collect();
-    let mut found = memo.recall(&keys).into_iter();
-    let recalled: Vec<Option<Vec<u8>>> = contents
+    let keys: Vec<Option<[u8; 32]>> = contents
         .iter()
-        .map(|c| c.and_then(|_| found.next().flatten()))
+        .map(|c| c.as_ref().map(memo::outline_key))
         .collect();
+    let recalled = memo.recall(&keys);
     let read: Vec<(PathBuf, Result<Part, InputError>, Fresh)> = texts
         .into_par_iter()
         .zip(recalled)

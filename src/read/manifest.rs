@@ -593,12 +593,7 @@ fn read_contract_files(
             Some(memo::contracts_key(file, text))
         })
         .collect();
-    let wanted: Vec<[u8; 32]> = keys.iter().flatten().copied().collect();
-    let mut found = memo.recall(&wanted).into_iter();
-    let recalled: Vec<Option<Vec<u8>>> = keys
-        .iter()
-        .map(|k| k.and_then(|_| found.next().flatten()))
-        .collect();
+    let recalled = memo.recall(&keys);
     // TOML for the files not recalled, in parallel.
     let parsed: Vec<_> = texts
         .par_iter()

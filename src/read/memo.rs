@@ -72,11 +72,18 @@ impl<'a> Memo<'a> {
         self.source.is_some()
     }
 
-    pub(crate) fn recall(&self, keys: &[[u8; 32]]) -> Vec<Option<Vec<u8>>> {
-        match self.source {
-            Some(s) if !keys.is_empty() => s.recall(keys),
-            _ => keys.iter().map(|_| None).collect(),
+    /// What is kept under each key, in one lookup; `None` where there is no
+    /// key (a file that could not be read) or nothing kept.
+    pub(crate) fn recall(&self, keys: &[Option<[u8; 32]>]) -> Vec<Option<Vec<u8>>> {
+        let wanted: Vec<[u8; 32]> = keys.iter().flatten().copied().collect();
+        let mut found = match self.source {
+            Some(s) if !wanted.is_empty() => s.recall(&wanted),
+            _ => Vec::new(),
         }
+        .into_iter();
+        keys.iter()
+            .map(|k| k.and_then(|_| found.next().flatten()))
+            .collect()
     }
 }
 
