@@ -155,21 +155,43 @@ impl Global {
     }
 }
 
+/// What `check` and `watch` take: the project, and how to use the cache.
+#[derive(Args, Debug)]
+pub struct ProjectArgs {
+    /// The manifest, or a folder to search from (then its parents).
+    path: Option<PathBuf>,
+    /// A leaf without a contract is an error instead of a default.
+    #[arg(long)]
+    strict: bool,
+    /// Decide everything afresh; read and write no cache.
+    #[arg(long, conflicts_with = "cache")]
+    no_cache: bool,
+    /// The cache folder (default: .btltl/cache beside the manifest).
+    #[arg(long, value_name = "DIR")]
+    cache: Option<PathBuf>,
+}
+
+impl ProjectArgs {
+    fn options(&self, limits: Limits) -> crate::check::CheckOptions {
+        crate::check::CheckOptions {
+            strict: self.strict,
+            limits,
+            cache: match (self.no_cache, &self.cache) {
+                (true, _) => crate::check::CacheChoice::Off,
+                (false, Some(dir)) => crate::check::CacheChoice::Dir(dir.clone()),
+                (false, None) => crate::check::CacheChoice::Default,
+            },
+            progress: None,
+        }
+    }
+}
+
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Verify every obligation of a btltl.toml: specs, refinements, contracts.
     Check {
-        /// The manifest, or a folder to search from (then its parents).
-        path: Option<PathBuf>,
-        /// A leaf without a contract is an error instead of a default.
-        #[arg(long)]
-        strict: bool,
-        /// Decide everything afresh; read and write no cache.
-        #[arg(long, conflicts_with = "cache")]
-        no_cache: bool,
-        /// The cache folder (default: .btltl/cache beside the manifest).
-        #[arg(long, value_name = "DIR")]
-        cache: Option<PathBuf>,
+        #[command(flatten)]
+        project: ProjectArgs,
     },
     /// One-off: does TREE.xml satisfy the spec? No manifest needed.
     Verify {
@@ -224,17 +246,8 @@ pub enum Command {
     /// `check`, then again on every change of a tree, a contract file or the
     /// manifest, printing only what changed (Ctrl-C to stop).
     Watch {
-        /// The manifest, or a folder to search from (then its parents).
-        path: Option<PathBuf>,
-        /// A leaf without a contract is an error instead of a default.
-        #[arg(long)]
-        strict: bool,
-        /// Decide everything afresh; read and write no cache.
-        #[arg(long, conflicts_with = "cache")]
-        no_cache: bool,
-        /// The cache folder (default: .btltl/cache beside the manifest).
-        #[arg(long, value_name = "DIR")]
-        cache: Option<PathBuf>,
+        #[command(flatten)]
+        project: ProjectArgs,
         /// Stop (exit 0) after N re-checks; for tests and scripts.
         #[arg(long, hide = true, value_name = "N")]
         max_rechecks: Option<usize>,
@@ -264,29 +277,10 @@ pub enum HookCommand {
     },
 }
 
-/// The options of `check` and `watch`.
-fn check_options(
-    strict: bool,
-    limits: Limits,
-    no_cache: bool,
-    cache: Option<&std::path::Path>,
-) -> crate::check::CheckOptions {
-    crate::check::CheckOptions {
-        strict,
-        limits,
-        cache: match (no_cache, cache) {
-            (true, _) => crate::check::CacheChoice::Off,
-            (false, Some(dir)) => crate::check::CacheChoice::Dir(dir.to_path_buf()),
-            (false, None) => crate::check::CacheChoice::Default,
-        },
-        progress: None,
-    }
-}
-
-/// Run the command line; returns the process exit code.
 /// Per-obligation timeout of the commands a hook or CI runs unattended.
 pub const UNATTENDED_TIMEOUT: Duration = Duration::from_secs(60);
 
+/// Run the command line; returns the process exit code.
 pub fn run(cli: Cli) -> i32 {
     let default_timeout = match cli.command {
         Command::Sat { .. } | Command::Entails { .. } => None,
@@ -306,25 +300,20 @@ pub fn run(cli: Cli) -> i32 {
             .build_global();
     }
     match &cli.command {
-        Command::Check {
-            path,
-            strict,
-            no_cache,
-            cache,
-        } => {
-            let options = check_options(*strict, limits, *no_cache, cache.as_deref());
-            check::run_check(&cli.global, path.as_deref(), &options)
-        }
+        Command::Check { project } => check::run_check(
+            &cli.global,
+            project.path.as_deref(),
+            &project.options(limits),
+        ),
         Command::Watch {
-            path,
-            strict,
-            no_cache,
-            cache,
+            project,
             max_rechecks,
-        } => {
-            let options = check_options(*strict, limits, *no_cache, cache.as_deref());
-            watch::run_watch(&cli.global, path.as_deref(), &options, *max_rechecks)
-        }
+        } => watch::run_watch(
+            &cli.global,
+            project.path.as_deref(),
+            &project.options(limits),
+            *max_rechecks,
+        ),
         Command::Verify {
             tree_file,
             spec,
