@@ -4,12 +4,11 @@
 //! what a `--no-cache` run says, and the tampering is reported.
 
 mod common;
-use common::copy_dir;
+use common::{copy_dir, statuses};
 
 use btltl::store::{DB_FILE, Stored};
 use redb::{ReadableTable, TableDefinition};
 use serde_json::Value;
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -103,20 +102,6 @@ fn entries(db: &redb::Database) -> Vec<(Vec<u8>, Vec<u8>)> {
         .map(|e| {
             let (k, v) = e.unwrap();
             (k.value().to_vec(), v.value().to_vec())
-        })
-        .collect()
-}
-
-fn statuses(json: &Value) -> BTreeMap<String, String> {
-    json["obligations"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|o| {
-            (
-                o["id"].as_str().unwrap().to_string(),
-                o["status"].as_str().unwrap().to_string(),
-            )
         })
         .collect()
 }

@@ -1,6 +1,9 @@
 //! `btltl check --format json` against independently computed verdicts: the
 //! random trees of `../shared/cases/` and the Mars rover fixture.
 
+mod common;
+use common::statuses;
+
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -32,20 +35,6 @@ fn check_json_with(dir: &Path, cache: Option<&Path>) -> (Option<i32>, Value) {
 
 fn check_json(dir: &Path) -> (Option<i32>, Value) {
     check_json_with(dir, None)
-}
-
-fn statuses(v: &Value) -> BTreeMap<String, String> {
-    v["obligations"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|o| {
-            (
-                o["id"].as_str().unwrap().to_string(),
-                o["status"].as_str().unwrap().to_string(),
-            )
-        })
-        .collect()
 }
 
 fn expected(dir: &Path) -> BTreeMap<String, String> {

@@ -160,6 +160,21 @@ pub fn show_lasso(s: &Store, w: &Lasso) -> String {
     format!("{} ({})^w", prefix.join(" "), cycle.join(" "))
 }
 
+/// Each obligation's status in a `check --format json` report, by id.
+pub fn statuses(report: &serde_json::Value) -> std::collections::BTreeMap<String, String> {
+    report["obligations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| {
+            (
+                o["id"].as_str().unwrap().to_string(),
+                o["status"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect()
+}
+
 /// Copy a folder recursively (a fixture into a private scratch project).
 pub fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
     std::fs::create_dir_all(to).unwrap();
