@@ -30,6 +30,11 @@ pub struct Behavior {
     pub failure: F,
     /// LTL: holds from every instant at which the tree returns RUNNING.
     pub guarantee: F,
+    /// LTL: what the hidden state of the tree's stateful nodes satisfies on
+    /// every run, whether or not the tree is ticked: initial values and
+    /// transition constraints `G (X m <-> next_m)` (SEMANTICS.md, "Beyond the
+    /// paper"). `true` for the paper's reactive trees and for contracts.
+    pub state: F,
 }
 
 impl Behavior {
@@ -39,13 +44,29 @@ impl Behavior {
             success,
             failure,
             guarantee,
+            state: TRUE,
         }
     }
 
-    /// The formula of its logical runs, `G(s | f | g)` (Definition 4.6).
+    /// The same behavior with `state` conjoined to its state constraint.
+    pub fn constrained(self, store: &mut Store, state: F) -> Self {
+        Behavior {
+            state: store.and2(self.state, state),
+            ..self
+        }
+    }
+
+    /// Whether it keeps hidden state (its state constraint is not `true`).
+    pub fn is_stateful(&self) -> bool {
+        self.state != TRUE
+    }
+
+    /// The formula of its logical runs, `G(s | f | g) & state` (Definition
+    /// 4.6, with the state constraint of BehaviorTree.CPP's stateful nodes).
     pub fn logical_runs(&self, store: &mut Store) -> F {
         let any = store.or([self.success, self.failure, self.guarantee]);
-        store.globally(any)
+        let runs = store.globally(any);
+        store.and2(runs, self.state)
     }
 
     /// `!s & !f`: the tree returns RUNNING when ticked.
@@ -71,6 +92,18 @@ impl Behavior {
     }
 }
 
+/// The conjunction of the state constraints of `parts`: an operator keeps
+/// every child's hidden state as it is.
+fn states(store: &mut Store, parts: &[Behavior]) -> F {
+    store.and(parts.iter().map(|b| b.state))
+}
+
+/// `b` with the state constraints of `parts` conjoined.
+fn keeping(store: &mut Store, b: Behavior, parts: &[Behavior]) -> Behavior {
+    let st = states(store, parts);
+    b.constrained(store, st)
+}
+
 /// The condition over `p`: `(p, !p, true)`. `p` should be propositional.
 pub fn condition(store: &mut Store, p: F) -> Behavior {
     let np = store.not(p);
@@ -81,7 +114,11 @@ pub fn condition(store: &mut Store, p: F) -> Behavior {
 /// guarantee unchanged. (The authors' prototype negated both instead; that is
 /// right only for conditions.)
 pub fn negation(b: Behavior) -> Behavior {
-    Behavior::new(b.failure, b.success, b.guarantee)
+    Behavior {
+        success: b.failure,
+        failure: b.success,
+        ..b
+    }
 }
 
 /// Sequence `A -> B`: `s = As & Bs`, `f = Af | (As & Bf)`,
@@ -95,7 +132,7 @@ pub fn sequence(store: &mut Store, a: Behavior, b: Behavior) -> Behavior {
     let b_running = b.running(store);
     let b_runs = store.and([a.success, b_running, b.guarantee]);
     let guarantee = store.or([a_runs, b_runs]);
-    Behavior::new(success, failure, guarantee)
+    keeping(store, Behavior::new(success, failure, guarantee), &[a, b])
 }
 
 /// Fallback `A ? B`, which is `~(~A -> ~B)`: `s = As | (Af & Bs)`,
@@ -112,7 +149,7 @@ pub fn fallback(store: &mut Store, a: Behavior, b: Behavior) -> Behavior {
     let b_running = b.running(store);
     let b_runs = store.and([a.failure, b_running, b.guarantee]);
     let guarantee = store.or([a_runs, b_runs]);
-    Behavior::new(success, failure, guarantee)
+    keeping(store, Behavior::new(success, failure, guarantee), &[a, b])
 }
 
 /// Parallel sequence `A => B` (both ticked; succeeds when both succeed, fails
@@ -127,7 +164,7 @@ pub fn parallel_sequence(store: &mut Store, a: Behavior, b: Behavior) -> Behavio
     let only_b = store.and([a.success, nbs, b.guarantee]);
     let both = store.and([nas, nbs, a.guarantee, b.guarantee]);
     let guarantee = store.or([only_a, only_b, both]);
-    Behavior::new(success, failure, guarantee)
+    keeping(store, Behavior::new(success, failure, guarantee), &[a, b])
 }
 
 /// Parallel fallback `A ?? B`, which is `~(~A => ~B)`: `s = As | Bs`,
@@ -143,7 +180,7 @@ pub fn parallel_fallback(store: &mut Store, a: Behavior, b: Behavior) -> Behavio
     let only_b = store.and([a.failure, nbf, b.guarantee]);
     let both = store.and([naf, nbf, a.guarantee, b.guarantee]);
     let guarantee = store.or([only_a, only_b, both]);
-    Behavior::new(success, failure, guarantee)
+    keeping(store, Behavior::new(success, failure, guarantee), &[a, b])
 }
 
 fn fold_left(
@@ -212,13 +249,21 @@ pub fn parallel_m_of_n(store: &mut Store, children: &[Behavior], m: usize) -> Op
 /// ForceSuccess: `(Bs | Bf, false, Bg)`.
 pub fn force_success(store: &mut Store, b: Behavior) -> Behavior {
     let done = store.or([b.success, b.failure]);
-    Behavior::new(done, FALSE, b.guarantee)
+    Behavior {
+        success: done,
+        failure: FALSE,
+        ..b
+    }
 }
 
 /// ForceFailure: `(false, Bs | Bf, Bg)`.
 pub fn force_failure(store: &mut Store, b: Behavior) -> Behavior {
     let done = store.or([b.success, b.failure]);
-    Behavior::new(FALSE, done, b.guarantee)
+    Behavior {
+        success: FALSE,
+        failure: done,
+        ..b
+    }
 }
 
 /// The AlwaysSuccess leaf: `(true, false, true)`.
@@ -235,7 +280,11 @@ pub fn always_failure() -> Behavior {
 /// RUNNING).
 pub fn keep_running_until_failure(store: &mut Store, b: Behavior) -> Behavior {
     let g = store.or([b.success, b.guarantee]);
-    Behavior::new(FALSE, b.failure, g)
+    Behavior {
+        success: FALSE,
+        guarantee: g,
+        ..b
+    }
 }
 
 /// Guarded choice on the proposition `m` (which the caller makes fresh): "A or B,
@@ -251,7 +300,7 @@ pub fn choose(store: &mut Store, m: F, a: Behavior, b: Behavior) -> Behavior {
     let success = pick(a.success, b.success);
     let failure = pick(a.failure, b.failure);
     let guarantee = pick(a.guarantee, b.guarantee);
-    Behavior::new(success, failure, guarantee)
+    keeping(store, Behavior::new(success, failure, guarantee), &[a, b])
 }
 
 /// The behavior of [`composition::Operator::Recall`]: `choose(guard, K, b)`
@@ -291,7 +340,11 @@ pub fn if_then_else(store: &mut Store, c: Behavior, t: Behavior, e: Behavior) ->
     let e_running = e.running(store);
     let e_runs = store.and([c.failure, e_running, e.guarantee]);
     let guarantee = store.or([c_runs, t_runs, e_runs]);
-    Behavior::new(success, failure, guarantee)
+    keeping(
+        store,
+        Behavior::new(success, failure, guarantee),
+        &[c, t, e],
+    )
 }
 
 /// A behavior that claims nothing: `(s, f & !s, true)` over the (fresh)

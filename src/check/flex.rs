@@ -44,13 +44,15 @@ pub struct StoredBehavior {
     pub success: String,
     pub failure: String,
     pub guarantee: String,
+    /// The state constraint (`true` for a stateless behavior).
+    pub state: String,
 }
 
 /// The name of a behavior: the content hashes of its three formulas.
 pub fn behavior_hash(store: &Store, b: &Behavior) -> [u8; 32] {
     let mut h = blake3::Hasher::new();
     h.update(b"btltl behavior\0");
-    for f in [b.success, b.failure, b.guarantee] {
+    for f in [b.success, b.failure, b.guarantee, b.state] {
         h.update(&store.hash(f).0);
     }
     *h.finalize().as_bytes()
@@ -169,6 +171,7 @@ pub fn behaviors(store: &Store, tree: &Lowered) -> Vec<([u8; 32], StoredBehavior
                     success: store.to_text(b.success),
                     failure: store.to_text(b.failure),
                     guarantee: store.to_text(b.guarantee),
+                    state: store.to_text(b.state),
                 },
             )
         })
@@ -269,6 +272,7 @@ pub fn read_behavior(store: &mut Store, b: &StoredBehavior) -> Option<Behavior> 
         success: parse(store, &b.success).ok()?,
         failure: parse(store, &b.failure).ok()?,
         guarantee: parse(store, &b.guarantee).ok()?,
+        state: parse(store, &b.state).ok()?,
     })
 }
 

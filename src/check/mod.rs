@@ -579,6 +579,11 @@ fn plan_carries(
         let ob = &obligations[i];
         let tree = ob.tree.as_ref().expect("filtered above");
         let new = tree.composition.part(part).behavior;
+        // Theorem 5.7 is about the paper's stateless behaviors: a subtree
+        // with hidden state (its own transition constraints) is decided again.
+        if new.is_stateful() || old.is_stateful() {
+            continue;
+        }
         let path = tree.nodes[part].path.clone();
         carries.push((i, flex::carry_obligation(store, ob, &path, new, old)));
     }

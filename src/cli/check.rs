@@ -259,7 +259,7 @@ pub fn run_behavior(
     };
     let b = lowered.behavior();
     // Printed simplified: lowering leaves `p | !p` and the like behind.
-    let simple = [b.success, b.failure, b.guarantee].map(|x| store.simplify(x));
+    let simple = [b.success, b.failure, b.guarantee, b.state].map(|x| store.simplify(x));
     // Formulas are shared graphs and text is a tree: a deep tree of sequences
     // prints to gigabytes. Past the limit, nothing is printed.
     if let Some(len) = simple
@@ -275,7 +275,7 @@ pub fn run_behavior(
         );
         return exit::NO_VERDICT;
     }
-    let [s, f, g] = simple.map(|x| store.to_text(x));
+    let [s, f, g, st] = simple.map(|x| store.to_text(x));
     let defaulted: Vec<&str> = lowered.defaulted.iter().map(|d| d.path.as_str()).collect();
     let abstractions: Vec<serde_json::Value> = lowered
         .abstractions
@@ -287,7 +287,7 @@ pub fn run_behavior(
     match global.format {
         Format::Json | Format::Sarif => outln!(
             "{}",
-            json!({"tree": tree, "success": s, "failure": f, "guarantee": g,
+            json!({"tree": tree, "success": s, "failure": f, "guarantee": g, "state": st,
                    "defaulted_leaves": defaulted, "abstractions": abstractions})
         ),
         Format::Text => {
@@ -295,6 +295,9 @@ pub fn run_behavior(
             outln!("success:   {s}");
             outln!("failure:   {f}");
             outln!("guarantee: {g}");
+            if b.is_stateful() {
+                outln!("state:     {st}");
+            }
             for d in &lowered.defaulted {
                 outln!(
                     "note: leaf {} has no contract; default over {}",
