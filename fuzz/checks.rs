@@ -120,7 +120,10 @@ pub fn manifest_read(data: &[u8]) {
     }
     let behaviors = manifest.contracts.behaviors();
     for id in ["Main", "Sub"] {
-        let options = Options { strict: false };
+        let options = Options {
+            strict: false,
+            ..Default::default()
+        };
         if let Err(e) = lower(&mut store, &forest, &behaviors, id, &options) {
             // The tree is fixed and every contract may be anything: lowering
             // has nothing to refuse.

@@ -138,6 +138,7 @@ fn how(l: &Lowered, i: usize) -> String {
         Origin::Inlined { .. } => "SubTree inlined (identity)".into(),
         Origin::Composed => "exact operator".into(),
         Origin::Abstracted { how } => format!("abstraction: {how}"),
+        Origin::Exact { how } => format!("exact state: {how}"),
         Origin::Synthetic => "synthetic".into(),
         Origin::Unconstrained => "unknown: unconstrained (fresh, guarantee true)".into(),
     }

@@ -232,6 +232,15 @@ impl Composition {
         Ok(id)
     }
 
+    /// Conjoin `state` to the state constraint of part `id`, which must not
+    /// have a parent yet (its ancestors' behaviors were built from the old
+    /// one).
+    pub fn constrain(&mut self, store: &mut Store, id: PartId, state: F) {
+        let part = &mut self.parts[id];
+        assert!(part.parent.is_none(), "part {id} already has a parent");
+        part.behavior = part.behavior.constrained(store, state);
+    }
+
     /// The number of parts.
     pub fn len(&self) -> usize {
         self.parts.len()

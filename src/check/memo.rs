@@ -65,6 +65,7 @@ pub fn record_key(store: &Store, project: &Project, unit: &Unit, strict: bool) -
     h.update(&crate::store::SEMANTICS_VERSION.to_le_bytes());
     text(&mut h, crate::store::key::BUILD_ID);
     h.update(&[strict as u8]);
+    h.update(&[project.manifest.tick as u8]);
     let environment = |h: &mut blake3::Hasher, name: Option<&str>| match name {
         Some(e) => {
             text(h, e);

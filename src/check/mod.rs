@@ -156,6 +156,7 @@ fn check_with(
         &mut store,
         &Options {
             strict: options.strict,
+            tick: project.manifest.tick,
         },
         &|u| remembered.contains_key(u),
     );

@@ -196,6 +196,7 @@ fn verify(global: &Global, limits: &Limits, args: &VerifyArgs<'_>) -> Result<i32
     };
     let options = Options {
         strict: args.strict,
+        ..Default::default()
     };
     let lowered = lower::lower(&mut store, &forest, &behaviors, &tree, &options)?;
     let tree_pos = forest.tree(&tree).map(|t| t.pos.clone());
@@ -253,7 +254,7 @@ pub fn run_behavior(
             return exit::BAD_INPUT;
         }
     };
-    let lowered = match lower::lower(&mut store, &forest, &behaviors, &tree, &Options { strict }) {
+    let lowered = match lower::lower(&mut store, &forest, &behaviors, &tree, &Options { strict, ..Default::default() }) {
         Ok(l) => l,
         Err(e) => return print_input_errors(&e),
     };

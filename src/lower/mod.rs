@@ -64,6 +64,19 @@ pub const MAX_NODES: usize = 100_000;
 pub struct Options {
     /// A leaf without a contract is an error instead of getting the default.
     pub strict: bool,
+    /// What one instant is (SEMANTICS.md, "Time").
+    pub tick: Tick,
+}
+
+/// What one instant of a run is.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Tick {
+    /// `Tree::tickOnce()`: the root is ticked again, on the same letter, for
+    /// as long as it returns RUNNING after a node emitted the wake-up signal.
+    #[default]
+    Once,
+    /// `Tree::tickExactlyOnce()`: one tick of the root.
+    ExactlyOnce,
 }
 
 /// Where a lowered node's behavior comes from.
@@ -91,6 +104,10 @@ pub enum Origin {
     /// A control node or decorator of unknown semantics without a contract:
     /// fresh propositions, children never consulted.
     Unconstrained,
+    /// A BehaviorTree.CPP node that keeps state between ticks, lowered
+    /// exactly: its hidden state is state propositions with an initial value
+    /// and a transition constraint (listed in [`Lowered::exact`]).
+    Exact { how: &'static str },
 }
 
 /// An over-approximation used for one node: what was assumed, over which
@@ -167,6 +184,31 @@ pub struct Lowered {
     by_path: BTreeMap<String, usize>,
     /// What the lowering read from the project.
     pub reads: Reads,
+    /// Per part (same index): `G(P@tick <-> Q@tick & c)`, the definition of
+    /// its tick proposition by its parent `Q` (`G(P@tick)` for the root).
+    /// Conjoined into the parent's state where the part is stateful; the
+    /// others are there for status atoms.
+    pub tick_defs: Vec<F>,
+    /// The nodes lowered exactly with state propositions, in lowering order.
+    pub exact: Vec<ExactNode>,
+}
+
+/// A node whose hidden state is modelled exactly (no over-approximation).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ExactNode {
+    pub path: String,
+    /// The node's ID (`Sequence`, `RecoveryNode`, ...).
+    pub id: String,
+    /// One line: what the state propositions stand for.
+    pub how: String,
+    /// Its state propositions.
+    pub propositions: Vec<String>,
+}
+
+/// The name of the tick proposition of the part at `path`: true at the
+/// instants at which the part is ticked.
+pub fn tick_name(path: &str) -> String {
+    format!("{path}@tick")
 }
 
 impl Lowered {
@@ -218,6 +260,28 @@ pub fn lower(
         ))
         .into());
     };
+    // Under `tickOnce()`, a node that emits the wake-up signal makes the
+    // root be ticked again within the instant, re-ticking nodes that already
+    // completed in it; the exact transitions assume one tick per instant, so
+    // such a tree is lowered with the per-instant abstractions throughout.
+    let first = lower_with(store, forest, contracts, tree, tree_id, options, true)?;
+    if options.tick == Tick::Once && first.1 && !first.0.exact.is_empty() {
+        return Ok(lower_with(store, forest, contracts, tree, tree_id, options, false)?.0);
+    }
+    Ok(first.0)
+}
+
+/// [`lower`], exactly where `exact_allowed`; also whether a wake-up emitter
+/// was lowered.
+fn lower_with(
+    store: &mut Store,
+    forest: &Forest,
+    contracts: &BTreeMap<String, Behavior>,
+    tree: &Tree,
+    tree_id: &str,
+    options: &Options,
+    exact_allowed: bool,
+) -> Result<(Lowered, bool), InputErrors> {
     let mut l = Lowerer {
         store,
         forest,
@@ -230,13 +294,26 @@ pub fn lower(
         strict_errors: InputErrors::default(),
         stack: vec![tree_id.to_string()],
         reads: Reads::default(),
+        exact_allowed,
+        reticking: 0,
+        saw_wake: false,
+        custom_ticks: BTreeMap::new(),
+        tick_defs: Vec::new(),
+        exact: Vec::new(),
     };
     l.reads.trees.insert(tree_id.to_string());
     let root = tree.root();
     let path = tree.node(root).path.clone();
-    l.node(tree, root, path, 1)?;
+    let (top, _) = l.node(tree, root, path, 1)?;
     if !l.strict_errors.is_empty() {
         return Err(l.strict_errors);
+    }
+    // The root is ticked at every instant.
+    let root_tick = l.store.ap(&tick_name(&l.nodes[top].path));
+    let always = l.store.globally(root_tick);
+    l.tick_defs[top] = always;
+    if l.composition.part(top).behavior.is_stateful() {
+        l.composition.constrain(l.store, top, always);
     }
     let by_path = l
         .nodes
@@ -245,15 +322,21 @@ pub fn lower(
         .map(|(i, n)| (n.path.clone(), i))
         .collect::<BTreeMap<_, _>>();
     debug_assert_eq!(by_path.len(), l.nodes.len(), "lowered paths are unique");
-    Ok(Lowered {
-        tree: tree_id.to_string(),
-        composition: l.composition,
-        nodes: l.nodes,
-        defaulted: l.defaulted,
-        abstractions: l.abstractions,
-        by_path,
-        reads: l.reads,
-    })
+    let saw_wake = l.saw_wake;
+    Ok((
+        Lowered {
+            tree: tree_id.to_string(),
+            composition: l.composition,
+            nodes: l.nodes,
+            defaulted: l.defaulted,
+            abstractions: l.abstractions,
+            by_path,
+            reads: l.reads,
+            tick_defs: l.tick_defs,
+            exact: l.exact,
+        },
+        saw_wake,
+    ))
 }
 
 struct Lowerer<'a> {
@@ -269,6 +352,19 @@ struct Lowerer<'a> {
     /// The trees being inlined, outermost first.
     stack: Vec<String>,
     reads: Reads,
+    /// Whether stateful nodes may be lowered exactly at all (see
+    /// [`lower`]: not under `tickOnce()` with a wake-up emitter).
+    exact_allowed: bool,
+    /// How many ancestors of the node being lowered may tick it more than
+    /// once in one instant (RetryUntilSuccessful, Repeat, ...).
+    reticking: usize,
+    /// Whether a node that may emit the wake-up signal was lowered.
+    saw_wake: bool,
+    /// Children whose tick condition their parent states itself (relative
+    /// to its own tick), instead of their precondition in the composition.
+    custom_ticks: BTreeMap<PartId, F>,
+    tick_defs: Vec<F>,
+    exact: Vec<ExactNode>,
 }
 
 impl Lowerer<'_> {
@@ -286,6 +382,26 @@ impl Lowerer<'_> {
 
     fn record(&mut self, tree: &Tree, node: NodeId, path: String, origin: Origin, part: PartId) {
         debug_assert_eq!(part, self.nodes.len(), "one part per node, in order");
+        // Each child is ticked when this part is and its condition holds:
+        // its precondition within this part, unless the node said otherwise.
+        // A stateful child's transitions read its tick, so the definition
+        // becomes part of this part's state.
+        let own_tick = self.store.ap(&tick_name(&path));
+        for c in self.composition.part(part).children.clone() {
+            let local = match self.custom_ticks.remove(&c) {
+                Some(local) => local,
+                None => crate::behavior::pre::pre(self.store, &self.composition, c),
+            };
+            let child_tick = self.store.ap(&tick_name(&self.nodes[c].path));
+            let when = self.store.and2(own_tick, local);
+            let iff = self.store.equiv(child_tick, when);
+            let def = self.store.globally(iff);
+            self.tick_defs[c] = def;
+            if self.composition.part(c).behavior.is_stateful() {
+                self.composition.constrain(self.store, part, def);
+            }
+        }
+        self.tick_defs.push(crate::ltl::TRUE);
         let n = tree.node(node);
         self.nodes.push(LoweredNode {
             path,
@@ -419,6 +535,70 @@ impl Lowerer<'_> {
         });
     }
 
+    /// Whether the node being lowered may get exact transitions: allowed for
+    /// the tree, and ticked at most once per instant.
+    fn exact_here(&self) -> bool {
+        self.exact_allowed && self.reticking == 0
+    }
+
+    /// BehaviorTree.CPP 4's `Sequence` (`seq`) or `Fallback`, exactly, over
+    /// the composition `p` of `wrapped` (every child but the last wrapped in
+    /// `done[i] ? SUCCESS : child`, resp. FAILURE).
+    ///
+    /// `current_child_idx_` is `k`, kept as `done[i] = i < k`. The code
+    /// (`src/controls/sequence_node.cpp`, `fallback_node.cpp`): a tick starts
+    /// at child `k`; a child's SUCCESS (FAILURE for the fallback) or SKIPPED
+    /// moves on; RUNNING returns RUNNING and keeps the index; the other
+    /// result, or the end of the children, resets the children and the index
+    /// to 0. `halt()` sets the index to 0. So after an instant the index is
+    /// the running child's when the node was ticked and returned RUNNING,
+    /// and 0 otherwise: `X done[i] <-> tick & running & passed(0..=i)`.
+    #[allow(clippy::too_many_arguments)]
+    fn exact_memory(
+        &mut self,
+        tree: &Tree,
+        node: NodeId,
+        path: String,
+        p: PartId,
+        wrapped: &[PartId],
+        done: Vec<String>,
+        seq: bool,
+    ) {
+        let id = if seq { "Sequence" } else { "Fallback" };
+        self.record(tree, node, path.clone(), Origin::Exact { how: "memory" }, p);
+        let tick = self.store.ap(&tick_name(&path));
+        let running = self.composition.part(p).behavior.running(self.store);
+        let go: Vec<F> = wrapped
+            .iter()
+            .map(|&c| {
+                let b = self.composition.part(c).behavior;
+                if seq { b.success } else { b.failure }
+            })
+            .collect();
+        let passed = state::prefixes(self.store, &go);
+        let transitions: Vec<(F, F)> = done
+            .iter()
+            .zip(&passed)
+            .map(|(name, &past)| {
+                let m = self.store.ap(name);
+                (m, self.store.and([tick, running, past]))
+            })
+            .collect();
+        let constraint = state::machine(self.store, &transitions);
+        self.composition.constrain(self.store, p, constraint);
+        let word = if seq { "SUCCESS" } else { "FAILURE" };
+        self.exact.push(ExactNode {
+            path,
+            id: id.to_string(),
+            how: format!(
+                "current child index: the children before it are skipped as {word} \
+                 (child@done = the child completed earlier in this run of the node); reset \
+                 on completion and on halt"
+            ),
+            propositions: done,
+        });
+    }
+
     /// A control node or decorator of unknown semantics: its contract, or
     /// the unconstrained default (children not lowered: they are never
     /// consulted).
@@ -484,13 +664,26 @@ impl Lowerer<'_> {
         let mut kids = Vec::with_capacity(n.children.len());
         let mut kid_skips = Vec::with_capacity(n.children.len());
         let mut kid_paths = Vec::with_capacity(n.children.len());
+        self.saw_wake |= WAKES.contains(&id.as_str());
+        // A child that may be ticked twice in one instant cannot follow a
+        // one-tick transition; its subtree keeps the per-instant abstractions.
+        let reticks = RETICKS.contains(&id.as_str());
+        self.reticking += usize::from(reticks);
         for &c in &n.children {
             let child_path = format!("{path}{}", &tree.node(c).path[n.path.len()..]);
-            let (p, sk) = self.node(tree, c, child_path.clone(), depth + 1)?;
+            let lowered = self.node(tree, c, child_path.clone(), depth + 1);
+            let (p, sk) = match lowered {
+                Ok(x) => x,
+                Err(e) => {
+                    self.reticking -= usize::from(reticks);
+                    return Err(e);
+                }
+            };
             kids.push(p);
             kid_skips.push(sk);
             kid_paths.push(child_path);
         }
+        self.reticking -= usize::from(reticks);
         let count = kids.len();
         let all_skip = count > 0 && kid_skips.iter().all(|&x| x);
         let any_skip = kid_skips.iter().any(|&x| x);
@@ -565,10 +758,19 @@ impl Lowerer<'_> {
                     (Operator::Fallback, Recall::Failure, "FAILURE")
                 };
                 remember(self, &mut kids, 0..count - 1, "done", false, recall);
+                let wrapped = kids.clone();
                 let p = self
                     .composition
                     .apply(self.store, op, kids)
                     .expect("children");
+                if matches!(id.as_str(), "Sequence" | "Fallback") && self.exact_here() {
+                    let done = kid_paths[..count - 1]
+                        .iter()
+                        .map(|k| format!("{k}@done"))
+                        .collect();
+                    self.exact_memory(tree, node, path, p, &wrapped, done, seq);
+                    return Ok((p, all_skip));
+                }
                 let seq_memory = matches!(id.as_str(), "SequenceWithMemory" | "SequenceStar");
                 let memory = match id.as_str() {
                     "SequenceWithMemory" | "SequenceStar" => {
@@ -1089,6 +1291,33 @@ const MODELLED: &[&str] = &[
     "BlackboardCheckBool",
 ];
 
+/// Nodes that emit the wake-up signal (BehaviorTree.CPP 4: after a child
+/// that was IDLE completed synchronously, `emitWakeUpSignal()`), so that
+/// `Tree::tickOnce()` ticks the root again within the instant.
+/// (`sequence_with_memory_node.cpp`, `sequence_node.cpp` with `asynch_`,
+/// `fallback_node.cpp`, `retry_node.cpp`, `repeat_node.cpp`.)
+const WAKES: &[&str] = &[
+    "SequenceWithMemory",
+    "SequenceStar",
+    "AsyncSequence",
+    "AsyncFallback",
+    "RetryUntilSuccessful",
+    "RetryUntilSuccesful",
+    "Repeat",
+];
+
+/// Nodes that may tick a child more than once within one tick of their own:
+/// `RetryUntilSuccessful` and `Repeat` loop over a child that completed
+/// (`retry_node.cpp`, `repeat_node.cpp`); Nav2's `RecoveryNode` ticks its
+/// first child again after the recovery succeeded, and the recovery again
+/// after that (`recovery_node.cpp`).
+const RETICKS: &[&str] = &[
+    "RetryUntilSuccessful",
+    "RetryUntilSuccesful",
+    "Repeat",
+    "RecoveryNode",
+];
+
 /// BehaviorTree.CPP built-in leaves that never return RUNNING (synchronous
 /// actions and conditions); without a contract they get the condition default.
 const SYNCHRONOUS: &[&str] = &[
@@ -1126,6 +1355,8 @@ fn binomial(n: u64, k: u64) -> u64 {
     }
     r
 }
+
+mod state;
 
 #[cfg(test)]
 mod tests;

@@ -59,7 +59,7 @@ fn reactive_nodes_compose_exactly() {
             ("AlwaysSuccess", "false", "false", "false"),
         ],
     );
-    let l = lower(&mut s, &f, &c, "Main", &Options { strict: true }).unwrap();
+    let l = lower(&mut s, &f, &c, "Main", &Options { strict: true, ..Default::default() }).unwrap();
     let (a, b, cc) = (c["A"], c["B"], c["C"]);
     let seq = sequence_all(&mut s, &[a, negation(b), cc]).unwrap();
     let ff = behavior::force_failure(&mut s, a);
@@ -185,7 +185,7 @@ fn leaves_without_contracts_get_fresh_propositions() {
         &f,
         &BTreeMap::new(),
         "Main",
-        &Options { strict: true },
+        &Options { strict: true, ..Default::default() },
     )
     .unwrap_err();
     assert_eq!(e.0.len(), 4);
@@ -222,7 +222,7 @@ fn subtrees_inline_across_files_or_use_their_interface() {
             ("Abstract", "a & b", "!a | !b", "F(a & b)"),
         ],
     );
-    let l = lower(&mut s, &f, &c, "Main", &Options { strict: true }).unwrap();
+    let l = lower(&mut s, &f, &c, "Main", &Options { strict: true, ..Default::default() }).unwrap();
     let lib = {
         let nb = negation(c["B"]);
         sequence(&mut s, c["A"], nb)
@@ -279,16 +279,17 @@ fn subtrees_inline_across_files_or_use_their_interface() {
     assert_eq!(&*n.pos.file, "lib.xml");
     assert_eq!(n.pos.line, 3);
     // Lowering the implementation itself inlines it (its interface is for
-    // references), and abstracts the stateful Sequence, saying so.
+    // references), and lowers the stateful Sequence exactly, saying so.
     let mut s2 = Store::new();
     let c2 = contracts(
         &mut s2,
         &[("A", "a", "!a", "true"), ("B", "b", "!b", "true")],
     );
     let l = lower(&mut s2, &f, &c2, "Abstract", &Options::default()).unwrap();
-    assert_eq!(l.abstractions.len(), 1);
-    assert_eq!(l.abstractions[0].path, "Abstract/Sequence");
-    assert_eq!(l.abstractions[0].propositions, ["Abstract/Sequence/A@done"]);
+    assert!(l.abstractions.is_empty());
+    assert_eq!(l.exact.len(), 1);
+    assert_eq!(l.exact[0].path, "Abstract/Sequence");
+    assert_eq!(l.exact[0].propositions, ["Abstract/Sequence/A@done"]);
 }
 
 #[test]
@@ -334,10 +335,6 @@ fn recursion_and_missing_trees_are_errors() {
 fn stateful_nodes_are_abstracted_never_reactive() {
     // (xml, the abstraction's fresh propositions)
     let cases: &[(&str, &[&str])] = &[
-        (
-            "<Fallback><A/><B/></Fallback>",
-            &["M/ReactiveSequence/Fallback/A@done"],
-        ),
         (
             "<Parallel success_count=\"1\"><A/><B/></Parallel>",
             &[
@@ -429,7 +426,27 @@ fn stateful_nodes_are_abstracted_never_reactive() {
         let chosen = behavior::choose(&mut s, d, behavior::always_success(), a);
         sequence(&mut s, chosen, c["B"])
     };
-    assert_eq!(l.behavior(), want);
+    let got = l.behavior();
+    assert_eq!(
+        (got.success, got.failure, got.guarantee),
+        (want.success, want.failure, want.guarantee)
+    );
+    // ... and `A@done` is state: false initially, then true exactly after an
+    // instant at which the Sequence was ticked, A succeeded and B ran.
+    let tick = s.ap("M/Sequence@tick");
+    let passed = behavior::choose(&mut s, d, behavior::always_success(), c["A"]).success;
+    let running = got.running(&mut s);
+    let next = s.and([tick, running, passed]);
+    let xd = s.next(d);
+    let step = s.equiv(xd, next);
+    let always = s.globally(step);
+    let nd = s.not(d);
+    let root_tick = s.globally(tick);
+    let want_state = s.and([nd, always, root_tick]);
+    assert_eq!(got.state, want_state);
+    assert!(l.abstractions.is_empty(), "{:?}", l.abstractions);
+    assert_eq!(l.exact.len(), 1);
+    assert_eq!(l.exact[0].propositions, ["M/Sequence/A@done"]);
     // Unknown controls: a contract keyed by their ID, or an error under --strict.
     let f = forest(&[(
         "u.xml",
@@ -440,7 +457,7 @@ fn stateful_nodes_are_abstracted_never_reactive() {
     let l = lower(&mut s, &f, &c, "M", &Options::default()).unwrap();
     assert_eq!(l.behavior(), c["Custom"]);
     assert!(l.abstractions.is_empty());
-    let err = lower(&mut s, &f, &BTreeMap::new(), "M", &Options { strict: true })
+    let err = lower(&mut s, &f, &BTreeMap::new(), "M", &Options { strict: true, ..Default::default() })
         .unwrap_err()
         .to_string();
     assert!(err.contains("node \"Custom\" at M/Custom has children, unknown semantics and no contract (strict mode)"), "{err}");
@@ -466,7 +483,7 @@ fn mars_rover_fixture() {
     let mut s = Store::new();
     let project = Project::load(&fixture(), &mut s).unwrap_or_else(|e| panic!("{e}"));
     let c = project.manifest.contracts.behaviors();
-    let strict = Options { strict: true };
+    let strict = Options { strict: true, ..Default::default() };
     let mut lowered = BTreeMap::new();
     for id in [
         "MarsRover",
@@ -542,7 +559,7 @@ fn lowers_the_shared_cases() {
                 &project.forest,
                 &c,
                 &spec.tree.value,
-                &Options { strict: true },
+                &Options { strict: true, ..Default::default() },
             )
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             assert!(l.behavior().is_propositional(&s));
@@ -586,7 +603,7 @@ fn sampled_logical_runs_agree_with_the_shared_verdicts() {
                 &project.forest,
                 &c,
                 &spec.tree.value,
-                &Options { strict: true },
+                &Options { strict: true, ..Default::default() },
             )
             .unwrap();
             let env = spec

@@ -245,6 +245,8 @@ pub struct Manifest {
     pub contracts: ContractSet,
     pub specs: Vec<Spec>,
     pub refinements: Vec<Refinement>,
+    /// `[project] tick`: what one instant is.
+    pub tick: crate::lower::Tick,
 }
 
 /// How far [`Manifest::parse_with`] goes beyond the manifest's own text.
@@ -376,6 +378,7 @@ impl Manifest {
             contracts: ContractSet::default(),
             specs: Vec::new(),
             refinements: Vec::new(),
+            tick: crate::lower::Tick::Once,
         };
         let mut r = FileReader::new(file, text, &mut errors);
         let Some(doc) = r.parse() else {
@@ -393,6 +396,7 @@ impl Manifest {
             "the manifest",
         );
         let (tree_patterns, contract_patterns) = r.project(&doc);
+        manifest.tick = r.tick(&doc);
         if expand == Expand::No {
             r.contract_tables(&doc, store, &mut manifest.contracts);
             manifest.specs = r.specs(&doc, store);
@@ -892,7 +896,7 @@ impl<'a> FileReader<'a> {
         let Some(t) = self.table(v, "[project]") else {
             return (Vec::new(), Vec::new());
         };
-        self.check_keys(t, &["trees", "contracts"], "[project]");
+        self.check_keys(t, &["trees", "contracts", "tick"], "[project]");
         let trees = match t.get("trees") {
             Some(v) => self.string_list(v, "`trees`"),
             None => {
@@ -905,6 +909,36 @@ impl<'a> FileReader<'a> {
             None => Vec::new(),
         };
         (trees, contracts)
+    }
+
+    /// `[project] tick`: `"once"` (`Tree::tickOnce()`, the default) or
+    /// `"exactly-once"` (`Tree::tickExactlyOnce()`).
+    fn tick(&mut self, doc: &DeTable<'a>) -> crate::lower::Tick {
+        use crate::lower::Tick;
+        let Some(v) = doc
+            .get("project")
+            .and_then(|p| p.get_ref().as_table())
+            .and_then(|t| t.get("tick"))
+        else {
+            return Tick::Once;
+        };
+        let Some(s) = self.string(v, "[project] tick") else {
+            return Tick::Once;
+        };
+        match s.value.as_str() {
+            "once" => Tick::Once,
+            "exactly-once" => Tick::ExactlyOnce,
+            other => {
+                self.error(
+                    v.span(),
+                    format!(
+                        "[project] tick must be \"once\" (Tree::tickOnce) or \"exactly-once\" \
+                         (Tree::tickExactlyOnce), found \"{other}\""
+                    ),
+                );
+                Tick::Once
+            }
+        }
     }
 
     /// `[contracts.*]` and `[environments.*]` of this file into `set`.

@@ -171,7 +171,7 @@ fn unknown_keys_and_types() {
         [
             "btltl.toml:13:2: unknown key `spec` in the manifest (expected `project`, `contracts`, \
              `environments`, `specs`, `refinements`)",
-            "btltl.toml:3:1: unknown key `name` in [project] (expected `trees`, `contracts`)",
+            "btltl.toml:3:1: unknown key `name` in [project] (expected `trees`, `contracts`, `tick`)",
             "btltl.toml:6:1: unknown key `succes` in [contracts.A] (expected `success`, \
              `failure`, `guarantee`, `condition`, `refinement`, `environment`)",
             "btltl.toml:11:11: spec \"s\" formula must be a string holding a formula, found \

@@ -1,0 +1,50 @@
+//! Hidden state as state: the transition constraints of BehaviorTree.CPP's
+//! stateful nodes (SEMANTICS.md, "Beyond the paper").
+//!
+//! A state proposition `m` of a node holds at an instant when the node's
+//! member variable has that value *before* the instant's tick (its value at
+//! the end of the previous instant). Its constraint is an initial value,
+//! `false` (the constructor's value), and `G (X m <-> next_m)` with `next_m`
+//! a propositional function of the instant's letter, the state, the node's
+//! tick proposition and its children's outcomes: exactly what the node's C++
+//! code leaves in the member at the end of the instant. A node that is not
+//! ticked is either left alone or, when it was RUNNING, halted by its parent
+//! in that instant (`ControlNode::haltChild`), which runs its `halt()`.
+
+use crate::ltl::{F, Store};
+
+/// `!m` for every state proposition, initially, and `G ⋀ (X m <-> next_m)`.
+pub fn machine(store: &mut Store, transitions: &[(F, F)]) -> F {
+    let initial: Vec<F> = transitions.iter().map(|&(m, _)| store.not(m)).collect();
+    let initially = store.and(initial);
+    let steps: Vec<F> = transitions
+        .iter()
+        .map(|&(m, next)| {
+            let xm = store.next(m);
+            store.equiv(xm, next)
+        })
+        .collect();
+    let step = store.and(steps);
+    let always = store.globally(step);
+    store.and2(initially, always)
+}
+
+/// `when ? then : otherwise`, for propositional formulas.
+pub fn ite(store: &mut Store, when: F, then: F, otherwise: F) -> F {
+    let a = store.and2(when, then);
+    let nw = store.not(when);
+    let b = store.and2(nw, otherwise);
+    store.or2(a, b)
+}
+
+/// The running prefix conjunctions `c1`, `c1 & c2`, ... of `conds`.
+pub fn prefixes(store: &mut Store, conds: &[F]) -> Vec<F> {
+    let mut acc = crate::ltl::TRUE;
+    conds
+        .iter()
+        .map(|&c| {
+            acc = store.and2(acc, c);
+            acc
+        })
+        .collect()
+}
