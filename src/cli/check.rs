@@ -254,7 +254,16 @@ pub fn run_behavior(
             return exit::BAD_INPUT;
         }
     };
-    let lowered = match lower::lower(&mut store, &forest, &behaviors, &tree, &Options { strict, ..Default::default() }) {
+    let lowered = match lower::lower(
+        &mut store,
+        &forest,
+        &behaviors,
+        &tree,
+        &Options {
+            strict,
+            ..Default::default()
+        },
+    ) {
         Ok(l) => l,
         Err(e) => return print_input_errors(&e),
     };

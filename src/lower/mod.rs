@@ -189,6 +189,9 @@ pub struct Lowered {
     /// Conjoined into the parent's state where the part is stateful; the
     /// others are there for status atoms.
     pub tick_defs: Vec<F>,
+    /// Per part: the condition, over the instant's letter and state, under
+    /// which its parent, when ticked, ticks it (`true` for the root).
+    pub tick_local: Vec<F>,
     /// The nodes lowered exactly with state propositions, in lowering order.
     pub exact: Vec<ExactNode>,
 }
@@ -203,6 +206,8 @@ pub struct ExactNode {
     pub how: String,
     /// Its state propositions.
     pub propositions: Vec<String>,
+    /// Its own state constraint (initial values and transitions).
+    pub constraint: F,
 }
 
 /// The name of the tick proposition of the part at `path`: true at the
@@ -295,10 +300,11 @@ fn lower_with(
         stack: vec![tree_id.to_string()],
         reads: Reads::default(),
         exact_allowed,
-        reticking: 0,
+        loose_ticks: 0,
         saw_wake: false,
         custom_ticks: BTreeMap::new(),
         tick_defs: Vec::new(),
+        tick_local: Vec::new(),
         exact: Vec::new(),
     };
     l.reads.trees.insert(tree_id.to_string());
@@ -333,6 +339,7 @@ fn lower_with(
             by_path,
             reads: l.reads,
             tick_defs: l.tick_defs,
+            tick_local: l.tick_local,
             exact: l.exact,
         },
         saw_wake,
@@ -355,15 +362,16 @@ struct Lowerer<'a> {
     /// Whether stateful nodes may be lowered exactly at all (see
     /// [`lower`]: not under `tickOnce()` with a wake-up emitter).
     exact_allowed: bool,
-    /// How many ancestors of the node being lowered may tick it more than
-    /// once in one instant (RetryUntilSuccessful, Repeat, ...).
-    reticking: usize,
+    /// How many ancestors of the node being lowered do not state exactly
+    /// when it is ticked ([`LOOSE_TICKS`]).
+    loose_ticks: usize,
     /// Whether a node that may emit the wake-up signal was lowered.
     saw_wake: bool,
     /// Children whose tick condition their parent states itself (relative
     /// to its own tick), instead of their precondition in the composition.
     custom_ticks: BTreeMap<PartId, F>,
     tick_defs: Vec<F>,
+    tick_local: Vec<F>,
     exact: Vec<ExactNode>,
 }
 
@@ -397,11 +405,13 @@ impl Lowerer<'_> {
             let iff = self.store.equiv(child_tick, when);
             let def = self.store.globally(iff);
             self.tick_defs[c] = def;
+            self.tick_local[c] = local;
             if self.composition.part(c).behavior.is_stateful() {
                 self.composition.constrain(self.store, part, def);
             }
         }
         self.tick_defs.push(crate::ltl::TRUE);
+        self.tick_local.push(crate::ltl::TRUE);
         let n = tree.node(node);
         self.nodes.push(LoweredNode {
             path,
@@ -536,9 +546,9 @@ impl Lowerer<'_> {
     }
 
     /// Whether the node being lowered may get exact transitions: allowed for
-    /// the tree, and ticked at most once per instant.
+    /// the tree, and its tick proposition is its physical tick.
     fn exact_here(&self) -> bool {
-        self.exact_allowed && self.reticking == 0
+        self.exact_allowed && self.loose_ticks == 0
     }
 
     /// BehaviorTree.CPP 4's `Sequence` (`seq`) or `Fallback`, exactly, over
@@ -581,7 +591,13 @@ impl Lowerer<'_> {
             .zip(&passed)
             .map(|(name, &past)| {
                 let m = self.store.ap(name);
-                (m, self.store.and([tick, running, past]))
+                let ticked = self.store.and2(running, past);
+                let next = if state::mutant(state::Mutant::SequenceKeepsIndexOnHalt) {
+                    state::ite(self.store, tick, ticked, m)
+                } else {
+                    self.store.and2(tick, ticked)
+                };
+                (m, next)
             })
             .collect();
         let constraint = state::machine(self.store, &transitions);
@@ -596,6 +612,7 @@ impl Lowerer<'_> {
                  on completion and on halt"
             ),
             propositions: done,
+            constraint,
         });
     }
 
@@ -665,17 +682,18 @@ impl Lowerer<'_> {
         let mut kid_skips = Vec::with_capacity(n.children.len());
         let mut kid_paths = Vec::with_capacity(n.children.len());
         self.saw_wake |= WAKES.contains(&id.as_str());
-        // A child that may be ticked twice in one instant cannot follow a
-        // one-tick transition; its subtree keeps the per-instant abstractions.
-        let reticks = RETICKS.contains(&id.as_str());
-        self.reticking += usize::from(reticks);
+        // A child whose tick the lowering does not state exactly cannot
+        // follow a transition over its tick: its subtree keeps the
+        // per-instant abstractions.
+        let reticks = LOOSE_TICKS.contains(&id.as_str());
+        self.loose_ticks += usize::from(reticks);
         for &c in &n.children {
             let child_path = format!("{path}{}", &tree.node(c).path[n.path.len()..]);
             let lowered = self.node(tree, c, child_path.clone(), depth + 1);
             let (p, sk) = match lowered {
                 Ok(x) => x,
                 Err(e) => {
-                    self.reticking -= usize::from(reticks);
+                    self.loose_ticks -= usize::from(reticks);
                     return Err(e);
                 }
             };
@@ -683,7 +701,7 @@ impl Lowerer<'_> {
             kid_skips.push(sk);
             kid_paths.push(child_path);
         }
-        self.reticking -= usize::from(reticks);
+        self.loose_ticks -= usize::from(reticks);
         let count = kids.len();
         let all_skip = count > 0 && kid_skips.iter().all(|&x| x);
         let any_skip = kid_skips.iter().any(|&x| x);
@@ -1306,16 +1324,44 @@ const WAKES: &[&str] = &[
     "Repeat",
 ];
 
-/// Nodes that may tick a child more than once within one tick of their own:
-/// `RetryUntilSuccessful` and `Repeat` loop over a child that completed
-/// (`retry_node.cpp`, `repeat_node.cpp`); Nav2's `RecoveryNode` ticks its
-/// first child again after the recovery succeeded, and the recovery again
-/// after that (`recovery_node.cpp`).
-const RETICKS: &[&str] = &[
+/// Nodes whose lowering does not say exactly when their children are
+/// ticked, so that a child's tick proposition would not be its physical
+/// tick: `RetryUntilSuccessful` and `Repeat` loop over a child that
+/// completed (`retry_node.cpp`, `repeat_node.cpp`); Nav2's `RecoveryNode`
+/// ticks its first child again after the recovery succeeded
+/// (`recovery_node.cpp`); the wake-up RUNNING of `SequenceWithMemory` and the
+/// `Async*` nodes comes after a child was ticked; `RoundRobin`'s `@done`
+/// stands for children that were ticked and failed as well as for skipped
+/// ones; a `Parallel`'s early `@fail`, a `WhileDoElse` without an else
+/// branch and an `IfThenElse` answer without the composition ticking the
+/// children they did tick; Nav2's `PipelineSequence` halts children it
+/// ticked (and that returned RUNNING) when it completes in the same tick.
+/// Their subtrees keep the per-instant abstractions.
+const LOOSE_TICKS: &[&str] = &[
+    "PipelineSequence",
     "RetryUntilSuccessful",
     "RetryUntilSuccesful",
     "Repeat",
     "RecoveryNode",
+    "SequenceWithMemory",
+    "SequenceStar",
+    "AsyncSequence",
+    "AsyncFallback",
+    "RoundRobin",
+    "Parallel",
+    "IfThenElse",
+    "WhileDoElse",
+    // Nav2 decorators whose code was not examined: whether they leave a
+    // RUNNING child unticked is not known.
+    "DistanceController",
+    "SpeedController",
+    "GoalUpdatedController",
+    "SingleTrigger",
+    "PathLongerOnApproach",
+    "BlackboardCheckInt",
+    "BlackboardCheckDouble",
+    "BlackboardCheckString",
+    "BlackboardCheckBool",
 ];
 
 /// BehaviorTree.CPP built-in leaves that never return RUNNING (synchronous
@@ -1356,7 +1402,7 @@ fn binomial(n: u64, k: u64) -> u64 {
     r
 }
 
-mod state;
+pub(crate) mod state;
 
 #[cfg(test)]
 mod tests;

@@ -48,3 +48,35 @@ pub fn prefixes(store: &mut Store, conds: &[F]) -> Vec<F> {
         })
         .collect()
 }
+
+/// A deliberately wrong transition, switched on by the simulator's tests to
+/// show that they catch it (never in a release build).
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Mutant {
+    /// `Sequence`/`Fallback` keep their index when halted.
+    SequenceKeepsIndexOnHalt,
+}
+
+#[cfg(test)]
+thread_local! {
+    static MUTANT: std::cell::Cell<Option<Mutant>> = const { std::cell::Cell::new(None) };
+}
+
+/// Whether `m` is switched on (on this thread).
+pub fn mutant(m: Mutant) -> bool {
+    #[cfg(test)]
+    {
+        MUTANT.with(|c| c.get() == Some(m))
+    }
+    #[cfg(not(test))]
+    {
+        let _ = m;
+        false
+    }
+}
+
+/// Switch `m` on (or everything off) for the rest of this thread.
+#[cfg(test)]
+pub fn set_mutant(m: Option<Mutant>) {
+    MUTANT.with(|c| c.set(m));
+}

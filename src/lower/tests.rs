@@ -59,7 +59,17 @@ fn reactive_nodes_compose_exactly() {
             ("AlwaysSuccess", "false", "false", "false"),
         ],
     );
-    let l = lower(&mut s, &f, &c, "Main", &Options { strict: true, ..Default::default() }).unwrap();
+    let l = lower(
+        &mut s,
+        &f,
+        &c,
+        "Main",
+        &Options {
+            strict: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     let (a, b, cc) = (c["A"], c["B"], c["C"]);
     let seq = sequence_all(&mut s, &[a, negation(b), cc]).unwrap();
     let ff = behavior::force_failure(&mut s, a);
@@ -185,7 +195,10 @@ fn leaves_without_contracts_get_fresh_propositions() {
         &f,
         &BTreeMap::new(),
         "Main",
-        &Options { strict: true, ..Default::default() },
+        &Options {
+            strict: true,
+            ..Default::default()
+        },
     )
     .unwrap_err();
     assert_eq!(e.0.len(), 4);
@@ -222,7 +235,17 @@ fn subtrees_inline_across_files_or_use_their_interface() {
             ("Abstract", "a & b", "!a | !b", "F(a & b)"),
         ],
     );
-    let l = lower(&mut s, &f, &c, "Main", &Options { strict: true, ..Default::default() }).unwrap();
+    let l = lower(
+        &mut s,
+        &f,
+        &c,
+        "Main",
+        &Options {
+            strict: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     let lib = {
         let nb = negation(c["B"]);
         sequence(&mut s, c["A"], nb)
@@ -457,9 +480,18 @@ fn stateful_nodes_are_abstracted_never_reactive() {
     let l = lower(&mut s, &f, &c, "M", &Options::default()).unwrap();
     assert_eq!(l.behavior(), c["Custom"]);
     assert!(l.abstractions.is_empty());
-    let err = lower(&mut s, &f, &BTreeMap::new(), "M", &Options { strict: true, ..Default::default() })
-        .unwrap_err()
-        .to_string();
+    let err = lower(
+        &mut s,
+        &f,
+        &BTreeMap::new(),
+        "M",
+        &Options {
+            strict: true,
+            ..Default::default()
+        },
+    )
+    .unwrap_err()
+    .to_string();
     assert!(err.contains("node \"Custom\" at M/Custom has children, unknown semantics and no contract (strict mode)"), "{err}");
     let f = forest(&[(
         "s.xml",
@@ -483,7 +515,10 @@ fn mars_rover_fixture() {
     let mut s = Store::new();
     let project = Project::load(&fixture(), &mut s).unwrap_or_else(|e| panic!("{e}"));
     let c = project.manifest.contracts.behaviors();
-    let strict = Options { strict: true, ..Default::default() };
+    let strict = Options {
+        strict: true,
+        ..Default::default()
+    };
     let mut lowered = BTreeMap::new();
     for id in [
         "MarsRover",
@@ -559,7 +594,10 @@ fn lowers_the_shared_cases() {
                 &project.forest,
                 &c,
                 &spec.tree.value,
-                &Options { strict: true, ..Default::default() },
+                &Options {
+                    strict: true,
+                    ..Default::default()
+                },
             )
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             assert!(l.behavior().is_propositional(&s));
@@ -603,7 +641,10 @@ fn sampled_logical_runs_agree_with_the_shared_verdicts() {
                 &project.forest,
                 &c,
                 &spec.tree.value,
-                &Options { strict: true, ..Default::default() },
+                &Options {
+                    strict: true,
+                    ..Default::default()
+                },
             )
             .unwrap();
             let env = spec

@@ -23,7 +23,7 @@
 //! state at its last tick of that instant), so the check is exact.
 
 use crate::behavior::Behavior;
-use crate::lower::{Lowered, Options, lower};
+use crate::lower::{Lowered, Options, Tick, lower};
 use crate::ltl::lasso::{evaluate, evaluate_all};
 use crate::ltl::{F, Lasso, Store, parse};
 use crate::read::xml::parse_document;
@@ -49,7 +49,7 @@ impl St {
 }
 
 /// Per-node hidden state (each node type uses some fields).
-#[derive(Clone, Default)]
+#[derive(Clone, Default, PartialEq)]
 struct State {
     idx: usize,
     count: usize,
@@ -81,6 +81,10 @@ struct Sim<'a> {
     running_ok: bool,
     /// The real tree would throw (a Nav2 node got SKIPPED): drop the run.
     aborted: bool,
+    /// A node emitted the wake-up signal in this tick of the root.
+    woken: bool,
+    /// Per node: whether its `tick()` ran in the current instant.
+    ticked: Vec<bool>,
 }
 
 impl Sim<'_> {
@@ -110,14 +114,35 @@ impl Sim<'_> {
         self.witness.insert(name, value);
     }
 
+    /// The state propositions of an exactly lowered node: its member
+    /// variables before this instant's tick.
+    fn mark_state(&mut self, id: NodeId) {
+        let kids = self.kids(id);
+        match self.tag(id).as_str() {
+            // (Every node with a child index: a test may lower one in
+            // another's place.)
+            "Sequence" | "Fallback" | "SequenceWithMemory" | "AsyncSequence" | "AsyncFallback" => {
+                let k = self.state[id].idx;
+                for (j, &c) in kids.iter().enumerate().take(kids.len().saturating_sub(1)) {
+                    let p = self.path(c);
+                    self.mark(format!("{p}@done"), j < k);
+                }
+            }
+            other => panic!("no state propositions known for {other}"),
+        }
+    }
+
     /// `TreeNode::haltNode` on a RUNNING node: the node's own `halt()`.
     fn halt_node(&mut self, id: NodeId) {
         let tag = self.tag(id);
         let keep = std::mem::take(&mut self.state[id]);
         match tag.as_str() {
-            // BT.CPP keeps these across a halt.
-            "SequenceWithMemory" => self.state[id].idx = keep.idx,
+            // BT.CPP keeps these across a halt; so does Nav2's
+            // PipelineSequence, whose `halt()` only calls
+            // `ControlNode::halt()` (`pipeline_sequence.cpp`).
+            "SequenceWithMemory" | "PipelineSequence" => self.state[id].idx = keep.idx,
             "RunOnce" => self.state[id].once = keep.once,
+            "Precondition" => self.state[id].started = keep.started,
             _ => {}
         }
         for c in self.kids(id) {
@@ -214,6 +239,7 @@ impl Sim<'_> {
     }
 
     fn tick(&mut self, id: NodeId) -> St {
+        self.ticked[id] = true;
         let kids = self.kids(id);
         let n = kids.len();
         let tag = self.tag(id);
@@ -417,6 +443,7 @@ impl Sim<'_> {
                             self.halt_child(kids[0]);
                             // BT.CPP returns RUNNING to stay interruptible.
                             if prev == St::Idle && do_loop {
+                                self.woken = true;
                                 self.mark(format!("{path}@wait"), true);
                                 return St::Running;
                             }
@@ -487,10 +514,20 @@ impl Sim<'_> {
                 st
             }
             "Precondition" => {
-                if self.rng.chance(2, 3) {
+                // BT.CPP 4.6+ (`script_precondition.h`): the script is
+                // evaluated only until the child starts running; a running
+                // child is ticked until it completes (`_children_running`,
+                // which `halt()` does not clear).
+                let tick_children = self.state[id].started || {
+                    let go = self.rng.chance(2, 3);
+                    self.state[id].started = go;
+                    go
+                };
+                if tick_children {
                     let st = self.execute_tick(kids[0]);
                     if st.completed() {
                         self.halt_child(kids[0]);
+                        self.state[id].started = false;
                     }
                     return st;
                 }
@@ -592,6 +629,7 @@ impl Sim<'_> {
                 _ => {
                     self.state[id].idx += 1;
                     if wakes && prev == St::Idle && self.state[id].idx < n {
+                        self.woken = true;
                         self.mark(format!("{path}@wait"), true);
                         return St::Running;
                     }
@@ -818,6 +856,39 @@ fn random_xml(rng: &mut Rng, depth: usize, out: &mut String) {
     out.push_str(&format!("</{tag}>"));
 }
 
+/// A random tree of the nodes that ticks are exact under (their children's
+/// tick propositions are physical ticks), so that exactly lowered nodes are
+/// halted and resumed often.
+fn random_exact_xml(rng: &mut Rng, depth: usize, out: &mut String) {
+    const TAGS: &[(&str, usize)] = &[
+        ("Sequence", 2),
+        ("Fallback", 2),
+        ("Sequence", 3),
+        ("Fallback", 3),
+        ("ReactiveSequence", 2),
+        ("ReactiveFallback", 2),
+        ("PipelineSequence", 2),
+        ("Inverter", 1),
+        ("KeepRunningUntilFailure", 1),
+        ("RateController", 1),
+        ("Timeout", 1),
+        ("Precondition", 1),
+    ];
+    if depth == 0 || rng.chance(1, 4) {
+        let leaf = ["A", "B", "C"][rng.below(3)];
+        let attrs = attributes(rng, leaf, 0);
+        out.push_str(&format!("<{leaf}{attrs}/>"));
+        return;
+    }
+    let (tag, children) = TAGS[rng.below(TAGS.len())];
+    let attrs = attributes(rng, tag, children);
+    out.push_str(&format!("<{tag}{attrs}>"));
+    for _ in 0..children {
+        random_exact_xml(rng, depth - 1, out);
+    }
+    out.push_str(&format!("</{tag}>"));
+}
+
 /// Figures of one [`check`] run.
 #[derive(Debug, Default)]
 struct Figures {
@@ -838,6 +909,13 @@ struct Figures {
     skipped: usize,
     /// Random trees the lowering rejected (a SKIPPED child of IfThenElse).
     rejected: usize,
+    /// Instants at which an exactly lowered node's tick proposition was not
+    /// its physical tick.
+    ticks_wrong: usize,
+    /// Runs that became lassos (hidden state periodic), checked whole.
+    lassos: usize,
+    /// Of those, runs that break the lowered state constraint.
+    state_broken: usize,
     /// First mismatch, for the message.
     example: Option<String>,
 }
@@ -899,106 +977,251 @@ fn check_trees(
             parse_document(&xml(&lowered_body), &Arc::from("l.xml")).unwrap(),
         ])
         .unwrap();
-        let l = match lower(&mut store, &forest, &contracts, "T", &Options::default()) {
-            Ok(l) => l,
-            Err(e) => {
-                assert!(e.to_string().contains("SKIPPED"), "{body}: {e}");
-                fig.rejected += 1;
-                continue;
-            }
-        };
-        let aps: Vec<u32> = ["a", "b", "c", "x", "y"]
-            .iter()
-            .map(|n| testing::ap_index(&mut store, n))
-            .collect();
-        let tree = physical.tree("T").unwrap();
-        for _ in 0..8 {
-            let word = testing::lasso(&mut rng, &aps, 3, 3);
-            let leaves: BTreeMap<String, [Vec<bool>; 3]> = contracts
-                .iter()
-                .map(|(k, b): (&String, &Behavior)| {
-                    let e = |f: F| evaluate_all(&store, f, &word);
-                    (k.clone(), [e(b.success), e(b.failure), e(b.guarantee)])
-                })
-                .collect();
-            let count = tree.nodes().len();
-            let mut sim = Sim {
-                tree,
-                leaves: &leaves,
-                state: vec![State::default(); count],
-                status: vec![St::Idle; count],
-                pos: 0,
-                rng: Rng::new(rng.next_u64()),
-                witness: BTreeMap::new(),
-                returned: vec![None; count],
-                running_ok: true,
-                aborted: false,
+        for mode in [Tick::ExactlyOnce, Tick::Once] {
+            let options = Options {
+                tick: mode,
+                ..Default::default()
             };
-            let (np, nc) = (word.prefix.len(), word.cycle.len());
-            let mut steps = Vec::new();
-            for i in 0..np + 4 * nc {
-                let p = if i < np { i } else { np + (i - np) % nc };
-                sim.pos = p;
-                sim.witness.clear();
-                sim.returned = vec![None; count];
-                sim.execute_tick(tree.root());
-                steps.push((p, sim.witness.clone(), sim.returned.clone()));
-            }
-            if !sim.running_ok || sim.aborted {
-                continue;
-            }
-            fig.checked += 1;
-            let (mut logical, mut matched) = (true, true);
-            for (_, fresh, _) in &steps {
-                let kinds: std::collections::BTreeSet<&str> = fresh
-                    .iter()
-                    .filter(|(_, v)| **v)
-                    .filter_map(|(n, _)| n.rsplit_once('@').map(|(_, k)| k))
-                    .collect();
-                for k in kinds {
-                    *fig.hidden.entry(k.to_string()).or_default() += 1;
+            let l = match lower(&mut store, &forest, &contracts, "T", &options) {
+                Ok(l) => l,
+                Err(e) => {
+                    assert!(e.to_string().contains("SKIPPED"), "{body}: {e}");
+                    fig.rejected += 1;
+                    break;
                 }
-                // A RateController holding under a PipelineSequence.
-                let on = |n: &String| fresh.get(n).copied().unwrap_or(false);
-                if fresh.keys().any(|n| {
-                    n.strip_suffix("@hold")
-                        .is_some_and(|p| on(n) && on(&format!("{p}@pipe")))
-                }) {
-                    *fig.hidden.entry("hold+pipe".into()).or_default() += 1;
-                }
+            };
+            let tree = physical.tree("T").unwrap();
+            for _ in 0..5 {
+                run_word(
+                    &mut store, &mut rng, &mut fig, &body, tree, &l, &contracts, rename, mode,
+                );
             }
-            for (p, fresh, returned) in &steps {
-                let w = shifted(&mut store, &word, *p, fresh, rename);
-                let root = l.behavior();
-                let any = store.or([root.success, root.failure, root.guarantee]);
-                logical &= evaluate(&store, any, &w);
-                for (id, st) in returned.iter().enumerate() {
-                    let Some(st) = st else { continue };
-                    let node = tree.node(id);
-                    *fig.ticked.entry(node.kind.id().to_string()).or_default() += 1;
-                    fig.skipped += usize::from(*st == St::Skipped);
-                    let b = claim(&l, &renamed(&node.path, rename));
-                    if !claims(&mut store, b, *st, &w) {
-                        matched = false;
-                        fig.example.get_or_insert_with(|| {
-                            format!(
-                                "{body}\n  at position {p}, {} returned {st:?}; witness {:?}",
-                                node.path,
-                                fresh.iter().filter(|(_, v)| **v).collect::<Vec<_>>()
-                            )
-                        });
-                    }
-                }
-            }
-            if !logical {
-                fig.example
-                    .get_or_insert_with(|| format!("{body}: not a logical run"));
-            }
-            fig.not_logical += usize::from(!logical);
-            fig.mismatched += usize::from(!matched);
         }
     }
     fig
+}
+
+/// Simulate `tree` on one random word under `mode` and check the run
+/// against the lowering `l` (of the document with `rename` applied).
+#[allow(clippy::too_many_arguments)]
+fn run_word(
+    store: &mut Store,
+    rng: &mut Rng,
+    fig: &mut Figures,
+    body: &str,
+    tree: &Tree,
+    l: &Lowered,
+    contracts: &BTreeMap<String, Behavior>,
+    rename: &[(&str, &str)],
+    mode: Tick,
+) {
+    let aps: Vec<u32> = ["a", "b", "c", "x", "y"]
+        .iter()
+        .map(|n| testing::ap_index(store, n))
+        .collect();
+    let word = testing::lasso(rng, &aps, 3, 3);
+    let leaves: BTreeMap<String, [Vec<bool>; 3]> = contracts
+        .iter()
+        .map(|(k, b): (&String, &Behavior)| {
+            let e = |f: F| evaluate_all(store, f, &word);
+            (k.clone(), [e(b.success), e(b.failure), e(b.guarantee)])
+        })
+        .collect();
+    let count = tree.nodes().len();
+    let exact: std::collections::BTreeSet<&str> = l.exact.iter().map(|e| e.path.as_str()).collect();
+    let exact_nodes: Vec<NodeId> = (0..count)
+        .filter(|&id| exact.contains(renamed(&tree.node(id).path, rename).as_str()))
+        .collect();
+    let mut sim = Sim {
+        tree,
+        leaves: &leaves,
+        state: vec![State::default(); count],
+        status: vec![St::Idle; count],
+        pos: 0,
+        rng: Rng::new(rng.next_u64()),
+        witness: BTreeMap::new(),
+        returned: vec![None; count],
+        running_ok: true,
+        aborted: false,
+        woken: false,
+        ticked: vec![false; count],
+    };
+    let (np, nc) = (word.prefix.len(), word.cycle.len());
+    // Instants until the hidden state repeats at the start of a cycle of
+    // the word: then the run from there on is a lasso too.
+    let mut steps = Vec::new();
+    let mut seen: Vec<(Vec<State>, Vec<St>)> = Vec::new();
+    let mut lasso_at = None;
+    for i in 0..np + 12 * nc {
+        if i >= np && (i - np) % nc == 0 {
+            let snapshot = (sim.state.clone(), sim.status.clone());
+            if let Some(k) = seen.iter().position(|x| *x == snapshot) {
+                lasso_at = Some((np + k * nc, i));
+                break;
+            }
+            seen.push(snapshot);
+        }
+        let p = if i < np { i } else { np + (i - np) % nc };
+        sim.pos = p;
+        sim.witness.clear();
+        sim.returned = vec![None; count];
+        sim.ticked = vec![false; count];
+        for &id in &exact_nodes {
+            sim.mark_state(id);
+        }
+        sim.woken = false;
+        let mut st = sim.execute_tick(tree.root());
+        // Tree::tickOnce: again, on the same letter, while woken up.
+        let mut passes = 1;
+        while mode == Tick::Once && st == St::Running && sim.woken && passes < 1000 {
+            sim.woken = false;
+            st = sim.execute_tick(tree.root());
+            passes += 1;
+        }
+        if passes == 1000 {
+            // The real tree never finishes this instant: no run to check.
+            sim.aborted = true;
+        }
+        // Tree::tickRoot resets a completed root.
+        if st.completed() {
+            sim.status[tree.root()] = St::Idle;
+        }
+        steps.push((
+            p,
+            sim.witness.clone(),
+            sim.returned.clone(),
+            sim.ticked.clone(),
+        ));
+    }
+    if !sim.running_ok || sim.aborted {
+        return;
+    }
+    fig.checked += 1;
+    let (mut logical, mut matched) = (true, true);
+    for (_, fresh, _, _) in &steps {
+        let kinds: std::collections::BTreeSet<&str> = fresh
+            .iter()
+            .filter(|(_, v)| **v)
+            .filter_map(|(n, _)| n.rsplit_once('@').map(|(_, k)| k))
+            .collect();
+        for k in kinds {
+            *fig.hidden.entry(k.to_string()).or_default() += 1;
+        }
+        // A RateController holding under a PipelineSequence.
+        let on = |n: &String| fresh.get(n).copied().unwrap_or(false);
+        if fresh.keys().any(|n| {
+            n.strip_suffix("@hold")
+                .is_some_and(|p| on(n) && on(&format!("{p}@pipe")))
+        }) {
+            *fig.hidden.entry("hold+pipe".into()).or_default() += 1;
+        }
+    }
+    let mut letters = Vec::new();
+    for (p, fresh, returned, ticked) in &steps {
+        let w = shifted(store, &word, *p, fresh, rename);
+        let root = l.behavior();
+        let any = store.or([root.success, root.failure, root.guarantee]);
+        logical &= evaluate(store, any, &w);
+        for (id, st) in returned.iter().enumerate() {
+            let Some(st) = st else { continue };
+            let node = tree.node(id);
+            *fig.ticked.entry(node.kind.id().to_string()).or_default() += 1;
+            fig.skipped += usize::from(*st == St::Skipped);
+            let b = claim(l, &renamed(&node.path, rename));
+            if !claims(store, b, *st, &w) {
+                matched = false;
+                fig.example.get_or_insert_with(|| {
+                    format!(
+                        "{body}\n  at position {p}, {} returned {st:?}; witness {:?}",
+                        node.path,
+                        fresh.iter().filter(|(_, v)| **v).collect::<Vec<_>>()
+                    )
+                });
+            }
+        }
+        // The tick propositions, from their definitions; an exactly
+        // lowered node's must be its physical tick.
+        let (letter, ticks) = with_ticks(store, l, &w.prefix[0]);
+        for &id in &exact_nodes {
+            let path = renamed(&tree.node(id).path, rename);
+            let part = l.node(&path).expect("exact nodes are lowered").part;
+            if ticks[part] != ticked[id] {
+                fig.ticks_wrong += 1;
+                fig.example.get_or_insert_with(|| {
+                    format!(
+                        "{body}\n  at position {p}, {path} was ticked: {}, its tick \
+                         proposition says {}",
+                        ticked[id], ticks[part]
+                    )
+                });
+            }
+        }
+        letters.push(letter);
+    }
+    // The whole run, hidden state included, is a logical run.
+    if let Some((from, to)) = lasso_at {
+        fig.lassos += 1;
+        let run = Lasso {
+            prefix: letters[..from].to_vec(),
+            cycle: letters[from..to].to_vec(),
+        };
+        let runs = l.behavior().logical_runs(store);
+        if !evaluate(store, runs, &run) {
+            fig.state_broken += 1;
+            let culprit = l
+                .exact
+                .iter()
+                .find(|e| !evaluate(store, e.constraint, &run))
+                .map_or("the tick definitions".to_string(), |e| e.path.clone());
+            let names: Vec<Vec<String>> = letters
+                .iter()
+                .map(|l| {
+                    l.iter()
+                        .map(|&i| store.ap_name(i).to_string())
+                        .filter(|n| !n.ends_with("@tick") || n.contains(culprit.as_str()))
+                        .collect()
+                })
+                .collect();
+            fig.example.get_or_insert_with(|| {
+                format!(
+                    "{body} ({mode:?}): the run breaks the state constraint of {culprit}; \
+                     lasso from {from} to {to}: {names:?}"
+                )
+            });
+        }
+    }
+    if !logical {
+        fig.example
+            .get_or_insert_with(|| format!("{body}: not a logical run"));
+    }
+    fig.not_logical += usize::from(!logical);
+    fig.mismatched += usize::from(!matched);
+}
+
+/// `letter` with the tick proposition of every part of `l` set as its
+/// definition gives, and those values per part.
+fn with_ticks(store: &mut Store, l: &Lowered, letter: &[u32]) -> (Vec<u32>, Vec<bool>) {
+    let parts = l.composition.parts();
+    let mut ticks = vec![false; parts.len()];
+    let at = Lasso {
+        prefix: Vec::new(),
+        cycle: vec![letter.to_vec()],
+    };
+    let mut out = letter.to_vec();
+    // Parents come after their children.
+    for i in (0..parts.len()).rev() {
+        let parent = parts[i].parent.is_none_or(|p| ticks[p]);
+        ticks[i] = parent && evaluate(store, l.tick_local[i], &at);
+        if ticks[i] {
+            out.push(testing::ap_index(
+                store,
+                &crate::lower::tick_name(&l.nodes[i].path),
+            ));
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    (out, ticks)
 }
 
 /// The outermost lowered part standing for the node at `path`: its skip
@@ -1098,8 +1321,8 @@ fn physical_runs_of_stateful_nodes_are_logical_runs() {
     assert!(fig.skipped > 100, "only {} SKIPPED answers", fig.skipped);
     eprintln!("hidden state used (instants): {:?}", fig.hidden);
     for kind in [
-        "done", "done.s", "pipe", "last", "wait", "timeout", "hold", "once", "once.s", "else",
-        "skip", "skip.s", "skipped", "fail",
+        "done", "done.s", "pipe", "last", "wait", "timeout", "once", "once.s", "else", "skip",
+        "skip.s", "skipped", "fail",
     ] {
         assert!(
             fig.hidden.get(kind).copied().unwrap_or(0) > 20,
@@ -1121,6 +1344,62 @@ fn physical_runs_of_stateful_nodes_are_logical_runs() {
     }
     assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
     assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
+    eprintln!(
+        "whole runs checked with their hidden state: {} lassos, {} breaking the state \
+         constraint, {} wrong tick propositions",
+        fig.lassos, fig.state_broken, fig.ticks_wrong
+    );
+    assert!(fig.lassos > 1000, "only {} runs became lassos", fig.lassos);
+    assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
+    assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
+}
+
+/// The state check can fail: a `Sequence`/`Fallback` that keeps its index
+/// when halted is caught on whole runs.
+#[test]
+fn sequence_keeping_its_index_on_halt_is_caught() {
+    use crate::lower::state::{Mutant, set_mutant};
+    set_mutant(Some(Mutant::SequenceKeepsIndexOnHalt));
+    let fig = check_trees(400, 13, &[], |rng, out| random_exact_xml(rng, 4, out));
+    set_mutant(None);
+    eprintln!(
+        "Sequence keeping its index on halt: {} lassos, {} breaking the state constraint",
+        fig.lassos, fig.state_broken
+    );
+    assert!(
+        fig.state_broken > 10,
+        "unnoticed over {} lassos",
+        fig.lassos
+    );
+}
+
+/// Trees of the nodes whose children's ticks are exact: every whole run,
+/// hidden state included, is a logical run, and every exactly lowered
+/// node's tick proposition is its physical tick.
+#[test]
+fn exact_state_holds_on_whole_runs() {
+    let fig = check_trees(800, 13, &[], |rng, out| random_exact_xml(rng, 4, out));
+    eprintln!(
+        "exact nodes: {} runs, {} lassos, {} not logical, {} mismatched, {} breaking the \
+         state constraint, {} wrong ticks; hidden state used: {:?}",
+        fig.checked,
+        fig.lassos,
+        fig.not_logical,
+        fig.mismatched,
+        fig.state_broken,
+        fig.ticks_wrong,
+        fig.hidden
+    );
+    assert!(fig.lassos > 2000, "only {} lassos", fig.lassos);
+    assert!(
+        fig.hidden.get("done").copied().unwrap_or(0) > 1000,
+        "{:?}",
+        fig.hidden
+    );
+    assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
+    assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
+    assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
+    assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
 }
 
 /// Nav2's shape, `PipelineSequence(.., RateController(..), ..)`, so that the

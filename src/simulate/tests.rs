@@ -35,7 +35,10 @@ fn mars_rover_ticks() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/mars_rover/btltl.toml");
     let project = Project::load(&path, &mut s).unwrap();
     let c = project.manifest.contracts.behaviors();
-    let opts = Options { strict: true, ..Default::default() };
+    let opts = Options {
+        strict: true,
+        ..Default::default()
+    };
     let failing = lower(&mut s, &project.forest, &c, "MarsRover", &opts).unwrap();
     let fixed = lower(&mut s, &project.forest, &c, "MarsRoverFixed", &opts).unwrap();
     // lowpower & storm; then data without lowpower or storm; then sent.
@@ -470,7 +473,10 @@ fn a_physical_run_of_the_fixed_rover() {
         &project.forest,
         &c,
         "MarsRoverFixed",
-        &Options { strict: true, ..Default::default() },
+        &Options {
+            strict: true,
+            ..Default::default()
+        },
     )
     .unwrap();
     // Storm: hibernate; then lowpower by day: charge until power is back; then

@@ -80,7 +80,10 @@ pub fn formula_keys(manifest: &std::path::Path) -> Result<BTreeMap<String, Strin
     let plan = crate::obligation::plan_project(
         &project,
         &mut store,
-        &crate::lower::Options { strict: true, ..Default::default() },
+        &crate::lower::Options {
+            strict: true,
+            ..Default::default()
+        },
     );
     let mut keys = BTreeMap::new();
     for ob in &plan.obligations {
