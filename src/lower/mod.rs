@@ -139,6 +139,8 @@ pub struct LoweredNode {
     pub origin: Origin,
     /// Its part in the composition (equal to its index in [`Lowered::nodes`]).
     pub part: PartId,
+    /// Its `name=` attribute.
+    pub name: Option<String>,
 }
 
 /// A leaf that got the default behavior.
@@ -192,6 +194,9 @@ pub struct Lowered {
     /// Per part: the condition, over the instant's letter and state, under
     /// which its parent, when ticked, ticks it (`true` for the root).
     pub tick_local: Vec<F>,
+    /// Per part: whether its tick proposition, given its parent's, is its
+    /// physical tick (false under the nodes of [`LOOSE_TICKS`]).
+    pub tick_exact: Vec<bool>,
     /// The nodes lowered exactly with state propositions, in lowering order.
     pub exact: Vec<ExactNode>,
 }
@@ -268,9 +273,10 @@ pub fn lower(
     // Under `tickOnce()`, a node that emits the wake-up signal makes the
     // root be ticked again within the instant, re-ticking nodes that already
     // completed in it; the exact transitions assume one tick per instant, so
-    // such a tree is lowered with the per-instant abstractions throughout.
+    // such a tree is lowered with the per-instant abstractions throughout,
+    // and no tick proposition below its root is its physical tick.
     let first = lower_with(store, forest, contracts, tree, tree_id, options, true)?;
-    if options.tick == Tick::Once && first.1 && !first.0.exact.is_empty() {
+    if options.tick == Tick::Once && first.1 {
         return Ok(lower_with(store, forest, contracts, tree, tree_id, options, false)?.0);
     }
     Ok(first.0)
@@ -305,6 +311,9 @@ fn lower_with(
         custom_ticks: BTreeMap::new(),
         tick_defs: Vec::new(),
         tick_local: Vec::new(),
+        tick_exact: Vec::new(),
+        multi_pass: !exact_allowed,
+        loose_node: false,
         exact: Vec::new(),
     };
     l.reads.trees.insert(tree_id.to_string());
@@ -340,6 +349,7 @@ fn lower_with(
             reads: l.reads,
             tick_defs: l.tick_defs,
             tick_local: l.tick_local,
+            tick_exact: l.tick_exact,
             exact: l.exact,
         },
         saw_wake,
@@ -372,6 +382,14 @@ struct Lowerer<'a> {
     custom_ticks: BTreeMap<PartId, F>,
     tick_defs: Vec<F>,
     tick_local: Vec<F>,
+    tick_exact: Vec<bool>,
+    /// Whether the root may be ticked more than once per instant
+    /// (`tickOnce()` with a wake-up emitter): no tick proposition is then
+    /// exact below the root.
+    multi_pass: bool,
+    /// Whether the parts being recorded belong to a node of
+    /// [`LOOSE_TICKS`] (its own part and the wrappers around its children).
+    loose_node: bool,
     exact: Vec<ExactNode>,
 }
 
@@ -406,12 +424,14 @@ impl Lowerer<'_> {
             let def = self.store.globally(iff);
             self.tick_defs[c] = def;
             self.tick_local[c] = local;
+            self.tick_exact[c] = !self.loose_node && !self.multi_pass;
             if self.composition.part(c).behavior.is_stateful() {
                 self.composition.constrain(self.store, part, def);
             }
         }
         self.tick_defs.push(crate::ltl::TRUE);
         self.tick_local.push(crate::ltl::TRUE);
+        self.tick_exact.push(true);
         let n = tree.node(node);
         self.nodes.push(LoweredNode {
             path,
@@ -421,6 +441,7 @@ impl Lowerer<'_> {
             pos: n.pos.clone(),
             origin,
             part,
+            name: n.attribute("name").map(str::to_string),
         });
     }
 
@@ -481,6 +502,9 @@ impl Lowerer<'_> {
             .copied()
             .filter(|a| n.attribute(a).is_some())
             .collect();
+        // SKIPPED that the node itself returns comes from a tick; the wrap
+        // below then does not say exactly when the node is ticked.
+        let skips_when_ticked = skips;
         skips |= n.attribute("_skipIf").is_some() || n.attribute("_while").is_some();
         // (An unconstrained node already answers anything.)
         let free = self.nodes[part].origin == Origin::Unconstrained;
@@ -493,7 +517,9 @@ impl Lowerer<'_> {
             let guard = format!("{path}@skip");
             let outcome = format!("{path}@skip.s");
             let success = self.store.ap(&outcome);
+            self.loose_node = skips_when_ticked || self.multi_pass;
             part = self.wrap(tree, node, part, &guard, Recall::Outcome { success });
+            self.loose_node = false;
             self.note(
                 tree,
                 node,
@@ -661,6 +687,18 @@ impl Lowerer<'_> {
         path: String,
         depth: usize,
     ) -> Result<(PartId, bool), InputErrors> {
+        let lowered = self.inner_node(tree, node, path, depth);
+        self.loose_node = false;
+        lowered
+    }
+
+    fn inner_node(
+        &mut self,
+        tree: &Tree,
+        node: NodeId,
+        path: String,
+        depth: usize,
+    ) -> Result<(PartId, bool), InputErrors> {
         let n = tree.node(node);
         let id = n.kind.id().to_string();
         let known = matches!(
@@ -702,6 +740,7 @@ impl Lowerer<'_> {
             kid_paths.push(child_path);
         }
         self.loose_ticks -= usize::from(reticks);
+        self.loose_node = reticks;
         let count = kids.len();
         let all_skip = count > 0 && kid_skips.iter().all(|&x| x);
         let any_skip = kid_skips.iter().any(|&x| x);
@@ -1403,6 +1442,7 @@ fn binomial(n: u64, k: u64) -> u64 {
 }
 
 pub(crate) mod state;
+pub mod status;
 
 #[cfg(test)]
 mod tests;

@@ -56,6 +56,16 @@ fn spec_obligation(
     let b = lowered.behavior();
     let tree_runs = b.logical_runs(store);
     let env_runs = environment_runs(store, env);
+    // Status atoms ("NODE:running", ...) in the spec or the environment are
+    // defined over the tree's nodes.
+    let atoms = match lowered.status_definitions(store, &[phi, env_runs]) {
+        Ok(d) => d,
+        Err(e) => {
+            ob.planning_error = Some(e);
+            return ob;
+        }
+    };
+    let tree_runs = store.and2(tree_runs, atoms.formula);
     let runs = store.and2(tree_runs, env_runs);
     let not_phi = store.not(phi);
     let query = store.and2(runs, not_phi);
@@ -66,7 +76,13 @@ fn spec_obligation(
         severity: Severity::Fails,
     });
     ob.runs = Some(runs);
-    ob.spec = Some(super::SpecQuestion { phi, env_runs });
+    // A proof carried across an edit (Theorem 5.7) says nothing of the
+    // statuses of nodes inside the edited subtree: specs over status atoms
+    // are always decided.
+    if !atoms.any {
+        ob.spec = Some(super::SpecQuestion { phi, env_runs });
+    }
+    ob.notes.extend(atoms.notes);
     ob.shown = vec![phi, b.success, b.failure, b.guarantee];
     if let Some(e) = env {
         ob.shown.extend([e.success, e.failure, e.guarantee]);

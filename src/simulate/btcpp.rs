@@ -912,6 +912,9 @@ struct Figures {
     /// Instants at which an exactly lowered node's tick proposition was not
     /// its physical tick.
     ticks_wrong: usize,
+    /// Instants at which a node's tick proposition was compared with its
+    /// physical tick.
+    ticks_checked: usize,
     /// Runs that became lassos (hidden state periodic), checked whole.
     lassos: usize,
     /// Of those, runs that break the lowered state constraint.
@@ -1139,19 +1142,28 @@ fn run_word(
                 });
             }
         }
-        // The tick propositions, from their definitions; an exactly
-        // lowered node's must be its physical tick.
+        // The tick propositions, from their definitions; wherever they are
+        // said to be exact (every node on the way from the root states when
+        // it ticks its children), they must be the physical ticks.
         let (letter, ticks) = with_ticks(store, l, &w.prefix[0]);
-        for &id in &exact_nodes {
+        for (id, &was_ticked) in ticked.iter().enumerate() {
             let path = renamed(&tree.node(id).path, rename);
-            let part = l.node(&path).expect("exact nodes are lowered").part;
-            if ticks[part] != ticked[id] {
+            let Some(part) = l.node(&path).map(|n| n.part) else {
+                continue;
+            };
+            if !l.composition.route(part).iter().all(|&p| l.tick_exact[p]) {
+                continue;
+            }
+            fig.ticks_checked += 1;
+            if ticks[part] != was_ticked {
                 fig.ticks_wrong += 1;
                 fig.example.get_or_insert_with(|| {
                     format!(
-                        "{body}\n  at position {p}, {path} was ticked: {}, its tick \
-                         proposition says {}",
-                        ticked[id], ticks[part]
+                        "{body} ({mode:?})\n  at position {p}, {path} was ticked: {}, its tick \
+                         proposition says {}; witness {:?}",
+                        was_ticked,
+                        ticks[part],
+                        fresh.iter().filter(|(_, v)| **v).collect::<Vec<_>>()
                     )
                 });
             }
@@ -1346,10 +1358,15 @@ fn physical_runs_of_stateful_nodes_are_logical_runs() {
     assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
     eprintln!(
         "whole runs checked with their hidden state: {} lassos, {} breaking the state \
-         constraint, {} wrong tick propositions",
-        fig.lassos, fig.state_broken, fig.ticks_wrong
+         constraint; {} of {} tick propositions wrong",
+        fig.lassos, fig.state_broken, fig.ticks_wrong, fig.ticks_checked
     );
     assert!(fig.lassos > 1000, "only {} runs became lassos", fig.lassos);
+    assert!(
+        fig.ticks_checked > 10_000,
+        "{} ticks checked",
+        fig.ticks_checked
+    );
     assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
     assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
 }

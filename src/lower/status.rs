@@ -1,0 +1,187 @@
+//! Status atoms: propositions `"NODE:running"`, `"NODE:success"`,
+//! `"NODE:failure"` and `"NODE:ticked"` that specs and environments may use
+//! to speak of what a node of the tree does at each instant.
+//!
+//! `NODE` is, in this order of precedence: a node's full path; the tree's ID
+//! (its root); a `name=` attribute (it must name one node); a node ID (the
+//! tag, or `ID=`), which stands for every node with that ID ("any of them").
+//!
+//! An atom is defined, not assumed: `G(atom <-> ⋁ (K@tick & outcome(K)))`
+//! over the nodes `K` it names, where `outcome` is the node's success,
+//! failure or running formula and `K@tick` its tick proposition, defined
+//! along the route from the root by each parent (`Lowered::tick_defs`).
+//! Under a node whose lowering does not state when it ticks its children
+//! (`LOOSE_TICKS`), the child's tick is only bounded by its parent's
+//! (`G(child@tick -> parent@tick)`): a sound over-approximation, reported.
+//! The outcome formulas are what the lowering claims the node returns at
+//! its last tick of the instant, which the simulator checks.
+
+use super::{Lowered, tick_name};
+use crate::behavior::composition::PartId;
+use crate::ltl::{F, Store};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// What a status atom says of its node at an instant.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    Running,
+    Success,
+    Failure,
+    Ticked,
+}
+
+/// `(NODE, status)` when `name` is a status atom.
+pub fn parse_atom(name: &str) -> Option<(&str, Status)> {
+    let (node, status) = name.rsplit_once(':')?;
+    let status = match status {
+        "running" => Status::Running,
+        "success" => Status::Success,
+        "failure" => Status::Failure,
+        "ticked" => Status::Ticked,
+        _ => return None,
+    };
+    (!node.is_empty()).then_some((node, status))
+}
+
+/// The definitions of every status atom among the propositions of
+/// `formulas`, conjoined (`true` when there is none), with one note per
+/// atom whose node's tick is over-approximated.
+pub struct Definitions {
+    pub formula: F,
+    /// Whether any atom was found.
+    pub any: bool,
+    pub notes: Vec<String>,
+}
+
+impl Lowered {
+    /// The parts a status atom's `NODE` names, or an error saying why it
+    /// names none or too many.
+    pub fn resolve_node(&self, node: &str) -> Result<Vec<PartId>, String> {
+        if let Some(n) = self.node(node) {
+            return Ok(vec![self.outermost(&n.path)]);
+        }
+        if node == self.tree {
+            return Ok(vec![self.composition.root()]);
+        }
+        let real = |n: &&super::LoweredNode| n.origin != super::Origin::Synthetic;
+        let named: Vec<&super::LoweredNode> = self
+            .nodes
+            .iter()
+            .filter(real)
+            .filter(|n| n.name.as_deref() == Some(node))
+            .collect();
+        match named.as_slice() {
+            [one] => return Ok(vec![self.outermost(&one.path)]),
+            [] => {}
+            many => {
+                let list: Vec<String> = many
+                    .iter()
+                    .map(|n| format!("{} ({})", n.path, n.pos))
+                    .collect();
+                return Err(format!(
+                    "\"{node}\" is the name of {} nodes: {} (name one by its path)",
+                    many.len(),
+                    list.join(", ")
+                ));
+            }
+        }
+        let by_id: Vec<PartId> = self
+            .nodes
+            .iter()
+            .filter(real)
+            .filter(|n| n.label == node)
+            .map(|n| self.outermost(&n.path))
+            .collect::<BTreeSet<_>>()
+            .into_iter()
+            .collect();
+        if by_id.is_empty() {
+            return Err(format!(
+                "no node of tree {} has the path, name or ID \"{node}\"",
+                self.tree
+            ));
+        }
+        Ok(by_id)
+    }
+
+    /// The part that stands for the node at `path` towards its parent: its
+    /// pre-condition wrap, else its wake-up or early-failure wrap, else its
+    /// own part.
+    fn outermost(&self, path: &str) -> PartId {
+        ["@skip", "@wait", "@fail", ""]
+            .iter()
+            .find_map(|suffix| self.node(&format!("{path}{suffix}")))
+            .map(|n| n.part)
+            .expect("the node itself is lowered")
+    }
+
+    /// The definitions of the status atoms among the propositions of
+    /// `formulas` (see the module docs).
+    pub fn status_definitions(
+        &self,
+        store: &mut Store,
+        formulas: &[F],
+    ) -> Result<Definitions, String> {
+        let mut atoms: BTreeMap<String, (String, Status)> = BTreeMap::new();
+        for &f in formulas {
+            for ap in store.aps_of(f) {
+                let name = store.ap_name(ap);
+                if let Some((node, status)) = parse_atom(name) {
+                    atoms.insert(name.to_string(), (node.to_string(), status));
+                }
+            }
+        }
+        let mut conjuncts = Vec::new();
+        let mut routes: BTreeSet<PartId> = BTreeSet::new();
+        let mut notes = Vec::new();
+        for (name, (node, status)) in &atoms {
+            let parts = self
+                .resolve_node(node)
+                .map_err(|e| format!("\"{name}\": {e}"))?;
+            let mut cases = Vec::new();
+            for &k in &parts {
+                let b = self.composition.part(k).behavior;
+                let outcome = match status {
+                    Status::Success => b.success,
+                    Status::Failure => b.failure,
+                    Status::Running => b.running(store),
+                    Status::Ticked => crate::ltl::TRUE,
+                };
+                let tick = store.ap(&tick_name(&self.nodes[k].path));
+                cases.push(store.and2(tick, outcome));
+                let route = self.composition.route(k);
+                if route.iter().any(|&p| !self.tick_exact[p]) {
+                    notes.push(format!(
+                        "status atom \"{name}\": when {} is ticked is over-approximated (an \
+                         ancestor's lowering does not say exactly when it ticks its children)",
+                        self.nodes[k].path
+                    ));
+                }
+                routes.extend(route);
+            }
+            let atom = store.ap(name);
+            let any = store.or(cases);
+            let iff = store.equiv(atom, any);
+            conjuncts.push(store.globally(iff));
+        }
+        for p in routes {
+            if self.tick_exact[p] {
+                conjuncts.push(self.tick_defs[p]);
+            } else {
+                let parent = self
+                    .composition
+                    .part(p)
+                    .parent
+                    .expect("the root's tick is exact");
+                let own = store.ap(&tick_name(&self.nodes[p].path));
+                let up = store.ap(&tick_name(&self.nodes[parent].path));
+                let within = store.implies(own, up);
+                conjuncts.push(store.globally(within));
+            }
+        }
+        Ok(Definitions {
+            formula: store.and(conjuncts),
+            any: !atoms.is_empty(),
+            notes,
+        })
+    }
+}
