@@ -112,6 +112,57 @@ fn decide_isolated(
     })
 }
 
+/// What a spec's counterexample rests on, and so which way out there is:
+/// the over-approximations whose fresh propositions it sets (it may be
+/// spurious there), else none (every node's hidden state is exact, so it is
+/// a physical run under the leaf contracts and the environment).
+fn resting_on(store: &Store, ob: &Obligation, lasso: &Lasso) -> String {
+    let Some(tree) = &ob.tree else {
+        return "; the counterexample is a logical run".into();
+    };
+    let set: std::collections::BTreeSet<&str> = lasso
+        .prefix
+        .iter()
+        .chain(&lasso.cycle)
+        .flatten()
+        .map(|&ap| store.ap_name(ap))
+        .collect();
+    let used: Vec<&str> = tree
+        .abstractions
+        .iter()
+        .filter(|a| a.propositions.iter().any(|p| set.contains(p.as_str())))
+        .map(|a| a.path.as_str())
+        .collect();
+    let defaulted = tree.defaulted.len();
+    let contracts = if defaulted == 0 {
+        "a stronger leaf contract or environment".to_string()
+    } else {
+        format!(
+            "a stronger leaf contract or environment (or a contract for the {defaulted} \
+             leaves that have none)"
+        )
+    };
+    let all: Vec<&str> = tree.abstractions.iter().map(|a| a.path.as_str()).collect();
+    if all.is_empty() {
+        format!(
+            "; the counterexample is a physical run under the leaf contracts and the environment \
+             (no node is over-approximated): {contracts} is the way out"
+        )
+    } else if used.is_empty() {
+        format!(
+            "; the counterexample sets none of the abstractions' fresh propositions, but may \
+             rest on their being false ({}; see the notes): {contracts} is the likely way out",
+            all.join(", ")
+        )
+    } else {
+        format!(
+            "; the counterexample is a logical run that rests on the abstraction of {} (see its \
+             notes): it may be spurious there; otherwise {contracts} is the way out",
+            used.join(", ")
+        )
+    }
+}
+
 fn counterexample(store: &Store, ob: &Obligation, lasso: Lasso) -> Counterexample {
     let mut shown: Vec<u32> = ob.shown.iter().flat_map(|&f| store.aps_of(f)).collect();
     shown.sort_by(|a, b| store.ap_name(*a).cmp(store.ap_name(*b)));
@@ -264,9 +315,7 @@ pub fn explain(store: &Store, ob: &Obligation, outcome: &Outcome, millis: f64) -
             if let Some(lasso) = witness {
                 result.counterexample = Some(counterexample(store, ob, lasso.clone()));
                 if ob.kind == Kind::Spec {
-                    result.message.push_str(
-                        "; the counterexample is a logical run: it may be spurious if a leaf contract is too weak",
-                    );
+                    result.message.push_str(&resting_on(store, ob, lasso));
                 }
             }
         }

@@ -1,0 +1,144 @@
+//! End to end on exact hidden state and status atoms: `btltl check
+//! fixtures/patrol` proves what needs the memory Sequence's index as state
+//! (GoToB is not ticked before the robot was at A) and what is stated with
+//! status atoms, and refutes a liveness spec with a counterexample that it
+//! calls a physical run. Bad atoms are errors naming what they match.
+
+use serde_json::Value;
+use std::path::Path;
+use std::process::Command;
+
+mod common;
+
+fn check(dir: &Path) -> (i32, Value) {
+    let out = Command::new(env!("CARGO_BIN_EXE_btltl"))
+        .args(["check", "--format", "json", "--no-cache"])
+        .arg(dir)
+        .output()
+        .expect("btltl runs");
+    let json: Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "not JSON ({e}): {}\n{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        )
+    });
+    (out.status.code().expect("exit code"), json)
+}
+
+/// A fresh copy of the fixture in a scratch folder named `name`.
+fn scratch_copy(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("btltl-exact-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    common::copy_dir(&fixture(), &dir);
+    dir
+}
+
+fn fixture() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/patrol")
+}
+
+#[test]
+fn patrol_specs_hold_and_fail_as_stated() {
+    let (code, json) = check(&fixture());
+    assert_eq!(code, 1, "{json}");
+    let st = common::statuses(&json);
+    for id in [
+        "spec:a-before-b",
+        "spec:stop-only-for-obstacles",
+        "spec:never-fails-when-clear",
+    ] {
+        assert_eq!(st[id], "holds", "{id}: {json}");
+    }
+    assert_eq!(st["spec:reaches-b"], "fails", "{json}");
+    let fails = json["obligations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["id"] == "spec:reaches-b")
+        .unwrap();
+    let message = fails["message"].as_str().unwrap();
+    assert!(
+        message.contains("physical run") && message.contains("no node is over-approximated"),
+        "{message}"
+    );
+}
+
+/// The same tree with one `SequenceWithMemory` added: under `tickOnce()`
+/// its wake-up may tick the root again within an instant, so the memory
+/// Sequence is lowered with its per-instant abstraction and "a-before-b" is
+/// no longer proved (sound, less precise); with `tick = "exactly-once"` it
+/// is proved again.
+#[test]
+fn a_wake_up_emitter_under_tick_once_falls_back_to_the_abstraction() {
+    let dir = scratch_copy("wake");
+    let tree = dir.join("trees/patrol.xml");
+    let xml = std::fs::read_to_string(&tree).unwrap().replace(
+        "<Stop/>",
+        "<SequenceWithMemory><Stop/><Stop/></SequenceWithMemory>",
+    );
+    std::fs::write(&tree, xml).unwrap();
+    let (_, json) = check(dir.as_path());
+    let st = common::statuses(&json);
+    assert_eq!(st["spec:a-before-b"], "fails", "{json}");
+    let manifest = dir.as_path().join("btltl.toml");
+    let toml = std::fs::read_to_string(&manifest).unwrap().replace(
+        "trees = [\"trees/*.xml\"]",
+        "trees = [\"trees/*.xml\"]\ntick = \"exactly-once\"",
+    );
+    std::fs::write(&manifest, toml).unwrap();
+    let (_, json) = check(dir.as_path());
+    let st = common::statuses(&json);
+    assert_eq!(st["spec:a-before-b"], "holds", "{json}");
+}
+
+#[test]
+fn status_atoms_that_name_nothing_or_several_nodes_are_errors() {
+    let dir = scratch_copy("atoms");
+    let tree = dir.join("trees/patrol.xml");
+    // Two nodes named "Leg".
+    let xml = std::fs::read_to_string(&tree)
+        .unwrap()
+        .replace("<GoToA/>", "<GoToA name=\"Leg\"/>")
+        .replace("<GoToB/>", "<GoToB name=\"Leg\"/>");
+    std::fs::write(&tree, xml).unwrap();
+    let manifest = dir.as_path().join("btltl.toml");
+    let mut toml = std::fs::read_to_string(&manifest).unwrap();
+    toml.push_str(
+        "\n[[specs]]\nname = \"typo\"\ntree = \"Patrol\"\nformula = 'G !\"GoToC:running\"'\n\
+         \n[[specs]]\nname = \"twice\"\ntree = \"Patrol\"\nformula = 'G !\"Leg:running\"'\n\
+         \n[[specs]]\nname = \"by-name\"\ntree = \"Patrol\"\nformula = 'G (\"Round:failure\" -> blocked)'\n",
+    );
+    std::fs::write(&manifest, toml).unwrap();
+    let (code, json) = check(dir.as_path());
+    assert_eq!(code, 2, "{json}");
+    let find = |id: &str| {
+        json["obligations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|o| o["id"] == id)
+            .unwrap_or_else(|| panic!("{id} in {json}"))
+            .clone()
+    };
+    let typo = find("spec:typo");
+    assert_eq!(typo["status"], "error");
+    assert!(
+        typo["message"]
+            .as_str()
+            .unwrap()
+            .contains("no node of tree Patrol"),
+        "{typo}"
+    );
+    let twice = find("spec:twice");
+    let m = twice["message"].as_str().unwrap();
+    assert!(
+        m.contains("is the name of 2 nodes")
+            && m.contains("patrol.xml:14:")
+            && m.contains("patrol.xml:15:"),
+        "{m}"
+    );
+    // A unique name= is fine: the Sequence "Round" fails only when blocked.
+    assert_eq!(find("spec:by-name")["status"], "holds", "{json}");
+}
