@@ -885,9 +885,23 @@ impl Lowerer<'_> {
                     .apply(self.store, Operator::Fallback, kids)
                     .expect("children");
                 self.record(tree, node, path.clone(), abstracted("round robin"), p);
+                // Nav2 (`round_robin_node.cpp`) ticks at least one child on
+                // every tick (its failure count is below the number of
+                // children whenever it is ticked): the child that decided
+                // (its SUCCESS, RUNNING or the last FAILURE) is never masked.
+                let unmasked: Vec<F> = kid_paths
+                    .iter()
+                    .map(|k| {
+                        let d = self.store.ap(&format!("{k}@done"));
+                        self.store.not(d)
+                    })
+                    .collect();
+                let one = self.store.or(unmasked);
+                let always = self.store.globally(one);
+                self.composition.constrain(self.store, p, always);
                 let how = "hidden start index and failure count: the result is one child's \
-                           SUCCESS or RUNNING, or FAILURE; every other child is skipped as \
-                           FAILURE (child@done)"
+                           SUCCESS, RUNNING or FAILURE; every other child is skipped as \
+                           FAILURE (child@done, never all of them)"
                     .to_string();
                 (p, false, how)
             }
@@ -1066,6 +1080,16 @@ impl Lowerer<'_> {
                     .apply(self.store, Operator::Recall { guard, recall }, kids)
                     .expect("one child");
                 self.record(tree, node, path.clone(), abstracted("decorator"), p);
+                if id == "RateController" && !self.multi_pass {
+                    // At the first instant every node is IDLE, and an IDLE
+                    // RateController ticks its child (`first_time_`,
+                    // `rate_controller.cpp`); so does one that its parent
+                    // reset before ticking it again within the instant.
+                    let hold = self.store.ap(&format!("{path}@hold"));
+                    let not_yet = self.store.not(hold);
+                    self.composition.constrain(self.store, p, not_yet);
+                    how.push_str("; never at the first instant");
+                }
                 (p, skips || child_skip, how)
             }
         };

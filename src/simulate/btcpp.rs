@@ -351,7 +351,11 @@ impl Sim<'_> {
                             (last, result) = (Some(j), st);
                             break;
                         }
-                        St::Failure => self.state[id].count += 1,
+                        St::Failure => {
+                            self.state[id].count += 1;
+                            // The last child ticked decides a FAILURE.
+                            last = Some(j);
+                        }
                         _ => {
                             self.aborted = true;
                             break;
