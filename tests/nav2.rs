@@ -59,9 +59,12 @@ fn nav2_follow_point_holds_and_fails_as_stated() {
     let ticked = cex["ticked"].as_array().expect("ticked");
     assert_eq!(running.len(), steps, "{cex}");
     assert_eq!(ticked.len(), steps, "{cex}");
-    // FollowPath keeps running, under Nav2's pipeline, for ever.
+    // The robot never arrives: in the cycle FollowPath runs (re-planning
+    // may run in between), under Nav2's pipeline, for ever.
     let follow = "FollowPoint/PipelineSequence/KeepRunningUntilFailure/FollowPath";
+    let plan = "FollowPoint/PipelineSequence/RateController/Sequence/GoalUpdater/ComputePathToPose";
     let cycle_start = cex["prefix"].as_array().unwrap().len();
+    let mut follows = false;
     for step in &running[cycle_start..] {
         let paths: Vec<&str> = step
             .as_array()
@@ -69,12 +72,13 @@ fn nav2_follow_point_holds_and_fails_as_stated() {
             .iter()
             .map(|p| p.as_str().unwrap())
             .collect();
-        assert_eq!(paths, [follow], "{cex}");
+        assert!(paths.iter().all(|p| [follow, plan].contains(p)), "{cex}");
+        follows |= paths.contains(&follow);
     }
+    assert!(follows, "FollowPath never runs in the cycle: {cex}");
     // Each step says what the Nav2 nodes returned.
     for step in ticked {
         let step = step.as_object().expect("a map from node path to status");
-        assert_eq!(step[follow], "RUNNING", "{cex}");
         assert_eq!(step["FollowPoint/PipelineSequence"], "RUNNING", "{cex}");
         assert!(
             step.keys()
