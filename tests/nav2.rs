@@ -44,11 +44,11 @@ fn nav2_follow_point_holds_and_fails_as_stated() {
 
     let holds = obligation(&json, "spec:keeps-following");
     assert_eq!(holds["status"], "holds", "{holds}");
-    // The proof goes through the stateful Nav2 nodes' abstractions.
+    // The proof goes through the RateController's abstraction (its period
+    // is a clock) and the PipelineSequence's exact state.
     let notes = holds["notes"].to_string();
-    for node in ["RateController", "PipelineSequence"] {
-        assert!(notes.contains(&format!("abstraction: {node}")), "{notes}");
-    }
+    assert!(notes.contains("abstraction: RateController"), "{notes}");
+    assert!(!notes.contains("abstraction: PipelineSequence"), "{notes}");
 
     let fails = obligation(&json, "spec:reaches-point");
     assert_eq!(fails["status"], "fails", "{fails}");

@@ -194,6 +194,10 @@ pub struct Lowered {
     /// Per part: the condition, over the instant's letter and state, under
     /// which its parent, when ticked, ticks it (`true` for the root).
     pub tick_local: Vec<F>,
+    /// Per part: the condition under which its parent, having ticked it,
+    /// does not halt it later in the instant (`true` but under a
+    /// `PipelineSequence`); see [`kept_name`].
+    pub kept_local: Vec<F>,
     /// Per part: whether its tick proposition, given its parent's, is its
     /// physical tick (false under the nodes of [`LOOSE_TICKS`]).
     pub tick_exact: Vec<bool>,
@@ -219,6 +223,14 @@ pub struct ExactNode {
 /// instants at which the part is ticked.
 pub fn tick_name(path: &str) -> String {
     format!("{path}@tick")
+}
+
+/// The name of the proposition "the part at `path`, if its last tick
+/// returned RUNNING, is not halted later in the same instant" (Nav2's
+/// `PipelineSequence` halts children that returned RUNNING when it
+/// completes in the same tick).
+pub fn kept_name(path: &str) -> String {
+    format!("{path}@kept")
 }
 
 impl Lowered {
@@ -309,8 +321,10 @@ fn lower_with(
         loose_ticks: 0,
         saw_wake: false,
         custom_ticks: BTreeMap::new(),
+        custom_kept: BTreeMap::new(),
         tick_defs: Vec::new(),
         tick_local: Vec::new(),
+        kept_local: Vec::new(),
         tick_exact: Vec::new(),
         multi_pass: !exact_allowed,
         loose_node: false,
@@ -329,6 +343,10 @@ fn lower_with(
     l.tick_defs[top] = always;
     if l.composition.part(top).behavior.is_stateful() {
         l.composition.constrain(l.store, top, always);
+        // Nothing halts the root.
+        let kept = l.store.ap(&kept_name(&l.nodes[top].path));
+        let kept_always = l.store.globally(kept);
+        l.composition.constrain(l.store, top, kept_always);
     }
     let by_path = l
         .nodes
@@ -349,6 +367,7 @@ fn lower_with(
             reads: l.reads,
             tick_defs: l.tick_defs,
             tick_local: l.tick_local,
+            kept_local: l.kept_local,
             tick_exact: l.tick_exact,
             exact: l.exact,
         },
@@ -380,8 +399,12 @@ struct Lowerer<'a> {
     /// Children whose tick condition their parent states itself (relative
     /// to its own tick), instead of their precondition in the composition.
     custom_ticks: BTreeMap<PartId, F>,
+    /// Children that their parent may halt after their tick returned
+    /// RUNNING, with the condition under which it does not.
+    custom_kept: BTreeMap<PartId, F>,
     tick_defs: Vec<F>,
     tick_local: Vec<F>,
+    kept_local: Vec<F>,
     tick_exact: Vec<bool>,
     /// Whether the root may be ticked more than once per instant
     /// (`tickOnce()` with a wake-up emitter): no tick proposition is then
@@ -425,12 +448,21 @@ impl Lowerer<'_> {
             self.tick_defs[c] = def;
             self.tick_local[c] = local;
             self.tick_exact[c] = !self.loose_node && !self.multi_pass;
+            let kept_local = self.custom_kept.remove(&c).unwrap_or(crate::ltl::TRUE);
+            self.kept_local[c] = kept_local;
             if self.composition.part(c).behavior.is_stateful() {
                 self.composition.constrain(self.store, part, def);
+                let own_kept = self.store.ap(&kept_name(&path));
+                let child_kept = self.store.ap(&kept_name(&self.nodes[c].path));
+                let when = self.store.and2(own_kept, kept_local);
+                let iff = self.store.equiv(child_kept, when);
+                let kept = self.store.globally(iff);
+                self.composition.constrain(self.store, part, kept);
             }
         }
         self.tick_defs.push(crate::ltl::TRUE);
         self.tick_local.push(crate::ltl::TRUE);
+        self.kept_local.push(crate::ltl::TRUE);
         self.tick_exact.push(true);
         let n = tree.node(node);
         self.nodes.push(LoweredNode {
@@ -588,7 +620,8 @@ impl Lowerer<'_> {
     /// result, or the end of the children, resets the children and the index
     /// to 0. `halt()` sets the index to 0. So after an instant the index is
     /// the running child's when the node was ticked and returned RUNNING,
-    /// and 0 otherwise: `X done[i] <-> tick & running & passed(0..=i)`.
+    /// and 0 otherwise, unless its parent halted it after that tick:
+    /// `X done[i] <-> tick & running & kept & passed(0..=i)`.
     #[allow(clippy::too_many_arguments)]
     fn exact_memory(
         &mut self,
@@ -603,7 +636,13 @@ impl Lowerer<'_> {
         let id = if seq { "Sequence" } else { "Fallback" };
         self.record(tree, node, path.clone(), Origin::Exact { how: "memory" }, p);
         let tick = self.store.ap(&tick_name(&path));
+        let kept = if state::mutant(state::Mutant::IgnoreKept) {
+            crate::ltl::TRUE
+        } else {
+            self.store.ap(&kept_name(&path))
+        };
         let running = self.composition.part(p).behavior.running(self.store);
+        let running = self.store.and2(running, kept);
         let go: Vec<F> = wrapped
             .iter()
             .map(|&c| {
@@ -638,6 +677,72 @@ impl Lowerer<'_> {
                  on completion and on halt"
             ),
             propositions: done,
+            constraint,
+        });
+    }
+
+    /// Nav2's `PipelineSequence`, exactly, over the composition `p` of
+    /// `wrapped` (every child but the last wrapped in `pipe[i] ?
+    /// RunningAsSuccess(child) : child`).
+    ///
+    /// `last_child_ticked_` is `k`, kept as `pipe[i] = i < k`. The code
+    /// (`nav2_behavior_tree/plugins/control/pipeline_sequence.cpp`): a tick
+    /// ticks the children from the first; SUCCESS moves on, and so does
+    /// RUNNING before child `k`; RUNNING at `i >= k` sets `k = i` and returns
+    /// RUNNING; FAILURE, or the end of the children, halts the children and
+    /// sets `k = 0`. `halt()` only calls `ControlNode::halt()`: `k` survives
+    /// it. So `X pipe[i] <-> (tick ? running & passed(0..=i) : pipe[i])`, and
+    /// a child whose tick returned RUNNING is kept running only if the
+    /// pipeline returned RUNNING too (`@kept`).
+    fn exact_pipeline(
+        &mut self,
+        tree: &Tree,
+        node: NodeId,
+        path: String,
+        p: PartId,
+        wrapped: &[PartId],
+        pipe: Vec<String>,
+    ) {
+        let running = self.composition.part(p).behavior.running(self.store);
+        for &c in wrapped {
+            self.custom_kept.insert(c, running);
+        }
+        self.record(
+            tree,
+            node,
+            path.clone(),
+            Origin::Exact { how: "pipeline" },
+            p,
+        );
+        let tick = self.store.ap(&tick_name(&path));
+        let go: Vec<F> = wrapped
+            .iter()
+            .map(|&c| self.composition.part(c).behavior.success)
+            .collect();
+        let passed = state::prefixes(self.store, &go);
+        let transitions: Vec<(F, F)> = pipe
+            .iter()
+            .zip(&passed)
+            .map(|(name, &past)| {
+                let m = self.store.ap(name);
+                let ticked = self.store.and2(running, past);
+                let otherwise = if state::mutant(state::Mutant::PipelineResetsOnHalt) {
+                    crate::ltl::FALSE
+                } else {
+                    m
+                };
+                (m, state::ite(self.store, tick, ticked, otherwise))
+            })
+            .collect();
+        let constraint = state::machine(self.store, &transitions);
+        self.composition.constrain(self.store, p, constraint);
+        self.exact.push(ExactNode {
+            path,
+            id: "PipelineSequence".to_string(),
+            how: "last child ticked: the children before it count their RUNNING as SUCCESS \
+                  (child@pipe); reset on completion, kept across a halt"
+                .to_string(),
+            propositions: pipe,
             constraint,
         });
     }
@@ -865,10 +970,19 @@ impl Lowerer<'_> {
                     false,
                     Recall::RunningAsSuccess,
                 );
+                let wrapped = kids.clone();
                 let p = self
                     .composition
                     .apply(self.store, Operator::Sequence, kids)
                     .expect("children");
+                if self.exact_here() {
+                    let pipe = kid_paths[..count - 1]
+                        .iter()
+                        .map(|k| format!("{k}@pipe"))
+                        .collect();
+                    self.exact_pipeline(tree, node, path, p, &wrapped, pipe);
+                    return Ok((p, all_skip));
+                }
                 self.record(tree, node, path.clone(), abstracted("pipeline"), p);
                 let how = "remembers the furthest child ticked: a RUNNING child before it counts \
                            as SUCCESS (child@pipe)"
@@ -1397,11 +1511,9 @@ const WAKES: &[&str] = &[
 /// stands for children that were ticked and failed as well as for skipped
 /// ones; a `Parallel`'s early `@fail`, a `WhileDoElse` without an else
 /// branch and an `IfThenElse` answer without the composition ticking the
-/// children they did tick; Nav2's `PipelineSequence` halts children it
-/// ticked (and that returned RUNNING) when it completes in the same tick.
-/// Their subtrees keep the per-instant abstractions.
+/// children they did tick. Their subtrees keep the per-instant
+/// abstractions.
 const LOOSE_TICKS: &[&str] = &[
-    "PipelineSequence",
     "RetryUntilSuccessful",
     "RetryUntilSuccesful",
     "Repeat",

@@ -55,6 +55,11 @@ pub fn prefixes(store: &mut Store, conds: &[F]) -> Vec<F> {
 pub enum Mutant {
     /// `Sequence`/`Fallback` keep their index when halted.
     SequenceKeepsIndexOnHalt,
+    /// `PipelineSequence` resets its index when halted (it keeps it).
+    PipelineResetsOnHalt,
+    /// A node halted after its tick returned RUNNING is taken as still
+    /// running (`@kept` ignored).
+    IgnoreKept,
 }
 
 #[cfg(test)]

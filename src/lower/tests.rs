@@ -384,10 +384,6 @@ fn stateful_nodes_are_abstracted_never_reactive() {
             ],
         ),
         (
-            "<PipelineSequence><A/><B/></PipelineSequence>",
-            &["M/ReactiveSequence/PipelineSequence/A@pipe"],
-        ),
-        (
             "<RecoveryNode><A/><B/></RecoveryNode>",
             &["M/ReactiveSequence/RecoveryNode@last"],
         ),
@@ -459,17 +455,29 @@ fn stateful_nodes_are_abstracted_never_reactive() {
     let tick = s.ap("M/Sequence@tick");
     let passed = behavior::choose(&mut s, d, behavior::always_success(), c["A"]).success;
     let running = got.running(&mut s);
-    let next = s.and([tick, running, passed]);
+    let kept = s.ap("M/Sequence@kept");
+    let next = s.and([tick, running, kept, passed]);
     let xd = s.next(d);
     let step = s.equiv(xd, next);
     let always = s.globally(step);
     let nd = s.not(d);
     let root_tick = s.globally(tick);
-    let want_state = s.and([nd, always, root_tick]);
+    let root_kept = s.globally(kept);
+    let want_state = s.and([nd, always, root_tick, root_kept]);
     assert_eq!(got.state, want_state);
     assert!(l.abstractions.is_empty(), "{:?}", l.abstractions);
     assert_eq!(l.exact.len(), 1);
     assert_eq!(l.exact[0].propositions, ["M/Sequence/A@done"]);
+    // Nav2's PipelineSequence too: its last child ticked is state.
+    let f = forest(&[(
+        "p.xml",
+        "<root><BehaviorTree ID=\"M\"><PipelineSequence><A/><B/></PipelineSequence></BehaviorTree></root>",
+    )]);
+    let l = lower(&mut s, &f, &c, "M", &Options::default()).unwrap();
+    assert!(l.abstractions.is_empty(), "{:?}", l.abstractions);
+    assert_eq!(l.exact.len(), 1);
+    assert_eq!(l.exact[0].id, "PipelineSequence");
+    assert_eq!(l.exact[0].propositions, ["M/PipelineSequence/A@pipe"]);
     // Unknown controls: a contract keyed by their ID, or an error under --strict.
     let f = forest(&[(
         "u.xml",

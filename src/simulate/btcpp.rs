@@ -128,6 +128,13 @@ impl Sim<'_> {
                     self.mark(format!("{p}@done"), j < k);
                 }
             }
+            "PipelineSequence" => {
+                let k = self.state[id].idx;
+                for (j, &c) in kids.iter().enumerate().take(kids.len().saturating_sub(1)) {
+                    let p = self.path(c);
+                    self.mark(format!("{p}@pipe"), j < k);
+                }
+            }
             other => panic!("no state propositions known for {other}"),
         }
     }
@@ -1224,6 +1231,7 @@ fn with_ticks(store: &mut Store, l: &Lowered, letter: &[u32]) -> (Vec<u32>, Vec<
         cycle: vec![letter.to_vec()],
     };
     let mut out = letter.to_vec();
+    let mut kept = vec![false; parts.len()];
     // Parents come after their children.
     for i in (0..parts.len()).rev() {
         let parent = parts[i].parent.is_none_or(|p| ticks[p]);
@@ -1232,6 +1240,14 @@ fn with_ticks(store: &mut Store, l: &Lowered, letter: &[u32]) -> (Vec<u32>, Vec<
             out.push(testing::ap_index(
                 store,
                 &crate::lower::tick_name(&l.nodes[i].path),
+            ));
+        }
+        let parent_kept = parts[i].parent.is_none_or(|p| kept[p]);
+        kept[i] = parent_kept && evaluate(store, l.kept_local[i], &at);
+        if kept[i] {
+            out.push(testing::ap_index(
+                store,
+                &crate::lower::kept_name(&l.nodes[i].path),
             ));
         }
     }
@@ -1392,6 +1408,47 @@ fn sequence_keeping_its_index_on_halt_is_caught() {
         "unnoticed over {} lassos",
         fig.lassos
     );
+}
+
+/// More mutants the whole-run check catches: a `PipelineSequence` that
+/// resets its index on halt, and children of a pipeline taken as still
+/// running after the pipeline halted them in the same tick.
+#[test]
+fn pipeline_mutants_are_caught() {
+    use crate::lower::state::{Mutant, set_mutant};
+    for m in [
+        None,
+        Some(Mutant::PipelineResetsOnHalt),
+        Some(Mutant::IgnoreKept),
+    ] {
+        set_mutant(m);
+        // Memory nodes under a pipeline, which halts them after their tick
+        // when a later child completes it.
+        let fig = check_trees(400, 17, &[], |rng, out| {
+            out.push_str("<PipelineSequence><Sequence>");
+            random_exact_xml(rng, 1, out);
+            random_exact_xml(rng, 1, out);
+            out.push_str("</Sequence>");
+            random_exact_xml(rng, 2, out);
+            random_exact_xml(rng, 1, out);
+            out.push_str("</PipelineSequence>");
+        });
+        set_mutant(None);
+        eprintln!(
+            "{m:?}: {} lassos, {} breaking the state constraint",
+            fig.lassos, fig.state_broken
+        );
+        if m.is_none() {
+            assert_eq!(fig.state_broken + fig.ticks_wrong, 0, "{:?}", fig.example);
+            assert_eq!(fig.not_logical + fig.mismatched, 0, "{:?}", fig.example);
+        } else {
+            assert!(
+                fig.state_broken > 0,
+                "{m:?} unnoticed over {} lassos",
+                fig.lassos
+            );
+        }
+    }
 }
 
 /// Trees of the nodes whose children's ticks are exact: every whole run,
