@@ -1023,10 +1023,29 @@ impl Lowerer<'_> {
                 if count != 2 {
                     return Err(arity("exactly two children"));
                 }
-                let name = format!("{}@recovery", kid_paths[1]);
+                // `number_of_retries="0"`: Nav2 since jazzy
+                // (`recovery_node.cpp`: `while (... retry_count_ <
+                // number_of_retries_)`) returns FAILURE without ticking a
+                // child; humble's loop (`retry_count_ <= number_of_retries_`)
+                // ticks the first child once and never the recovery. Both
+                // are covered by choosing between the first child and a
+                // FAILURE that ticks nothing.
+                let never = n.attribute("number_of_retries").map(str::trim) == Some("0");
+                let (name, op) = if never {
+                    let never_ticked = Recall::Failure;
+                    (
+                        format!("{}@never", kid_paths[1]),
+                        Operator::Recall {
+                            guard: crate::ltl::TRUE,
+                            recall: never_ticked,
+                        },
+                    )
+                } else {
+                    (format!("{}@recovery", kid_paths[1]), Operator::ForceFailure)
+                };
                 let ff = self
                     .composition
-                    .apply(self.store, Operator::ForceFailure, vec![kids[1]])
+                    .apply(self.store, op, vec![kids[1]])
                     .expect("one child");
                 self.record(tree, n.children[1], name, Origin::Synthetic, ff);
                 let last = format!("{path}@last");
@@ -1037,9 +1056,14 @@ impl Lowerer<'_> {
                     .expect("two children");
                 self.record(tree, node, path.clone(), abstracted("recovery"), p);
                 fresh.push(last);
-                let how = "retries within a tick: the result is the last child ticked, the first \
-                           (when @last) or the recovery with its SUCCESS turned to FAILURE"
-                    .to_string();
+                let how = if never {
+                    "no retries: the first child's result (when @last), or FAILURE without \
+                     ticking a child"
+                } else {
+                    "retries within a tick: the result is the last child ticked, the first \
+                     (when @last) or the recovery with its SUCCESS turned to FAILURE"
+                }
+                .to_string();
                 (p, kid_skips[0], how)
             }
             "IfThenElse" | "WhileDoElse" => {

@@ -703,3 +703,32 @@ fn sampled_logical_runs_agree_with_the_shared_verdicts() {
     assert!(holds_checked > 1000);
     assert!(fails_shown * 2 > fails_total);
 }
+
+/// `number_of_retries` is read: with 0, Nav2 (jazzy on) returns FAILURE
+/// without ticking a child and humble ticks the first child once, so the
+/// lowering chooses between the first child and a FAILURE that ticks
+/// nothing; with 6 the recovery may run. The behaviors differ.
+#[test]
+fn recovery_node_reads_its_number_of_retries() {
+    let text = "<root><BehaviorTree ID=\"R0\"><RecoveryNode number_of_retries=\"0\"><A/><B/></RecoveryNode></BehaviorTree>\
+                <BehaviorTree ID=\"R6\"><RecoveryNode number_of_retries=\"6\"><A/><B/></RecoveryNode></BehaviorTree></root>";
+    let f = forest(&[("r.xml", text)]);
+    let mut s = Store::new();
+    let c = contracts(&mut s, &[("A", "a", "!a", "F a"), ("B", "b", "!b", "G b")]);
+    let none = lower(&mut s, &f, &c, "R0", &Options::default()).unwrap();
+    let six = lower(&mut s, &f, &c, "R6", &Options::default()).unwrap();
+    let (b0, b6) = (none.behavior(), six.behavior());
+    // Without retries the recovery never runs: its guarantee (`G b`) is
+    // not part of the tree's.
+    let mentions_b = |s: &Store, f: F| s.aps_of(f).iter().any(|&p| s.ap_name(p) == "b");
+    assert!(!mentions_b(&s, b0.guarantee), "{}", s.to_text(b0.guarantee));
+    assert!(mentions_b(&s, b6.guarantee), "{}", s.to_text(b6.guarantee));
+    let last = s.ap("R0/RecoveryNode@last");
+    let nl = s.not(last);
+    let fails = s.and2(nl, b0.failure);
+    assert_eq!(
+        s.simplify(fails),
+        nl,
+        "with 0 retries it may fail without ticking A"
+    );
+}
