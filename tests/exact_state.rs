@@ -91,6 +91,7 @@ fn a_wake_up_emitter_under_tick_once_falls_back_to_the_abstraction() {
     let (_, json) = check(dir.as_path());
     let st = common::statuses(&json);
     assert_eq!(st["spec:a-before-b"], "holds", "{json}");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -141,4 +142,24 @@ fn status_atoms_that_name_nothing_or_several_nodes_are_errors() {
     );
     // A unique name= is fine: the Sequence "Round" fails only when blocked.
     assert_eq!(find("spec:by-name")["status"], "holds", "{json}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `btltl check` in a subfolder of the project finds the manifest above it
+/// (INTERFACE.md: "the current folder, then its parents, like cargo").
+#[test]
+fn check_finds_the_manifest_from_a_subfolder() {
+    let out = Command::new(env!("CARGO_BIN_EXE_btltl"))
+        .args(["check", "--format", "json", "--no-cache"])
+        .current_dir(fixture().join("trees"))
+        .output()
+        .expect("btltl runs");
+    let json: Value = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("not JSON ({e}): {}", String::from_utf8_lossy(&out.stderr)));
+    assert_eq!(out.status.code(), Some(1), "{json}");
+    assert_eq!(
+        common::statuses(&json)["spec:a-before-b"],
+        "holds",
+        "{json}"
+    );
 }

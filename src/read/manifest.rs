@@ -306,6 +306,24 @@ impl Manifest {
         } else {
             start.to_path_buf()
         };
+        // A relative folder (`.`, `trees`) has fewer components than the
+        // folders above it: walk up with `..`, keeping the path relative
+        // (reports name files as the user wrote them), as far as the
+        // absolute path goes.
+        if dir.is_relative() {
+            let depth = std::path::absolute(&dir).ok()?.components().count();
+            if dir == Path::new(".") {
+                dir = PathBuf::new();
+            }
+            for _ in 0..depth {
+                let candidate = dir.join(MANIFEST_NAME);
+                if candidate.is_file() {
+                    return Some(candidate);
+                }
+                dir.push("..");
+            }
+            return None;
+        }
         loop {
             let candidate = dir.join(MANIFEST_NAME);
             if candidate.is_file() {
