@@ -312,15 +312,17 @@ impl Manifest {
         // absolute path goes.
         if dir.is_relative() {
             let depth = std::path::absolute(&dir).ok()?.components().count();
-            if dir == Path::new(".") {
-                dir = PathBuf::new();
-            }
-            for _ in 0..depth {
+            for up in 0..depth {
                 let candidate = dir.join(MANIFEST_NAME);
                 if candidate.is_file() {
                     return Some(candidate);
                 }
-                dir.push("..");
+                // `.` then `..`, `../..` (not `./..`).
+                dir = if up == 0 && dir == Path::new(".") {
+                    PathBuf::from("..")
+                } else {
+                    dir.join("..")
+                };
             }
             return None;
         }
