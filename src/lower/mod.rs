@@ -651,20 +651,12 @@ impl Lowerer<'_> {
             })
             .collect();
         let passed = state::prefixes(self.store, &go);
-        let transitions: Vec<(F, F)> = done
-            .iter()
-            .zip(&passed)
-            .map(|(name, &past)| {
-                let m = self.store.ap(name);
-                let ticked = self.store.and2(running, past);
-                let next = if state::mutant(state::Mutant::SequenceKeepsIndexOnHalt) {
-                    state::ite(self.store, tick, ticked, m)
-                } else {
-                    self.store.and2(tick, ticked)
-                };
-                (m, next)
-            })
-            .collect();
+        // Reset on halt (or, for the mutant, kept).
+        let keeps = state::mutant(state::Mutant::SequenceKeepsIndexOnHalt);
+        let transitions =
+            state::index_transitions(self.store, &done, &passed, tick, running, |m| {
+                if keeps { m } else { crate::ltl::FALSE }
+            });
         let constraint = state::machine(self.store, &transitions);
         self.composition.constrain(self.store, p, constraint);
         let word = if seq { "SUCCESS" } else { "FAILURE" };
@@ -720,20 +712,12 @@ impl Lowerer<'_> {
             .map(|&c| self.composition.part(c).behavior.success)
             .collect();
         let passed = state::prefixes(self.store, &go);
-        let transitions: Vec<(F, F)> = pipe
-            .iter()
-            .zip(&passed)
-            .map(|(name, &past)| {
-                let m = self.store.ap(name);
-                let ticked = self.store.and2(running, past);
-                let otherwise = if state::mutant(state::Mutant::PipelineResetsOnHalt) {
-                    crate::ltl::FALSE
-                } else {
-                    m
-                };
-                (m, state::ite(self.store, tick, ticked, otherwise))
-            })
-            .collect();
+        // Kept across a halt (or, for the mutant, reset).
+        let resets = state::mutant(state::Mutant::PipelineResetsOnHalt);
+        let transitions =
+            state::index_transitions(self.store, &pipe, &passed, tick, running, |m| {
+                if resets { crate::ltl::FALSE } else { m }
+            });
         let constraint = state::machine(self.store, &transitions);
         self.composition.constrain(self.store, p, constraint);
         self.exact.push(ExactNode {

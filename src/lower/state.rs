@@ -37,6 +37,29 @@ pub fn ite(store: &mut Store, when: F, then: F, otherwise: F) -> F {
     store.or2(a, b)
 }
 
+/// The transitions of a child index kept as bits `bits[i] = i < k`: after a
+/// tick that returned RUNNING (`running`), bit `i` is whether the tick got
+/// past child `i` (`passed[i]`); after one that completed, false; without a
+/// tick, `idle(bit)`.
+pub fn index_transitions(
+    store: &mut Store,
+    names: &[String],
+    passed: &[F],
+    tick: F,
+    running: F,
+    idle: impl Fn(F) -> F,
+) -> Vec<(F, F)> {
+    names
+        .iter()
+        .zip(passed)
+        .map(|(name, &past)| {
+            let m = store.ap(name);
+            let ticked = store.and2(running, past);
+            (m, ite(store, tick, ticked, idle(m)))
+        })
+        .collect()
+}
+
 /// The running prefix conjunctions `c1`, `c1 & c2`, ... of `conds`.
 pub fn prefixes(store: &mut Store, conds: &[F]) -> Vec<F> {
     let mut acc = crate::ltl::TRUE;
