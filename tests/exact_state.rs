@@ -10,22 +10,6 @@ use std::process::Command;
 
 mod common;
 
-fn check(dir: &Path) -> (i32, Value) {
-    let out = Command::new(env!("CARGO_BIN_EXE_btltl"))
-        .args(["check", "--format", "json", "--no-cache"])
-        .arg(dir)
-        .output()
-        .expect("btltl runs");
-    let json: Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
-        panic!(
-            "not JSON ({e}): {}\n{}",
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr)
-        )
-    });
-    (out.status.code().expect("exit code"), json)
-}
-
 /// A fresh copy of the fixture in a scratch folder named `name`.
 fn scratch_copy(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("btltl-exact-{}-{name}", std::process::id()));
@@ -41,7 +25,7 @@ fn fixture() -> std::path::PathBuf {
 
 #[test]
 fn patrol_specs_hold_and_fail_as_stated() {
-    let (code, json) = check(&fixture());
+    let (code, json) = common::check_json(&fixture());
     assert_eq!(code, 1, "{json}");
     let st = common::statuses(&json);
     for id in [
@@ -79,7 +63,7 @@ fn a_wake_up_emitter_under_tick_once_falls_back_to_the_abstraction() {
         "<SequenceWithMemory><Stop/><Stop/></SequenceWithMemory>",
     );
     std::fs::write(&tree, xml).unwrap();
-    let (_, json) = check(dir.as_path());
+    let (_, json) = common::check_json(dir.as_path());
     let st = common::statuses(&json);
     assert_eq!(st["spec:a-before-b"], "fails", "{json}");
     let manifest = dir.as_path().join("btltl.toml");
@@ -88,7 +72,7 @@ fn a_wake_up_emitter_under_tick_once_falls_back_to_the_abstraction() {
         "trees = [\"trees/*.xml\"]\ntick = \"exactly-once\"",
     );
     std::fs::write(&manifest, toml).unwrap();
-    let (_, json) = check(dir.as_path());
+    let (_, json) = common::check_json(dir.as_path());
     let st = common::statuses(&json);
     assert_eq!(st["spec:a-before-b"], "holds", "{json}");
     let _ = std::fs::remove_dir_all(&dir);
@@ -112,7 +96,7 @@ fn status_atoms_that_name_nothing_or_several_nodes_are_errors() {
          \n[[specs]]\nname = \"by-name\"\ntree = \"Patrol\"\nformula = 'G (\"Round:failure\" -> blocked)'\n",
     );
     std::fs::write(&manifest, toml).unwrap();
-    let (code, json) = check(dir.as_path());
+    let (code, json) = common::check_json(dir.as_path());
     assert_eq!(code, 2, "{json}");
     let find = |id: &str| {
         json["obligations"]

@@ -5,23 +5,11 @@
 
 use serde_json::Value;
 use std::path::Path;
-use std::process::Command;
+
+mod common;
 
 fn check_fixture() -> (i32, Value) {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/nav2");
-    let out = Command::new(env!("CARGO_BIN_EXE_btltl"))
-        .args(["check", "--format", "json", "--no-cache"])
-        .arg(&dir)
-        .output()
-        .expect("btltl runs");
-    let json: Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
-        panic!(
-            "not JSON ({e}): {}\n{}",
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr)
-        )
-    });
-    (out.status.code().expect("exit code"), json)
+    common::check_json(&Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/nav2"))
 }
 
 fn obligation<'a>(json: &'a Value, id: &str) -> &'a Value {

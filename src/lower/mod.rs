@@ -320,7 +320,6 @@ fn lower_with(
         exact_allowed,
         loose_ticks: 0,
         saw_wake: false,
-        custom_ticks: BTreeMap::new(),
         custom_kept: BTreeMap::new(),
         tick_defs: Vec::new(),
         tick_local: Vec::new(),
@@ -396,9 +395,6 @@ struct Lowerer<'a> {
     loose_ticks: usize,
     /// Whether a node that may emit the wake-up signal was lowered.
     saw_wake: bool,
-    /// Children whose tick condition their parent states itself (relative
-    /// to its own tick), instead of their precondition in the composition.
-    custom_ticks: BTreeMap<PartId, F>,
     /// Children that their parent may halt after their tick returned
     /// RUNNING, with the condition under which it does not.
     custom_kept: BTreeMap<PartId, F>,
@@ -431,16 +427,13 @@ impl Lowerer<'_> {
 
     fn record(&mut self, tree: &Tree, node: NodeId, path: String, origin: Origin, part: PartId) {
         debug_assert_eq!(part, self.nodes.len(), "one part per node, in order");
-        // Each child is ticked when this part is and its condition holds:
-        // its precondition within this part, unless the node said otherwise.
+        // Each child is ticked when this part is and its precondition within
+        // this part holds.
         // A stateful child's transitions read its tick, so the definition
         // becomes part of this part's state.
         let own_tick = self.store.ap(&tick_name(&path));
         for c in self.composition.part(part).children.clone() {
-            let local = match self.custom_ticks.remove(&c) {
-                Some(local) => local,
-                None => crate::behavior::pre::pre(self.store, &self.composition, c),
-            };
+            let local = crate::behavior::pre::pre(self.store, &self.composition, c);
             let child_tick = self.store.ap(&tick_name(&self.nodes[c].path));
             let when = self.store.and2(own_tick, local);
             let iff = self.store.equiv(child_tick, when);

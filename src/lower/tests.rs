@@ -7,6 +7,14 @@ use crate::testing::propositionally_equivalent;
 use std::path::Path;
 use std::sync::Arc;
 
+/// The options of `--strict`.
+fn strict() -> Options {
+    Options {
+        strict: true,
+        ..Default::default()
+    }
+}
+
 fn p(s: &mut Store, src: &str) -> F {
     parse(s, src).unwrap_or_else(|e| panic!("{src}: {e}"))
 }
@@ -59,17 +67,7 @@ fn reactive_nodes_compose_exactly() {
             ("AlwaysSuccess", "false", "false", "false"),
         ],
     );
-    let l = lower(
-        &mut s,
-        &f,
-        &c,
-        "Main",
-        &Options {
-            strict: true,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let l = lower(&mut s, &f, &c, "Main", &strict()).unwrap();
     let (a, b, cc) = (c["A"], c["B"], c["C"]);
     let seq = sequence_all(&mut s, &[a, negation(b), cc]).unwrap();
     let ff = behavior::force_failure(&mut s, a);
@@ -190,17 +188,7 @@ fn leaves_without_contracts_get_fresh_propositions() {
             .all(|d| l.node(&d.path).unwrap().origin == Origin::Default)
     );
     // Strict: every such leaf is an error.
-    let e = lower(
-        &mut s,
-        &f,
-        &BTreeMap::new(),
-        "Main",
-        &Options {
-            strict: true,
-            ..Default::default()
-        },
-    )
-    .unwrap_err();
+    let e = lower(&mut s, &f, &BTreeMap::new(), "Main", &strict()).unwrap_err();
     assert_eq!(e.0.len(), 4);
     assert_eq!(
         e.0[0].to_string(),
@@ -235,17 +223,7 @@ fn subtrees_inline_across_files_or_use_their_interface() {
             ("Abstract", "a & b", "!a | !b", "F(a & b)"),
         ],
     );
-    let l = lower(
-        &mut s,
-        &f,
-        &c,
-        "Main",
-        &Options {
-            strict: true,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let l = lower(&mut s, &f, &c, "Main", &strict()).unwrap();
     let lib = {
         let nb = negation(c["B"]);
         sequence(&mut s, c["A"], nb)
@@ -488,18 +466,9 @@ fn stateful_nodes_are_abstracted_never_reactive() {
     let l = lower(&mut s, &f, &c, "M", &Options::default()).unwrap();
     assert_eq!(l.behavior(), c["Custom"]);
     assert!(l.abstractions.is_empty());
-    let err = lower(
-        &mut s,
-        &f,
-        &BTreeMap::new(),
-        "M",
-        &Options {
-            strict: true,
-            ..Default::default()
-        },
-    )
-    .unwrap_err()
-    .to_string();
+    let err = lower(&mut s, &f, &BTreeMap::new(), "M", &strict())
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("node \"Custom\" at M/Custom has children, unknown semantics and no contract (strict mode)"), "{err}");
     let f = forest(&[(
         "s.xml",
@@ -523,10 +492,7 @@ fn mars_rover_fixture() {
     let mut s = Store::new();
     let project = Project::load(&fixture(), &mut s).unwrap_or_else(|e| panic!("{e}"));
     let c = project.manifest.contracts.behaviors();
-    let strict = Options {
-        strict: true,
-        ..Default::default()
-    };
+    let strict = strict();
     let mut lowered = BTreeMap::new();
     for id in [
         "MarsRover",
@@ -597,17 +563,8 @@ fn lowers_the_shared_cases() {
         let project = Project::load(&path, &mut s).unwrap();
         let c = project.manifest.contracts.behaviors();
         for spec in &project.manifest.specs {
-            let l = lower(
-                &mut s,
-                &project.forest,
-                &c,
-                &spec.tree.value,
-                &Options {
-                    strict: true,
-                    ..Default::default()
-                },
-            )
-            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let l = lower(&mut s, &project.forest, &c, &spec.tree.value, &strict())
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             assert!(l.behavior().is_propositional(&s));
             n += 1;
         }
@@ -644,17 +601,7 @@ fn sampled_logical_runs_agree_with_the_shared_verdicts() {
         let envs = &project.manifest.contracts.environments;
         for spec in &project.manifest.specs {
             let verdict = expected[&spec.name].as_str();
-            let l = lower(
-                &mut s,
-                &project.forest,
-                &c,
-                &spec.tree.value,
-                &Options {
-                    strict: true,
-                    ..Default::default()
-                },
-            )
-            .unwrap();
+            let l = lower(&mut s, &project.forest, &c, &spec.tree.value, &strict()).unwrap();
             let env = spec
                 .environment
                 .as_ref()

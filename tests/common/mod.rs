@@ -160,6 +160,23 @@ pub fn show_lasso(s: &Store, w: &Lasso) -> String {
     format!("{} ({})^w", prefix.join(" "), cycle.join(" "))
 }
 
+/// `btltl check --format json --no-cache DIR`: the exit code and the report.
+pub fn check_json(dir: &std::path::Path) -> (i32, serde_json::Value) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_btltl"))
+        .args(["check", "--format", "json", "--no-cache"])
+        .arg(dir)
+        .output()
+        .expect("btltl runs");
+    let json = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "not JSON ({e}): {}\n{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        )
+    });
+    (out.status.code().expect("exit code"), json)
+}
+
 /// Each obligation's status in a `check --format json` report, by id.
 pub fn statuses(report: &serde_json::Value) -> std::collections::BTreeMap<String, String> {
     report["obligations"]
