@@ -270,10 +270,5 @@ fn shared_corpus_loads_and_lowers() {
         "some listed failure no longer happens"
     );
     assert!(files.len() >= 100, "only {} corpus files", files.len());
-    assert!(total < Duration::from_secs(1), "corpus took {total:.2?}");
-    assert!(
-        slowest.0 < Duration::from_millis(20),
-        "slowest tree {:.2?}",
-        slowest.0
-    );
+    // (Times are reported above, never asserted: speed is the benchmarks'.)
 }

@@ -241,6 +241,27 @@ impl Composition {
         part.behavior = part.behavior.constrained(store, state);
     }
 
+    /// Replace the state constraint of part `id`, which must not have a
+    /// parent yet. The lowering of a node that ticks a child twice in one
+    /// instant states the child's state itself (the child's own constraint
+    /// speaks of one tick).
+    pub fn set_state(&mut self, id: PartId, state: F) {
+        let part = &mut self.parts[id];
+        assert!(part.parent.is_none(), "part {id} already has a parent");
+        part.behavior.state = state;
+    }
+
+    /// Part `id` and every part below it, parents before children.
+    pub fn subtree(&self, id: PartId) -> Vec<PartId> {
+        let mut out = Vec::new();
+        let mut stack = vec![id];
+        while let Some(p) = stack.pop() {
+            out.push(p);
+            stack.extend(self.parts[p].children.iter().rev());
+        }
+        out
+    }
+
     /// The number of parts.
     pub fn len(&self) -> usize {
         self.parts.len()

@@ -203,6 +203,15 @@ pub struct Lowered {
     pub tick_exact: Vec<bool>,
     /// The nodes lowered exactly with state propositions, in lowering order.
     pub exact: Vec<ExactNode>,
+    /// Per part: what its last tick in an instant answers. Its behavior,
+    /// except below a `RecoveryNode` lowered exactly, which may tick a child
+    /// again in the same instant from the state the first tick left; `None`
+    /// where that second tick is over-approximated as a whole.
+    pub views: Vec<Option<Behavior>>,
+    /// Per part: the outermost child of an exactly lowered `RecoveryNode`
+    /// whose subtree holds the part (that child may be ticked twice in one
+    /// instant, so the part's status atoms are over-approximated).
+    pub retick_child: Vec<Option<PartId>>,
 }
 
 /// A node whose hidden state is modelled exactly (no over-approximation).
@@ -217,6 +226,10 @@ pub struct ExactNode {
     pub propositions: Vec<String>,
     /// Its own state constraint (initial values and transitions).
     pub constraint: F,
+    /// Its part in the composition.
+    pub part: PartId,
+    /// `(m, next_m)` per state proposition: `X m <-> next_m`.
+    pub transitions: Vec<(F, F)>,
 }
 
 /// The name of the tick proposition of the part at `path`: true at the
@@ -328,6 +341,8 @@ fn lower_with(
         multi_pass: !exact_allowed,
         loose_node: false,
         exact: Vec::new(),
+        views: Vec::new(),
+        retick_child: Vec::new(),
     };
     l.reads.trees.insert(tree_id.to_string());
     let root = tree.root();
@@ -369,6 +384,8 @@ fn lower_with(
             kept_local: l.kept_local,
             tick_exact: l.tick_exact,
             exact: l.exact,
+            views: l.views,
+            retick_child: l.retick_child,
         },
         saw_wake,
     ))
@@ -410,6 +427,8 @@ struct Lowerer<'a> {
     /// [`LOOSE_TICKS`] (its own part and the wrappers around its children).
     loose_node: bool,
     exact: Vec<ExactNode>,
+    views: Vec<Option<Behavior>>,
+    retick_child: Vec<Option<PartId>>,
 }
 
 impl Lowerer<'_> {
@@ -457,6 +476,8 @@ impl Lowerer<'_> {
         self.tick_local.push(crate::ltl::TRUE);
         self.kept_local.push(crate::ltl::TRUE);
         self.tick_exact.push(true);
+        self.views.push(Some(self.composition.part(part).behavior));
+        self.retick_child.push(None);
         let n = tree.node(node);
         self.nodes.push(LoweredNode {
             path,
@@ -663,6 +684,8 @@ impl Lowerer<'_> {
             ),
             propositions: done,
             constraint,
+            part: p,
+            transitions,
         });
     }
 
@@ -721,6 +744,8 @@ impl Lowerer<'_> {
                 .to_string(),
             propositions: pipe,
             constraint,
+            part: p,
+            transitions,
         });
     }
 
@@ -805,11 +830,21 @@ impl Lowerer<'_> {
         // A child whose tick the lowering does not state exactly cannot
         // follow a transition over its tick: its subtree keeps the
         // per-instant abstractions.
-        let reticks = LOOSE_TICKS.contains(&id.as_str());
+        let exact_recovery = if id == "RecoveryNode" {
+            self.recovery_plan(tree, node)
+        } else {
+            None
+        };
+        let reticks = LOOSE_TICKS.contains(&id.as_str()) && exact_recovery.is_none();
         self.loose_ticks += usize::from(reticks);
-        for &c in &n.children {
+        for (j, &c) in n.children.iter().enumerate() {
             let child_path = format!("{path}{}", &tree.node(c).path[n.path.len()..]);
+            // A recovery child that an exact RecoveryNode cannot describe on
+            // its second tick keeps the per-instant abstractions.
+            let loose_child = exact_recovery.is_some_and(|plan| j == 1 && !plan.recovery_exact);
+            self.loose_ticks += usize::from(loose_child);
             let lowered = self.node(tree, c, child_path.clone(), depth + 1);
+            self.loose_ticks -= usize::from(loose_child);
             let (p, sk) = match lowered {
                 Ok(x) => x,
                 Err(e) => {
@@ -999,6 +1034,10 @@ impl Lowerer<'_> {
             "RecoveryNode" => {
                 if count != 2 {
                     return Err(arity("exactly two children"));
+                }
+                if let Some(plan) = exact_recovery {
+                    let p = self.exact_recovery(tree, node, path, [kids[0], kids[1]], plan);
+                    return Ok((p, false));
                 }
                 // `number_of_retries="0"`: Nav2 since jazzy
                 // (`recovery_node.cpp`: `while (... retry_count_ <
@@ -1578,6 +1617,7 @@ fn binomial(n: u64, k: u64) -> u64 {
     r
 }
 
+mod recovery;
 pub(crate) mod state;
 pub mod status;
 

@@ -83,6 +83,11 @@ pub enum Mutant {
     /// A node halted after its tick returned RUNNING is taken as still
     /// running (`@kept` ignored).
     IgnoreKept,
+    /// `RecoveryNode` never runs out of retries.
+    RecoveryIgnoresRetryBound,
+    /// `RecoveryNode`'s second tick of its first child reads the state at the
+    /// start of the instant, not the one its first tick left.
+    RecoveryRetickFromStart,
 }
 
 #[cfg(test)]

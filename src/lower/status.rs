@@ -138,7 +138,20 @@ impl Lowered {
                 .resolve_node(node)
                 .map_err(|e| format!("\"{name}\": {e}"))?;
             let mut cases = Vec::new();
+            // Parts below a child that a RecoveryNode may tick twice in one
+            // instant: the atom may hold only while that child is ticked.
+            let mut loose = Vec::new();
             for &k in &parts {
+                if let Some(c) = self.retick_child[k] {
+                    loose.push(store.ap(&tick_name(&self.nodes[c].path)));
+                    notes.push(format!(
+                        "status atom \"{name}\": {} may be ticked twice in one instant (below \
+                         {}), so the atom is over-approximated: it may hold whenever {} is ticked",
+                        self.nodes[k].path, self.nodes[c].path, self.nodes[c].path
+                    ));
+                    routes.extend(self.composition.route(c));
+                    continue;
+                }
                 let b = self.composition.part(k).behavior;
                 let outcome = match status {
                     Status::Success => b.success,
@@ -159,9 +172,12 @@ impl Lowered {
                 routes.extend(route);
             }
             let atom = store.ap(name);
-            let any = store.or(cases);
-            let iff = store.equiv(atom, any);
-            conjuncts.push(store.globally(iff));
+            let exact = store.or(cases.iter().copied());
+            let possible = store.or(cases.into_iter().chain(loose));
+            let only_if = store.implies(atom, possible);
+            let when = store.implies(exact, atom);
+            let both = store.and2(only_if, when);
+            conjuncts.push(store.globally(both));
         }
         for p in routes {
             if self.tick_exact[p] {

@@ -362,7 +362,8 @@ fn stateful_nodes_are_abstracted_never_reactive() {
             ],
         ),
         (
-            "<RecoveryNode><A/><B/></RecoveryNode>",
+            // (Exact up to 32 retries.)
+            "<RecoveryNode number_of_retries=\"1000\"><A/><B/></RecoveryNode>",
             &["M/ReactiveSequence/RecoveryNode@last"],
         ),
         (
@@ -657,25 +658,55 @@ fn sampled_logical_runs_agree_with_the_shared_verdicts() {
 /// nothing; with 6 the recovery may run. The behaviors differ.
 #[test]
 fn recovery_node_reads_its_number_of_retries() {
-    let text = "<root><BehaviorTree ID=\"R0\"><RecoveryNode number_of_retries=\"0\"><A/><B/></RecoveryNode></BehaviorTree>\
-                <BehaviorTree ID=\"R6\"><RecoveryNode number_of_retries=\"6\"><A/><B/></RecoveryNode></BehaviorTree></root>";
-    let f = forest(&[("r.xml", text)]);
+    use crate::decide::{Limits, Verdict, entails};
+    let mut text = String::from("<root>");
+    for n in [0, 1, 2, 3, 6] {
+        text.push_str(&format!(
+            "<BehaviorTree ID=\"R{n}\"><RecoveryNode number_of_retries=\"{n}\"><A/><B/>\
+             </RecoveryNode></BehaviorTree>"
+        ));
+    }
+    text.push_str("</root>");
+    let f = forest(&[("r.xml", &text)]);
     let mut s = Store::new();
-    let c = contracts(&mut s, &[("A", "a", "!a", "F a"), ("B", "b", "!b", "G b")]);
-    let none = lower(&mut s, &f, &c, "R0", &Options::default()).unwrap();
-    let six = lower(&mut s, &f, &c, "R6", &Options::default()).unwrap();
-    let (b0, b6) = (none.behavior(), six.behavior());
-    // Without retries the recovery never runs: its guarantee (`G b`) is
-    // not part of the tree's.
-    let mentions_b = |s: &Store, f: F| s.aps_of(f).iter().any(|&p| s.ap_name(p) == "b");
-    assert!(!mentions_b(&s, b0.guarantee), "{}", s.to_text(b0.guarantee));
-    assert!(mentions_b(&s, b6.guarantee), "{}", s.to_text(b6.guarantee));
-    let last = s.ap("R0/RecoveryNode@last");
-    let nl = s.not(last);
-    let fails = s.and2(nl, b0.failure);
-    assert_eq!(
-        s.simplify(fails),
-        nl,
-        "with 0 retries it may fail without ticking A"
+    // A runs while c, fails otherwise unless a; B (the recovery) runs until b.
+    let c = contracts(
+        &mut s,
+        &[("A", "a", "!a & !c", "true"), ("B", "b", "false", "true")],
     );
+    let holds = |s: &mut Store, n: usize, assume: &str, claim: &str| -> bool {
+        let l = lower(s, &f, &c, &format!("R{n}"), &Options::default()).unwrap();
+        let b = l.behavior();
+        let runs = b.logical_runs(s);
+        let assume = p(s, assume);
+        // `FAILS` in the claim: the root returns FAILURE at that instant.
+        let failure = s.to_text(b.failure);
+        let claim = p(s, &claim.replace("FAILS", &format!("({failure})")));
+        let lhs = s.and2(runs, assume);
+        match entails(s, lhs, claim, &Limits::default()).unwrap().verdict {
+            Verdict::Unsat => true,
+            Verdict::Sat(_) => false,
+        }
+    };
+    // Without retries the recovery is never ticked; with them it is.
+    let never = "G !\"R0/RecoveryNode/B@tick\"";
+    assert!(holds(&mut s, 0, "true", never));
+    let never6 = "G !\"R6/RecoveryNode/B@tick\"";
+    assert!(!holds(&mut s, 6, "true", never6));
+    // A fails, the recovery runs; then it succeeds while A would run (so
+    // A runs after one recovery); then A fails again: the root fails at
+    // instant 2 exactly when one retry was all it had.
+    let word = "!a & !c & !b & X(b & c & !a) & XX(!a & !c & !b)";
+    assert!(holds(&mut s, 1, word, "XX FAILS"));
+    assert!(!holds(&mut s, 2, word, "XX FAILS"));
+    assert!(!holds(&mut s, 6, word, "XX FAILS"));
+    // With no retry at all it fails at once.
+    assert!(holds(&mut s, 0, word, "FAILS"));
+    assert!(!holds(&mut s, 1, word, "FAILS"));
+    // Two rounds of the same: two retries are used up at instant 4.
+    let word2 =
+        "!a & !c & !b & X(b & c & !a) & XX(!a & !c & !b) & XXX(b & c & !a) & XXXX(!a & !c & !b)";
+    assert!(holds(&mut s, 2, word2, "XXXX FAILS"));
+    assert!(!holds(&mut s, 2, word2, "XX FAILS"));
+    assert!(!holds(&mut s, 3, word2, "XXXX FAILS"));
 }

@@ -11,6 +11,7 @@ pub mod portable;
 pub mod print;
 pub mod random;
 pub mod simplify;
+pub mod substitute;
 
 pub use formula::{ContentHash, F, FALSE, Node, Store, TRUE};
 pub use lasso::{Lasso, evaluate};

@@ -85,6 +85,11 @@ struct Sim<'a> {
     woken: bool,
     /// Per node: whether its `tick()` ran in the current instant.
     ticked: Vec<bool>,
+    /// Per node: whether it is lowered exactly (its state propositions are
+    /// marked once, at the start of the instant, by `mark_state`).
+    exact: Vec<bool>,
+    /// Ticks of a RecoveryNode's first child after a successful recovery.
+    reticks: usize,
 }
 
 impl Sim<'_> {
@@ -133,6 +138,16 @@ impl Sim<'_> {
                 for (j, &c) in kids.iter().enumerate().take(kids.len().saturating_sub(1)) {
                     let p = self.path(c);
                     self.mark(format!("{p}@pipe"), j < k);
+                }
+            }
+            "RecoveryNode" => {
+                let p = self.path(id);
+                let retries = self.int_attr(id, "number_of_retries", 1).max(0) as usize;
+                let st = &self.state[id];
+                let (recovering, count) = (st.idx == 1, st.count);
+                self.mark(format!("{p}@recovering"), recovering);
+                for k in 1..=retries {
+                    self.mark(format!("{p}@retries>={k}"), count >= k);
                 }
             }
             other => panic!("no state propositions known for {other}"),
@@ -316,7 +331,9 @@ impl Sim<'_> {
                 let last = self.state[id].idx;
                 for (j, &c) in kids.iter().enumerate().take(n - 1) {
                     let p = self.path(c);
-                    self.mark(format!("{p}@pipe"), j < last);
+                    if !self.exact[id] {
+                        self.mark(format!("{p}@pipe"), j < last);
+                    }
                 }
                 for (j, &c) in kids.iter().enumerate() {
                     match self.execute_tick(c) {
@@ -613,7 +630,9 @@ impl Sim<'_> {
         let k = self.state[id].idx;
         for (j, &c) in kids.iter().enumerate().take(n - 1) {
             let p = self.path(c);
-            self.mark(format!("{p}@done"), j < k);
+            if !self.exact[id] {
+                self.mark(format!("{p}@done"), j < k);
+            }
         }
         while self.state[id].idx < n {
             let j = self.state[id].idx;
@@ -659,10 +678,31 @@ impl Sim<'_> {
         let retries = self.int_attr(id, "number_of_retries", 1).max(0) as usize;
         let mut last_first = self.state[id].idx == 0;
         let mut result = St::Failure;
+        let mut recovery_ticks = 0;
+        // What each child's first tick in this call chose where the
+        // lowering leaves a choice free: the lowering reads those choices
+        // on the first tick (a second tick cannot make them matter, or is
+        // over-approximated as a whole).
+        let mut first_marks: [Option<BTreeMap<String, bool>>; 2] = [None, None];
         while self.state[id].idx < 2 && self.state[id].count <= retries {
             let j = self.state[id].idx;
             last_first = j == 0;
+            recovery_ticks += usize::from(j == 1);
             let st = self.execute_tick(kids[j]);
+            if first_marks[j].is_none() {
+                let p = self.path(kids[j]);
+                let under = |k: &str| {
+                    k.strip_prefix(p.as_str())
+                        .is_some_and(|rest| rest.starts_with('/') || rest.starts_with('@'))
+                };
+                first_marks[j] = Some(
+                    self.witness
+                        .iter()
+                        .filter(|(k, _)| under(k))
+                        .map(|(k, v)| (k.clone(), *v))
+                        .collect(),
+                );
+            }
             match (j, st) {
                 (0, St::Skipped) => {
                     self.halt_node(id);
@@ -696,6 +736,7 @@ impl Sim<'_> {
                     self.halt_child(kids[1]);
                     self.state[id].count += 1;
                     self.state[id].idx = 0;
+                    self.reticks += usize::from(self.state[id].count <= retries);
                 }
                 _ => {
                     self.halt_node(id);
@@ -704,6 +745,21 @@ impl Sim<'_> {
             }
         }
         self.mark(format!("{path}@last"), last_first);
+        if self.exact[id] {
+            for marks in first_marks.into_iter().flatten() {
+                self.witness.extend(marks);
+            }
+        }
+        // An exact lowering whose recovery child's second tick is free:
+        // what that tick (and any after it) led to.
+        if recovery_ticks > 1 {
+            let rec = self.path(kids[1]);
+            self.mark(format!("{rec}@second.f"), result == St::Failure);
+            let count = self.state[id].count;
+            for k in 1..=retries {
+                self.mark(format!("{path}@second.{k}"), count >= k);
+            }
+        }
         result
     }
 
@@ -900,6 +956,75 @@ fn random_exact_xml(rng: &mut Rng, depth: usize, out: &mut String) {
     out.push_str(&format!("</{tag}>"));
 }
 
+/// A random subtree that a `RecoveryNode` lowered exactly may tick twice in
+/// one instant (`lower::recovery`), RecoveryNodes included; `child_root`:
+/// the root of such a child (where a `PipelineSequence`, with a
+/// `RateController` right below it, may stand).
+fn random_safe_xml(rng: &mut Rng, depth: usize, child_root: bool, out: &mut String) {
+    if depth == 0 || rng.chance(1, 4) {
+        let leaf = ["A", "B", "C"][rng.below(3)];
+        out.push_str(&format!("<{leaf}/>"));
+        return;
+    }
+    const TAGS: &[(&str, usize)] = &[
+        ("Sequence", 2),
+        ("Fallback", 2),
+        ("Sequence", 3),
+        ("Fallback", 3),
+        ("ReactiveSequence", 2),
+        ("ReactiveFallback", 2),
+        ("Inverter", 1),
+        ("ForceFailure", 1),
+        ("KeepRunningUntilFailure", 1),
+        ("RecoveryNode", 2),
+        ("RecoveryNode", 2),
+        ("PipelineSequence", 2),
+        ("PipelineSequence", 3),
+    ];
+    let (tag, children) = loop {
+        let t = TAGS[rng.below(TAGS.len())];
+        if child_root || t.0 != "PipelineSequence" {
+            break t;
+        }
+    };
+    let attrs = attributes(rng, tag, children);
+    out.push_str(&format!("<{tag}{attrs}>"));
+    for _ in 0..children {
+        match tag {
+            "RecoveryNode" => random_safe_xml(rng, depth - 1, true, out),
+            "PipelineSequence" if rng.chance(1, 3) => {
+                out.push_str("<RateController hz=\"1\">");
+                random_safe_xml(rng, depth - 1, false, out);
+                out.push_str("</RateController>");
+            }
+            _ => random_safe_xml(rng, depth - 1, false, out),
+        }
+    }
+    out.push_str(&format!("</{tag}>"));
+}
+
+/// A RecoveryNode over random children it can tick twice, now and then
+/// under a node that halts it; a quarter of the recovery children are of
+/// any kind (their second tick is then over-approximated).
+fn random_recovery_xml(rng: &mut Rng, out: &mut String) {
+    let wrap = ["", "Sequence", "ReactiveSequence", "PipelineSequence"][rng.below(4)];
+    if !wrap.is_empty() {
+        out.push_str(&format!("<{wrap}><A/>"));
+    }
+    let retries = rng.below(4);
+    out.push_str(&format!("<RecoveryNode number_of_retries=\"{retries}\">"));
+    random_safe_xml(rng, 3, true, out);
+    if rng.chance(1, 4) {
+        random_xml(rng, 2, out);
+    } else {
+        random_safe_xml(rng, 2, true, out);
+    }
+    out.push_str("</RecoveryNode>");
+    if !wrap.is_empty() {
+        out.push_str(&format!("<B/></{wrap}>"));
+    }
+}
+
 /// Figures of one [`check`] run.
 #[derive(Debug, Default)]
 struct Figures {
@@ -930,6 +1055,9 @@ struct Figures {
     lassos: usize,
     /// Of those, runs that break the lowered state constraint.
     state_broken: usize,
+    /// Instants at which a RecoveryNode ticked its first child again after
+    /// a successful recovery.
+    reticks: usize,
     /// First mismatch, for the message.
     example: Option<String>,
 }
@@ -1059,6 +1187,8 @@ fn run_word(
         aborted: false,
         woken: false,
         ticked: vec![false; count],
+        exact: (0..count).map(|id| exact_nodes.contains(&id)).collect(),
+        reticks: 0,
     };
     let (np, nc) = (word.prefix.len(), word.cycle.len());
     // Instants until the hidden state repeats at the start of a cycle of
@@ -1111,6 +1241,7 @@ fn run_word(
         return;
     }
     fig.checked += 1;
+    fig.reticks += sim.reticks;
     let (mut logical, mut matched) = (true, true);
     for (_, fresh, _, _) in &steps {
         let kinds: std::collections::BTreeSet<&str> = fresh
@@ -1141,14 +1272,25 @@ fn run_word(
             let node = tree.node(id);
             *fig.ticked.entry(node.kind.id().to_string()).or_default() += 1;
             fig.skipped += usize::from(*st == St::Skipped);
-            let b = claim(l, &renamed(&node.path, rename));
+            let Some(b) = claim(l, &renamed(&node.path, rename)) else {
+                continue;
+            };
             if !claims(store, b, *st, &w) {
                 matched = false;
                 fig.example.get_or_insert_with(|| {
                     format!(
-                        "{body}\n  at position {p}, {} returned {st:?}; witness {:?}",
+                        "{body}\n  at position {p}, {} returned {st:?}; witness {:?}; word {:?}",
                         node.path,
-                        fresh.iter().filter(|(_, v)| **v).collect::<Vec<_>>()
+                        fresh.iter().filter(|(_, v)| **v).collect::<Vec<_>>(),
+                        [&word.prefix, &word.cycle].map(|part| part
+                            .iter()
+                            .map(|l| l
+                                .iter()
+                                .map(|&i| store.ap_name(i))
+                                .collect::<Vec<_>>()
+                                .join(""))
+                            .collect::<Vec<_>>()
+                            .join(" "))
                     )
                 });
             }
@@ -1195,7 +1337,25 @@ fn run_word(
                 .exact
                 .iter()
                 .find(|e| !evaluate(store, e.constraint, &run))
-                .map_or("the tick definitions".to_string(), |e| e.path.clone());
+                .map_or_else(
+                    || {
+                        // The first conjunct of the state that fails.
+                        let state = l.behavior().state;
+                        let parts = match store.node(state) {
+                            crate::ltl::Node::And(v) => v.to_vec(),
+                            _ => vec![state],
+                        };
+                        let bad = parts
+                            .into_iter()
+                            .find(|&c| !evaluate(store, c, &run))
+                            .map(|c| store.to_text(c))
+                            .unwrap_or_default();
+                        let mut bad = bad;
+                        bad.truncate(600);
+                        format!("the tick definitions ({bad})")
+                    },
+                    |e| e.path.clone(),
+                );
             let names: Vec<Vec<String>> = letters
                 .iter()
                 .map(|l| {
@@ -1258,10 +1418,12 @@ fn with_ticks(store: &mut Store, l: &Lowered, letter: &[u32]) -> (Vec<u32>, Vec<
 
 /// The outermost lowered part standing for the node at `path`: its skip
 /// wrap, else its `@wait`/`@fail` wrap, else its own part.
-fn claim(l: &Lowered, path: &str) -> Behavior {
+/// Its last pass where a RecoveryNode may tick it twice in one instant
+/// (`None` where that pass is not described).
+fn claim(l: &Lowered, path: &str) -> Option<Behavior> {
     for suffix in ["@skip", "@wait", "@fail", ""] {
-        if let Some(b) = l.behavior_of(&format!("{path}{suffix}")) {
-            return b;
+        if let Some(n) = l.node(&format!("{path}{suffix}")) {
+            return l.views[n.part];
         }
     }
     panic!("no lowered node at {path}")
@@ -1340,6 +1502,78 @@ fn renamed(name: &str, rename: &[(&str, &str)]) -> String {
         })
         .collect::<Vec<_>>()
         .join("/")
+}
+
+/// Nav2's RecoveryNode over children it can tick twice in one instant:
+/// every whole run is a logical run, and the state the constraint forces is
+/// the simulator's, second ticks of the first child included.
+#[test]
+fn exact_recovery_holds_on_whole_runs() {
+    let fig = check_trees(600, 23, &[], random_recovery_xml);
+    eprintln!(
+        "exact RecoveryNode: {} runs, {} lassos, {} second ticks of a first child, {} not \
+         logical, {} mismatched, {} breaking the state constraint, {} of {} ticks wrong; \
+         hidden state used: {:?}",
+        fig.checked,
+        fig.lassos,
+        fig.reticks,
+        fig.not_logical,
+        fig.mismatched,
+        fig.state_broken,
+        fig.ticks_wrong,
+        fig.ticks_checked,
+        fig.hidden
+    );
+    assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
+    assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
+    assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
+    assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
+    assert!(fig.lassos > 1000, "only {} lassos", fig.lassos);
+    assert!(fig.reticks > 500, "only {} second ticks", fig.reticks);
+    for kind in ["recovering", "retries>=1", "retries>=2", "done", "pipe"] {
+        assert!(
+            fig.hidden.get(kind).copied().unwrap_or(0) > 10,
+            "{kind}: {:?}",
+            fig.hidden
+        );
+    }
+}
+
+/// The RecoveryNode mutants are caught: one that never runs out of retries,
+/// and one whose second tick of its first child reads the state at the
+/// start of the instant.
+#[test]
+fn recovery_mutants_are_caught() {
+    use crate::lower::state::{Mutant, set_mutant};
+    for m in [
+        Mutant::RecoveryIgnoresRetryBound,
+        Mutant::RecoveryRetickFromStart,
+    ] {
+        set_mutant(Some(m));
+        // A memory Sequence under the RecoveryNode, so that the first
+        // child fails while resuming a running child and its second tick
+        // starts afresh.
+        let fig = check_trees(300, 29, &[], |rng, out| {
+            let leaf = |rng: &mut Rng| {
+                let l = ["A", "B", "C"][rng.below(3)];
+                if rng.chance(1, 2) {
+                    format!("<Inverter><{l}/></Inverter>")
+                } else {
+                    format!("<{l}/>")
+                }
+            };
+            let retries = 1 + rng.below(3);
+            let (x, y, z) = (leaf(rng), leaf(rng), leaf(rng));
+            out.push_str(&format!(
+                "<RecoveryNode number_of_retries=\"{retries}\"><Sequence>{x}{y}</Sequence>{z}\
+                 </RecoveryNode>"
+            ));
+        });
+        set_mutant(None);
+        let caught = fig.state_broken + fig.mismatched + fig.not_logical;
+        eprintln!("{m:?}: caught in {caught} of {} runs", fig.checked);
+        assert!(caught > 0, "{m:?} unnoticed over {} runs", fig.checked);
+    }
 }
 
 #[test]

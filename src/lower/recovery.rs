@@ -1,0 +1,542 @@
+//! Nav2's `RecoveryNode`, exactly: the current child and the retry count as
+//! state, and the second tick of a child within one instant.
+//!
+//! The code modelled is `nav2_behavior_tree/plugins/control/recovery_node.cpp`
+//! (the loop `while (current_child_idx_ < 2 && retry_count_ <=
+//! number_of_retries_)`): a tick starts at the current child. The first
+//! child's SUCCESS returns SUCCESS, its RUNNING returns RUNNING, its FAILURE
+//! moves to the recovery child while `retry_count_ < number_of_retries_` and
+//! returns FAILURE otherwise. The recovery's RUNNING returns RUNNING, its
+//! FAILURE returns FAILURE, its SUCCESS counts one retry and ticks the first
+//! child again *in the same tick*. Completion and `halt()` reset both the
+//! index and the count.
+//!
+//! Ticking a child again in the same instant reads the state its first tick
+//! left. The lowering describes each child twice: its first tick, from the
+//! state at the start of the instant (the child's own behavior), and its
+//! second tick (the *last pass*), the same formulas with every state
+//! proposition `m` of its subtree replaced by `again ? post(m) : m`, where
+//! `post(m)` is the value the first tick left in it (its transition, read
+//! with the first tick's tick propositions). The subtree's transitions then
+//! read the last pass. A third tick of a child in the same instant repeats
+//! the second exactly (same letter, and the state a completion leaves is a
+//! fixed point for the nodes allowed below, see [`Lowerer::retick_safe`]), so
+//! the loop ends in FAILURE once the count runs out.
+
+use super::{ExactNode, Lowerer, Origin, kept_name, state, tick_name};
+use crate::behavior::Behavior;
+use crate::behavior::composition::{Operator, PartId, Recall};
+use crate::ltl::substitute::Substitution;
+use crate::ltl::{F, FALSE, Node, TRUE};
+use crate::tree::{Kind, NodeId, Tree};
+use rustc_hash::FxHashMap;
+
+/// Retry counts above this keep the per-instant abstraction (the count is
+/// one proposition per retry).
+pub const MAX_EXACT_RETRIES: usize = 32;
+
+/// How a `RecoveryNode` is lowered exactly.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub(super) struct RecoveryPlan {
+    /// `number_of_retries`.
+    pub retries: usize,
+    /// Whether the recovery child's second tick is described exactly; if
+    /// not, its subtree keeps the per-instant abstractions and its second
+    /// tick answers FAILURE or RUNNING freely.
+    pub recovery_exact: bool,
+}
+
+impl Lowerer<'_> {
+    /// Whether the `RecoveryNode` at `node` is lowered exactly, and how: its
+    /// ticks are exact here, `number_of_retries` is a literal from 0 to
+    /// [`MAX_EXACT_RETRIES`], and its first child's subtree is
+    /// [`Self::retick_safe`].
+    pub(super) fn recovery_plan(&mut self, tree: &Tree, node: NodeId) -> Option<RecoveryPlan> {
+        let n = tree.node(node);
+        if !self.exact_here() || n.children.len() != 2 {
+            return None;
+        }
+        let retries = match n.attribute("number_of_retries").map(str::trim) {
+            None => 1,
+            Some(v) => v.parse::<usize>().ok()?,
+        };
+        if retries > MAX_EXACT_RETRIES {
+            return None;
+        }
+        if !self.retick_safe(tree, n.children[0], Place::ChildRoot) {
+            return None;
+        }
+        let recovery_exact = self.retick_safe(tree, n.children[1], Place::ChildRoot);
+        // A recovery that may answer SKIPPED: Nav2 then returns FAILURE but
+        // keeps the retry count, which the reset on completion does not say.
+        if !recovery_exact && self.may_skip(tree, n.children[1]) {
+            return None;
+        }
+        Some(RecoveryPlan {
+            retries,
+            recovery_exact,
+        })
+    }
+
+    /// Whether the subtree at `node` may be ticked a second time in one
+    /// instant with its last pass described exactly: its nodes are leaves,
+    /// reactive and combinational nodes, exact `Sequence`/`Fallback` and
+    /// `RecoveryNode`s (which reset on completion and on halt), a
+    /// `PipelineSequence` only at the child's root (it keeps its index across
+    /// a halt, but not across its completion) with a `RateController` right
+    /// below it (it can hold only when its `@pipe` is set, which the last
+    /// pass clears); no SubTree, no pre-condition attribute (SKIPPED), no
+    /// other abstraction (its fresh choice could differ between the passes).
+    fn retick_safe(&mut self, tree: &Tree, node: NodeId, place: Place) -> bool {
+        let n = tree.node(node);
+        if super::PRECONDITIONS
+            .iter()
+            .any(|a| n.attribute(a).is_some())
+        {
+            return false;
+        }
+        let kids_safe = |this: &mut Self, place: Place| {
+            n.children.iter().all(|&c| this.retick_safe(tree, c, place))
+        };
+        match &n.kind {
+            Kind::Leaf { id, .. } => !self.has_tree(id),
+            Kind::SubTree { .. } | Kind::Parallel { .. } => false,
+            Kind::ReactiveSequence
+            | Kind::ReactiveFallback
+            | Kind::Inverter
+            | Kind::ForceSuccess
+            | Kind::ForceFailure
+            | Kind::KeepRunningUntilFailure
+            | Kind::Sequence
+            | Kind::Fallback => kids_safe(self, Place::Inner),
+            Kind::Control { id } | Kind::Decorator { id } => match id.as_str() {
+                "PipelineSequence" if place == Place::ChildRoot => {
+                    kids_safe(self, Place::UnderRootPipeline)
+                }
+                "RateController" if place == Place::UnderRootPipeline => {
+                    kids_safe(self, Place::Inner)
+                }
+                "RecoveryNode" => {
+                    // Lowered exactly itself (the same test, one level down).
+                    let retries_ok = match n.attribute("number_of_retries").map(str::trim) {
+                        None => true,
+                        Some(v) => v.parse::<usize>().is_ok_and(|r| r <= MAX_EXACT_RETRIES),
+                    };
+                    n.children.len() == 2 && retries_ok && kids_safe(self, Place::ChildRoot)
+                }
+                _ => false,
+            },
+        }
+    }
+
+    /// Whether some node of the subtree at `node` might answer SKIPPED (by
+    /// its pre-conditions, or as a node whose lowering may skip: `RunOnce`,
+    /// `Precondition`, SubTrees and nodes of unknown semantics).
+    fn may_skip(&mut self, tree: &Tree, node: NodeId) -> bool {
+        let n = tree.node(node);
+        if ["_skipIf", "_while"]
+            .iter()
+            .any(|a| n.attribute(a).is_some())
+        {
+            return true;
+        }
+        let own = match &n.kind {
+            Kind::Leaf { id, .. } => self.has_tree(id),
+            Kind::SubTree { .. } => true,
+            Kind::Control { id } | Kind::Decorator { id } => {
+                matches!(id.as_str(), "RunOnce" | "Precondition")
+                    || !super::MODELLED.contains(&id.as_str())
+            }
+            _ => false,
+        };
+        own || n.children.iter().any(|&c| self.may_skip(tree, c))
+    }
+
+    /// The exact `RecoveryNode` over its lowered children `[main, recovery]`.
+    ///
+    /// Composition (`idx` = in recovery, `full0` = no retry left, `full1` =
+    /// none left after one more):
+    /// `Fallback(Recall[idx → FAILURE](main), Recall[!idx & full0 →
+    /// FAILURE](Sequence(recovery, Fallback(main', Recall[full1 → FAILURE](
+    /// ForceFailure(recovery'))))))`, with `main'`/`recovery'` the children's
+    /// last passes.
+    pub(super) fn exact_recovery(
+        &mut self,
+        tree: &Tree,
+        node: NodeId,
+        path: String,
+        [main, rec]: [PartId; 2],
+        plan: RecoveryPlan,
+    ) -> PartId {
+        let n_retries = plan.retries;
+        let tick = self.store.ap(&tick_name(&path));
+        let kept = self.store.ap(&kept_name(&path));
+        let idx_name = format!("{path}@recovering");
+        let idx = self.store.ap(&idx_name);
+        let count_names: Vec<String> = (1..=n_retries)
+            .map(|k| format!("{path}@retries>={k}"))
+            .collect();
+        // at_least[k]: retry_count_ >= k (at_least[0] = true).
+        let mut at_least = vec![TRUE];
+        for name in &count_names {
+            at_least.push(self.store.ap(name));
+        }
+        let unbounded = state::mutant(state::Mutant::RecoveryIgnoresRetryBound);
+        let full0 = if unbounded {
+            FALSE
+        } else if n_retries == 0 {
+            TRUE
+        } else {
+            at_least[n_retries]
+        };
+        let full1 = if unbounded {
+            FALSE
+        } else if n_retries <= 1 {
+            TRUE
+        } else {
+            at_least[n_retries - 1]
+        };
+        let a = self.composition.part(main).behavior;
+        let b = self.composition.part(rec).behavior;
+        let not_idx = self.store.not(idx);
+        // The recovery is ticked: resuming it, or after the first child
+        // failed with a retry left.
+        let stop = self.store.and2(not_idx, full0);
+        let not_stop = self.store.not(stop);
+        let resume_or_failed = self.store.or2(idx, a.failure);
+        let to_rec = self.store.and2(resume_or_failed, not_stop);
+        // The first child's second tick (its last pass) happens after the
+        // recovery succeeded.
+        // (Both read as "when the node is ticked": outcomes are only read
+        // then, and without a tick the subtree's transitions are idle ones,
+        // which give the same state whether read after a pass or not.)
+        let to_rec_ok = self.store.and2(to_rec, b.success);
+        let mut last_main = self.last_pass(main, not_idx, to_rec_ok);
+        let a2 = self.apply_behavior(&mut last_main, a);
+        self.substitute_subtree(main, &mut last_main);
+        // The recovery's second tick: after the first child's last pass
+        // failed with a retry left.
+        let not_full1 = self.store.not(full1);
+        let main2_failed = self.store.and2(a2.failure, not_full1);
+        let again_rec = self.store.and2(to_rec_ok, main2_failed);
+        let mut initial = self.initial_values(main);
+        let b2 = if plan.recovery_exact {
+            let mut last_rec = self.last_pass(rec, to_rec, again_rec);
+            let b2 = self.apply_behavior(&mut last_rec, b);
+            self.substitute_subtree(rec, &mut last_rec);
+            initial.extend(self.initial_values(rec));
+            self.composition.set_state(rec, TRUE);
+            b2
+        } else {
+            // Its subtree has no state propositions (lowered with the
+            // per-instant abstractions), but its choices may differ on a
+            // second tick: that tick, and any after it, answers FAILURE or
+            // RUNNING (its SUCCESS would tick the failing first child again).
+            // (Named after the tree node: `rec` may be its pre-condition
+            // wrap.)
+            let child = tree.node(node).children[1];
+            let rec_node = format!(
+                "{path}{}",
+                &tree.node(child).path[tree.node(node).path.len()..]
+            );
+            let name = format!("{rec_node}@second.f");
+            let f = self.store.ap(&name);
+            for p in self.composition.subtree(rec) {
+                self.views[p] = None;
+                self.tick_exact[p] = p == rec;
+            }
+            let mut props = vec![name.clone()];
+            props.extend((1..=n_retries).map(|k| format!("{path}@second.{k}")));
+            self.note(
+                tree,
+                node,
+                &path,
+                format!(
+                    "a second tick of the recovery child in one instant is not modelled: it \
+                     answers FAILURE, or RUNNING with guarantee true, when {name} does not \
+                     hold, and the retry count it leaves is free"
+                ),
+                props,
+            );
+            Behavior::new(FALSE, f, TRUE)
+        };
+        self.composition.set_state(main, TRUE);
+        for p in self.composition.subtree(main) {
+            self.retick_child[p] = Some(main);
+        }
+        for p in self.composition.subtree(rec) {
+            self.retick_child[p] = Some(rec);
+        }
+
+        // The operator tree.
+        let fail = |guard: F| Operator::Recall {
+            guard,
+            recall: Recall::Failure,
+        };
+        let main_path = self.nodes[main].path.clone();
+        let rec_path = self.nodes[rec].path.clone();
+        let resume = self.apply(fail(idx), vec![main]);
+        self.record(
+            tree,
+            node,
+            format!("{path}@resume"),
+            Origin::Synthetic,
+            resume,
+        );
+        let main2 = self.composition.leaf(a2);
+        self.record(
+            tree,
+            node,
+            format!("{main_path}@second"),
+            Origin::Synthetic,
+            main2,
+        );
+        let rec2 = self.composition.leaf(b2);
+        self.record(
+            tree,
+            node,
+            format!("{rec_path}@second"),
+            Origin::Synthetic,
+            rec2,
+        );
+        let rec2_fails = self.apply(Operator::ForceFailure, vec![rec2]);
+        self.record(
+            tree,
+            node,
+            format!("{path}@recovery-fails"),
+            Origin::Synthetic,
+            rec2_fails,
+        );
+        let limit1 = self.apply(fail(full1), vec![rec2_fails]);
+        self.record(
+            tree,
+            node,
+            format!("{path}@limit1"),
+            Origin::Synthetic,
+            limit1,
+        );
+        let retick = self.apply(Operator::Fallback, vec![main2, limit1]);
+        self.record(
+            tree,
+            node,
+            format!("{path}@retick"),
+            Origin::Synthetic,
+            retick,
+        );
+        let recover = self.apply(Operator::Sequence, vec![rec, retick]);
+        self.record(
+            tree,
+            node,
+            format!("{path}@recover"),
+            Origin::Synthetic,
+            recover,
+        );
+        let limit0 = self.apply(fail(stop), vec![recover]);
+        self.record(
+            tree,
+            node,
+            format!("{path}@limit0"),
+            Origin::Synthetic,
+            limit0,
+        );
+        let r = self.apply(Operator::Fallback, vec![resume, limit0]);
+        self.record(
+            tree,
+            node,
+            path.clone(),
+            Origin::Exact { how: "recovery" },
+            r,
+        );
+
+        // The children's ticks: the first child on its first tick or its
+        // last pass, the recovery whenever the node gets to it.
+        let main_local = self.store.or2(not_idx, to_rec_ok);
+        let mut defs = initial;
+        for (child, local) in [(main, main_local), (rec, to_rec)] {
+            let child_tick = self.store.ap(&tick_name(&self.nodes[child].path));
+            let when = self.store.and2(tick, local);
+            let iff = self.store.equiv(child_tick, when);
+            let def = self.store.globally(iff);
+            self.tick_defs[child] = def;
+            self.tick_local[child] = local;
+            self.kept_local[child] = TRUE;
+            let child_kept = self.store.ap(&kept_name(&self.nodes[child].path));
+            let iff = self.store.equiv(child_kept, kept);
+            let kept_def = self.store.globally(iff);
+            defs.extend([def, kept_def]);
+        }
+
+        // The node's own state: after a tick that returned RUNNING and was
+        // not halted, the branch that ran; otherwise reset (completion and
+        // `halt()` both clear the index and the count).
+        let behavior = self.composition.part(r).behavior;
+        let running = behavior.running(self.store);
+        let live = self.store.and([tick, running, kept]);
+        let b_running = b.running(self.store);
+        let a2_running = a2.running(self.store);
+        let b2_running = b2.running(self.store);
+        let rec2_runs = self.store.and([a2.failure, not_full1, b2_running]);
+        let rec_runs = self.store.or2(b_running, rec2_runs);
+        let idx_next = self.store.and2(to_rec, rec_runs);
+        let main2_or_rec2 = self.store.or2(a2_running, rec2_runs);
+        let counted = self.store.and2(to_rec_ok, main2_or_rec2);
+        let mut transitions = vec![(idx, self.store.and2(live, idx_next))];
+        for k in 1..=n_retries {
+            let stays = at_least[k];
+            let up = self.store.and2(counted, at_least[k - 1]);
+            let mut next = self.store.or2(stays, up);
+            if !plan.recovery_exact {
+                // Retries after the free second tick: any count.
+                let free = self.store.ap(&format!("{path}@second.{k}"));
+                let later = self.store.and([to_rec_ok, rec2_runs, free]);
+                next = self.store.or2(next, later);
+            }
+            transitions.push((at_least[k], self.store.and2(live, next)));
+        }
+        let constraint = state::machine(self.store, &transitions);
+        let defs = self.store.and(defs);
+        let everything = self.store.and2(constraint, defs);
+        self.composition.constrain(self.store, r, everything);
+        let mut propositions = vec![idx_name];
+        propositions.extend(count_names);
+        self.exact.push(ExactNode {
+            path,
+            id: "RecoveryNode".to_string(),
+            how: format!(
+                "current child (@recovering) and retry count (@retries>=k, at most \
+                 {n_retries}): the first child is ticked again in the same tick after a \
+                 successful recovery, from the state its failure left; reset on completion \
+                 and on halt"
+            ),
+            propositions,
+            constraint,
+            part: r,
+            transitions,
+        });
+        r
+    }
+
+    fn apply(&mut self, op: Operator, kids: Vec<PartId>) -> PartId {
+        self.composition
+            .apply(self.store, op, kids)
+            .expect("the recovery's operators fit their children")
+    }
+
+    /// `!m` for the state propositions of the subtree at `root`: the
+    /// subtree's own initial values read the last pass, but the first tick
+    /// at instant 0 reads the constructor's values.
+    fn initial_values(&mut self, root: PartId) -> Vec<F> {
+        let parts: std::collections::BTreeSet<PartId> =
+            self.composition.subtree(root).into_iter().collect();
+        let props: Vec<F> = self
+            .exact
+            .iter()
+            .filter(|e| parts.contains(&e.part))
+            .flat_map(|e| e.transitions.iter().map(|&(m, _)| m))
+            .collect();
+        props.into_iter().map(|m| self.store.not(m)).collect()
+    }
+
+    /// The substitution that turns the subtree at `root`'s formulas into its
+    /// last pass: `m := again ? post(m) : m` for each state proposition,
+    /// `post(m)` being its transition read with the first tick's ticks
+    /// (`first` for `root`, down through each part's tick condition) and
+    /// halts (none: a child ticked again has completed).
+    fn last_pass(&mut self, root: PartId, first: F, again: F) -> Substitution {
+        let parts = self.composition.subtree(root);
+        let mut first_tick: FxHashMap<PartId, F> = FxHashMap::default();
+        let mut first_kept: FxHashMap<PartId, F> = FxHashMap::default();
+        let mut on_first = FxHashMap::default();
+        for &p in &parts {
+            let (t, k) = if p == root {
+                (first, TRUE)
+            } else {
+                let parent = self.composition.part(p).parent.expect("below the root");
+                let t = self.store.and2(first_tick[&parent], self.tick_local[p]);
+                let k = self.store.and2(first_kept[&parent], self.kept_local[p]);
+                (t, k)
+            };
+            first_tick.insert(p, t);
+            first_kept.insert(p, k);
+            let path = self.nodes[p].path.clone();
+            for (name, value) in [(tick_name(&path), t), (kept_name(&path), k)] {
+                if let Some(i) = self.store.ap_lookup(&name) {
+                    on_first.insert(i, value);
+                }
+            }
+        }
+        let mut post = Substitution::new(on_first, false);
+        let set: std::collections::BTreeSet<PartId> = parts.iter().copied().collect();
+        let transitions: Vec<(F, F)> = self
+            .exact
+            .iter()
+            .filter(|e| set.contains(&e.part))
+            .flat_map(|e| e.transitions.clone())
+            .collect();
+        let mut last = FxHashMap::default();
+        let from_start = state::mutant(state::Mutant::RecoveryRetickFromStart);
+        for (m, next) in transitions {
+            let after_first = if from_start {
+                m
+            } else {
+                post.apply(self.store, next)
+            };
+            let value = state::ite(self.store, again, after_first, m);
+            let Node::Ap(i) = *self.store.node(m) else {
+                unreachable!("a state proposition is a proposition")
+            };
+            last.insert(i, value);
+        }
+        Substitution::new(last, true)
+    }
+
+    fn apply_behavior(&mut self, sub: &mut Substitution, b: Behavior) -> Behavior {
+        Behavior {
+            success: sub.apply(self.store, b.success),
+            failure: sub.apply(self.store, b.failure),
+            guarantee: sub.apply(self.store, b.guarantee),
+            state: sub.apply(self.store, b.state),
+        }
+    }
+
+    /// Rewrite what the lowering keeps about the subtree at `root` (views,
+    /// tick and halt conditions, transitions) as its last pass; its ticks
+    /// below `root` are then those of the last pass, not every tick of the
+    /// instant, so they are no longer exact.
+    fn substitute_subtree(&mut self, root: PartId, sub: &mut Substitution) {
+        let parts = self.composition.subtree(root);
+        for &p in &parts {
+            if let Some(v) = self.views[p] {
+                self.views[p] = Some(self.apply_behavior(sub, v));
+            }
+            self.tick_local[p] = sub.apply(self.store, self.tick_local[p]);
+            self.kept_local[p] = sub.apply(self.store, self.kept_local[p]);
+            self.tick_defs[p] = sub.apply(self.store, self.tick_defs[p]);
+            if p != root {
+                self.tick_exact[p] = false;
+            }
+        }
+        let set: std::collections::BTreeSet<PartId> = parts.into_iter().collect();
+        for i in 0..self.exact.len() {
+            if !set.contains(&self.exact[i].part) {
+                continue;
+            }
+            let transitions: Vec<(F, F)> = self.exact[i]
+                .transitions
+                .clone()
+                .into_iter()
+                .map(|(m, next)| (m, sub.apply(self.store, next)))
+                .collect();
+            self.exact[i].constraint = state::machine(self.store, &transitions);
+            self.exact[i].transitions = transitions;
+        }
+    }
+}
+
+/// Where a node sits in a child of an exact `RecoveryNode`.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+enum Place {
+    ChildRoot,
+    UnderRootPipeline,
+    Inner,
+}
