@@ -80,6 +80,13 @@ impl Engine for Portfolio {
         let (tx, rx) = mpsc::channel::<(Answer, Store)>();
         for engine in &self.engines {
             let mut local = Store::new();
+            // The same proposition order as the caller's (the symbolic
+            // engine's variable order follows it).
+            let mut aps = store.aps_of(f);
+            aps.sort_unstable();
+            for ap in aps {
+                local.ap(store.ap_name(ap));
+            }
             let g = local.import(store, f);
             let (engine, race, tx) = (engine.clone(), race.clone(), tx.clone());
             std::thread::spawn(move || {

@@ -343,6 +343,7 @@ fn lower_with(
         exact: Vec::new(),
         views: Vec::new(),
         retick_child: Vec::new(),
+        pass_props: Vec::new(),
     };
     l.reads.trees.insert(tree_id.to_string());
     let root = tree.root();
@@ -429,6 +430,10 @@ struct Lowerer<'a> {
     exact: Vec<ExactNode>,
     views: Vec<Option<Behavior>>,
     retick_child: Vec<Option<PartId>>,
+    /// Fresh propositions that stand for a choice or a fact of one tick of
+    /// their node (`owner path`, name): a node ticked twice in one instant
+    /// gets a copy of them for its second tick.
+    pass_props: Vec<(String, String)>,
 }
 
 impl Lowerer<'_> {
@@ -608,6 +613,8 @@ impl Lowerer<'_> {
         propositions: Vec<String>,
     ) {
         let n = tree.node(node);
+        self.pass_props
+            .extend(propositions.iter().map(|p| (path.to_string(), p.clone())));
         self.abstractions.push(Abstraction {
             path: path.to_string(),
             id: n.kind.id().to_string(),

@@ -15,13 +15,12 @@
 //! left. The lowering describes each child twice: its first tick, from the
 //! state at the start of the instant (the child's own behavior), and its
 //! second tick (the *last pass*), the same formulas with every state
-//! proposition `m` of its subtree replaced by `again ? post(m) : m`, where
-//! `post(m)` is the value the first tick left in it (its transition, read
-//! with the first tick's tick propositions). The subtree's transitions then
-//! read the last pass. A third tick of a child in the same instant repeats
-//! the second exactly (same letter, and the state a completion leaves is a
-//! fixed point for the nodes allowed below, see [`Lowerer::retick_safe`]), so
-//! the loop ends in FAILURE once the count runs out.
+//! proposition `m` of its subtree replaced by `m & !again`: the child
+//! completed before it is ticked again, and for the nodes allowed below it
+//! (see [`Lowerer::retick_safe`]) a completion resets the whole subtree. The
+//! subtree's transitions then read the last pass. A third tick of a child in
+//! the same instant repeats the second exactly (same letter, same reset
+//! state), so the loop ends in FAILURE once the count runs out.
 
 use super::{ExactNode, Lowerer, Origin, kept_name, state, tick_name};
 use crate::behavior::Behavior;
@@ -211,18 +210,26 @@ impl Lowerer<'_> {
         // then, and without a tick the subtree's transitions are idle ones,
         // which give the same state whether read after a pass or not.)
         let to_rec_ok = self.store.and2(to_rec, b.success);
-        let mut last_main = self.last_pass(main, not_idx, to_rec_ok);
-        let a2 = self.apply_behavior(&mut last_main, a);
+        let main_again_name = format!("{path}@main-again");
+        let main_again = self.store.ap(&main_again_name);
+        let mut last_main = self.last_pass(main, main_again, &path);
+        // The last passes' states go into the node's own (their leaves stay
+        // stateless, so that no synthetic part needs a tick definition).
+        let mut a2 = self.apply_behavior(&mut last_main, a);
+        let mut children_states = vec![std::mem::replace(&mut a2.state, TRUE)];
         self.substitute_subtree(main, &mut last_main);
         // The recovery's second tick: after the first child's last pass
         // failed with a retry left.
         let not_full1 = self.store.not(full1);
         let main2_failed = self.store.and2(a2.failure, not_full1);
         let again_rec = self.store.and2(to_rec_ok, main2_failed);
+        let rec_again_name = format!("{path}@recovery-again");
+        let rec_again = self.store.ap(&rec_again_name);
         let mut initial = self.initial_values(main);
         let b2 = if plan.recovery_exact {
-            let mut last_rec = self.last_pass(rec, to_rec, again_rec);
-            let b2 = self.apply_behavior(&mut last_rec, b);
+            let mut last_rec = self.last_pass(rec, rec_again, &path);
+            let mut b2 = self.apply_behavior(&mut last_rec, b);
+            children_states.push(std::mem::replace(&mut b2.state, TRUE));
             self.substitute_subtree(rec, &mut last_rec);
             initial.extend(self.initial_values(rec));
             self.composition.set_state(rec, TRUE);
@@ -258,6 +265,10 @@ impl Lowerer<'_> {
                 ),
                 props,
             );
+            // Its state (its abstractions' constraints) moves up too.
+            let rec_state = self.composition.part(rec).behavior.state;
+            children_states.push(rec_state);
+            self.composition.set_state(rec, TRUE);
             Behavior::new(FALSE, f, TRUE)
         };
         self.composition.set_state(main, TRUE);
@@ -352,6 +363,16 @@ impl Lowerer<'_> {
         // last pass, the recovery whenever the node gets to it.
         let main_local = self.store.or2(not_idx, to_rec_ok);
         let mut defs = initial;
+        defs.extend(children_states);
+        // The second ticks, named: what a second tick reads is then small.
+        for (prop, when) in [(main_again, to_rec_ok), (rec_again, again_rec)] {
+            let ticked = self.store.and2(tick, when);
+            let iff = self.store.equiv(prop, ticked);
+            defs.push(self.store.globally(iff));
+        }
+        for name in [main_again_name, rec_again_name] {
+            self.pass_props.push((path.clone(), name));
+        }
         for (child, local) in [(main, main_local), (rec, to_rec)] {
             let child_tick = self.store.ap(&tick_name(&self.nodes[child].path));
             let when = self.store.and2(tick, local);
@@ -438,54 +459,57 @@ impl Lowerer<'_> {
     }
 
     /// The substitution that turns the subtree at `root`'s formulas into its
-    /// last pass: `m := again ? post(m) : m` for each state proposition,
-    /// `post(m)` being its transition read with the first tick's ticks
-    /// (`first` for `root`, down through each part's tick condition) and
-    /// halts (none: a child ticked again has completed).
-    fn last_pass(&mut self, root: PartId, first: F, again: F) -> Substitution {
-        let parts = self.composition.subtree(root);
-        let mut first_tick: FxHashMap<PartId, F> = FxHashMap::default();
-        let mut first_kept: FxHashMap<PartId, F> = FxHashMap::default();
-        let mut on_first = FxHashMap::default();
-        for &p in &parts {
-            let (t, k) = if p == root {
-                (first, TRUE)
-            } else {
-                let parent = self.composition.part(p).parent.expect("below the root");
-                let t = self.store.and2(first_tick[&parent], self.tick_local[p]);
-                let k = self.store.and2(first_kept[&parent], self.kept_local[p]);
-                (t, k)
-            };
-            first_tick.insert(p, t);
-            first_kept.insert(p, k);
-            let path = self.nodes[p].path.clone();
-            for (name, value) in [(tick_name(&path), t), (kept_name(&path), k)] {
-                if let Some(i) = self.store.ap_lookup(&name) {
-                    on_first.insert(i, value);
-                }
-            }
-        }
-        let mut post = Substitution::new(on_first, false);
-        let set: std::collections::BTreeSet<PartId> = parts.iter().copied().collect();
-        let transitions: Vec<(F, F)> = self
+    /// last pass (`again`: it is ticked a second time in this instant, by
+    /// the RecoveryNode at `owner`):
+    /// - `m := m & !again` for each state proposition. A child is ticked
+    ///   again only after it completed (the first child failed, the recovery
+    ///   succeeded), and in the subtrees [`Self::retick_safe`] allows, a
+    ///   completion leaves every state proposition false: each node resets
+    ///   on completion and on halt, a completing node halts its running
+    ///   children, and the one node that keeps state across a halt (a
+    ///   `PipelineSequence`) stands only at the root, which completed;
+    /// - `p := again ? p' : p` for each proposition of one tick of a node in
+    ///   the subtree (a choice of an abstraction, a nested RecoveryNode's
+    ///   own second ticks), `p'` a copy for the second tick.
+    fn last_pass(&mut self, root: PartId, again: F, owner: &str) -> Substitution {
+        let parts: std::collections::BTreeSet<PartId> =
+            self.composition.subtree(root).into_iter().collect();
+        let paths: std::collections::BTreeSet<String> =
+            parts.iter().map(|&p| self.nodes[p].path.clone()).collect();
+        let props: Vec<F> = self
             .exact
             .iter()
-            .filter(|e| set.contains(&e.part))
-            .flat_map(|e| e.transitions.clone())
+            .filter(|e| parts.contains(&e.part))
+            .flat_map(|e| e.transitions.iter().map(|&(m, _)| m))
             .collect();
-        let mut last = FxHashMap::default();
         let from_start = state::mutant(state::Mutant::RecoveryRetickFromStart);
-        for (m, next) in transitions {
-            let after_first = if from_start {
+        let not_again = self.store.not(again);
+        let mut last = FxHashMap::default();
+        let index = |store: &crate::ltl::Store, m: F| match *store.node(m) {
+            Node::Ap(i) => i,
+            _ => unreachable!("a state proposition is a proposition"),
+        };
+        for m in props {
+            let value = if from_start {
                 m
             } else {
-                post.apply(self.store, next)
+                self.store.and2(m, not_again)
             };
-            let value = state::ite(self.store, again, after_first, m);
-            let Node::Ap(i) = *self.store.node(m) else {
-                unreachable!("a state proposition is a proposition")
-            };
-            last.insert(i, value);
+            last.insert(index(self.store, m), value);
+        }
+        let choices: Vec<(String, String)> = self
+            .pass_props
+            .iter()
+            .filter(|(at, _)| paths.contains(at))
+            .cloned()
+            .collect();
+        for (at, name) in choices {
+            let copy = format!("{name}@pass2:{owner}");
+            let p = self.store.ap(&name);
+            let p2 = self.store.ap(&copy);
+            let value = state::ite(self.store, again, p2, p);
+            last.insert(index(self.store, p), value);
+            self.pass_props.push((at, copy));
         }
         Substitution::new(last, true)
     }

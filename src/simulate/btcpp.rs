@@ -678,30 +678,26 @@ impl Sim<'_> {
         let retries = self.int_attr(id, "number_of_retries", 1).max(0) as usize;
         let mut last_first = self.state[id].idx == 0;
         let mut result = St::Failure;
+        // Ticks of the recovery child, and whether the first child was
+        // ticked after a successful recovery (its second tick, or its
+        // only one when resuming the recovery).
         let mut recovery_ticks = 0;
-        // What each child's first tick in this call chose where the
-        // lowering leaves a choice free: the lowering reads those choices
-        // on the first tick (a second tick cannot make them matter, or is
-        // over-approximated as a whole).
+        let mut main_again = false;
+        // The marks of each child's first tick (the lowering's first view
+        // reads them under their own names; a second tick's go to copies).
         let mut first_marks: [Option<BTreeMap<String, bool>>; 2] = [None, None];
         while self.state[id].idx < 2 && self.state[id].count <= retries {
             let j = self.state[id].idx;
             last_first = j == 0;
             recovery_ticks += usize::from(j == 1);
+            let first = if j == 0 {
+                !main_again
+            } else {
+                recovery_ticks == 1
+            };
             let st = self.execute_tick(kids[j]);
-            if first_marks[j].is_none() {
-                let p = self.path(kids[j]);
-                let under = |k: &str| {
-                    k.strip_prefix(p.as_str())
-                        .is_some_and(|rest| rest.starts_with('/') || rest.starts_with('@'))
-                };
-                first_marks[j] = Some(
-                    self.witness
-                        .iter()
-                        .filter(|(k, _)| under(k))
-                        .map(|(k, v)| (k.clone(), *v))
-                        .collect(),
-                );
+            if first {
+                first_marks[j] = Some(self.marks_under(kids[j]));
             }
             match (j, st) {
                 (0, St::Skipped) => {
@@ -736,6 +732,7 @@ impl Sim<'_> {
                     self.halt_child(kids[1]);
                     self.state[id].count += 1;
                     self.state[id].idx = 0;
+                    main_again |= self.state[id].count <= retries;
                     self.reticks += usize::from(self.state[id].count <= retries);
                 }
                 _ => {
@@ -746,6 +743,18 @@ impl Sim<'_> {
         }
         self.mark(format!("{path}@last"), last_first);
         if self.exact[id] {
+            let rec_again = recovery_ticks > 1;
+            self.mark(format!("{path}@main-again"), main_again);
+            self.mark(format!("{path}@recovery-again"), rec_again);
+            for (j, again) in [(0, main_again), (1, rec_again)] {
+                if again {
+                    let last = self.marks_under(kids[j]);
+                    self.witness.extend(
+                        last.into_iter()
+                            .map(|(k, v)| (format!("{k}@pass2:{path}"), v)),
+                    );
+                }
+            }
             for marks in first_marks.into_iter().flatten() {
                 self.witness.extend(marks);
             }
@@ -761,6 +770,19 @@ impl Sim<'_> {
             }
         }
         result
+    }
+
+    /// The witness entries of the subtree at `id` (its path, then `/` or `@`).
+    fn marks_under(&self, id: NodeId) -> BTreeMap<String, bool> {
+        let p = self.path(id);
+        self.witness
+            .iter()
+            .filter(|(k, _)| {
+                k.strip_prefix(p.as_str())
+                    .is_some_and(|rest| rest.starts_with('/') || rest.starts_with('@'))
+            })
+            .map(|(k, v)| (k.clone(), *v))
+            .collect()
     }
 
     /// `ParallelNode::tick`.
