@@ -1799,3 +1799,99 @@ fn sequence_with_memory_without_wake_up_is_caught() {
     );
     assert!(fig.mismatched > 0, "unnoticed over {} runs", fig.checked);
 }
+
+/// Item 6 of the exact-state work: on Nav2's NavigateToPose tree
+/// (`fixtures/nav2_navigator`), "the goal is eventually reached" fails
+/// without an environment, and its counterexample is a physical run: the
+/// BT.CPP simulator, ticking the real tree on the counterexample's word
+/// (the Nav2 nodes' free choices drawn at random), runs into a lasso of its
+/// hidden state on which the root never returns SUCCESS and every RUNNING
+/// leaf keeps its guarantee.
+#[test]
+fn nav2_navigator_counterexample_is_a_physical_run() {
+    use crate::decide::{Limits, Verdict, satisfiable};
+    use crate::read::manifest::Project;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/nav2_navigator");
+    let mut store = Store::new();
+    let project = Project::load(&dir.join("btltl.toml"), &mut store).unwrap();
+    let contracts = project.manifest.contracts.behaviors();
+    let id = "NavigateToPoseWReplanningAndRecovery";
+    let l = lower(
+        &mut store,
+        &project.forest,
+        &contracts,
+        id,
+        &Options::default(),
+    )
+    .unwrap();
+    let b = l.behavior();
+    let runs = b.logical_runs(&mut store);
+    let never = store.not(b.success);
+    let never = store.globally(never);
+    let query = store.and2(runs, never);
+    // (Decided in a store of its own, as `check` does: its proposition
+    // order is the formula's.)
+    let mut local = Store::new();
+    let q = local.import(&store, query);
+    let Verdict::Sat(word) = satisfiable(&mut local, q, &Limits::default())
+        .unwrap()
+        .verdict
+    else {
+        panic!("the goal is always reached?")
+    };
+    let word = word.translate(&local, &store);
+    let tree = project.forest.tree(id).unwrap();
+    let leaves: BTreeMap<String, [Vec<bool>; 3]> = contracts
+        .iter()
+        .map(|(k, c)| {
+            let e = |f: F| evaluate_all(&store, f, &word);
+            (k.clone(), [e(c.success), e(c.failure), e(c.guarantee)])
+        })
+        .collect();
+    let count = tree.nodes().len();
+    let exact: std::collections::BTreeSet<&str> = l.exact.iter().map(|e| e.path.as_str()).collect();
+    let mut physical = 0;
+    for seed in 0..20 {
+        let mut sim = Sim {
+            tree,
+            leaves: &leaves,
+            state: vec![State::default(); count],
+            status: vec![St::Idle; count],
+            pos: 0,
+            rng: Rng::new(seed),
+            witness: BTreeMap::new(),
+            returned: vec![None; count],
+            running_ok: true,
+            aborted: false,
+            woken: false,
+            ticked: vec![false; count],
+            exact: (0..count)
+                .map(|n| exact.contains(tree.node(n).path.as_str()))
+                .collect(),
+            reticks: 0,
+        };
+        let (np, nc) = (word.prefix.len(), word.cycle.len());
+        let mut seen: Vec<(Vec<State>, Vec<St>)> = Vec::new();
+        let mut succeeded = false;
+        let mut lasso = false;
+        for i in 0..np + 40 * nc {
+            if i >= np && (i - np) % nc == 0 {
+                let snapshot = (sim.state.clone(), sim.status.clone());
+                if seen.contains(&snapshot) {
+                    lasso = true;
+                    break;
+                }
+                seen.push(snapshot);
+            }
+            sim.pos = if i < np { i } else { np + (i - np) % nc };
+            let st = sim.execute_tick(tree.root());
+            succeeded |= st == St::Success;
+            if st.completed() {
+                sim.status[tree.root()] = St::Idle;
+            }
+        }
+        physical += usize::from(lasso && !succeeded && sim.running_ok && !sim.aborted);
+    }
+    eprintln!("the counterexample replays as a physical run in {physical} of 20 draws");
+    assert!(physical > 0, "never a physical run of the real tree");
+}

@@ -162,8 +162,14 @@ pub fn show_lasso(s: &Store, w: &Lasso) -> String {
 
 /// `btltl check --format json --no-cache DIR`: the exit code and the report.
 pub fn check_json(dir: &std::path::Path) -> (i32, serde_json::Value) {
+    check_json_with(dir, &[])
+}
+
+/// [`check_json`] with more arguments.
+pub fn check_json_with(dir: &std::path::Path, extra: &[&str]) -> (i32, serde_json::Value) {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_btltl"))
         .args(["check", "--format", "json", "--no-cache"])
+        .args(extra)
         .arg(dir)
         .output()
         .expect("btltl runs");
