@@ -8,6 +8,7 @@
 //! that fails the check is an internal error, never a verdict.
 
 pub mod automaton;
+pub mod definitions;
 pub mod emptiness;
 pub mod limits;
 pub mod portfolio;
@@ -163,19 +164,22 @@ pub fn satisfiable_with(
         engine: engine.name(),
         ..Stats::default()
     };
-    let witness = if store.is_propositional(f) {
+    // Defined propositions out (equisatisfiable; a witness gets them back).
+    let (reduced, defs) = definitions::eliminate(store, f);
+    let witness = if store.is_propositional(reduced) {
         stats.engine = "propositional";
-        propositional_model(store, f, &budget)?.map(|letter| Lasso {
+        propositional_model(store, reduced, &budget)?.map(|letter| Lasso {
             prefix: vec![],
             cycle: vec![letter],
         })
     } else {
         // Simplify, then NNF: both are equivalences, and the witness is checked
         // against `f` itself below.
-        let simple = store.simplify(f);
+        let simple = store.simplify(reduced);
         let g = store.nnf(simple);
         engine.run(store, g, &budget, &mut stats)?
     };
+    let witness = witness.map(|lasso| defs.extend(store, lasso));
     stats.millis = start.elapsed().as_secs_f64() * 1e3;
     let verdict = match witness {
         None => Verdict::Unsat,

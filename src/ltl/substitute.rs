@@ -33,16 +33,33 @@ impl Substitution {
         self.map.is_empty()
     }
 
-    /// `f` with the substitution applied.
+    /// Replace `p` by `g` too. Only for a `p` that no formula substituted
+    /// so far contains (their results are kept).
+    pub fn insert(&mut self, p: u32, g: F) {
+        self.map.insert(p, g);
+    }
+
+    /// `f` with the substitution applied. Visits only the subformulas of
+    /// `f` not met before (the store may be far larger than `f`).
     pub fn apply(&mut self, store: &mut Store, f: F) -> F {
         if self.map.is_empty() {
             return f;
         }
-        for g in store.subformulas(f) {
+        let mut stack = vec![(f, false)];
+        while let Some((g, expanded)) = stack.pop() {
             if self.memo.contains_key(&g) {
                 continue;
             }
             let node = store.node(g).clone();
+            if !expanded {
+                stack.push((g, true));
+                for c in store.children_of(&node) {
+                    if !self.memo.contains_key(&c) {
+                        stack.push((c, false));
+                    }
+                }
+                continue;
+            }
             let h = match &node {
                 Node::Ap(i) => self.map.get(i).copied().unwrap_or(g),
                 Node::Next(a) if self.keep_next && matches!(store.node(*a), Node::Ap(_)) => g,
