@@ -243,3 +243,50 @@ fn a_resource_limit_stops_one_obligation_and_the_rest_are_reported() {
     // Exactly the stopped ones are decided now; the rest come from the cache.
     assert_eq!(json["summary"]["decided"], stopped, "{json}");
 }
+
+/// Probable typos are warned about on stderr, with file:line:col, and
+/// change no verdict: a contract keyed by no node (with the nearest node
+/// ID), a contract keyed by a built-in, a spec proposition nothing mentions.
+#[test]
+fn typos_are_warned_about() {
+    let manifest = r#"[project]
+trees = ["tree.xml"]
+
+[contracts.IsReady]
+condition = "ready"
+
+[contracts.Wrok]
+success = "done"
+
+[contracts.Sequence]
+success = "true"
+
+[[specs]]
+name = "s"
+tree = "Main"
+formula = "G (ready | !ready) | redy"
+"#;
+    let dir = project("typos", manifest);
+    let out = btltl(&["check", "--no-cache", "--quiet"], &dir);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("btltl.toml:7:12: contract \"Wrok\" is keyed by no node of any tree (did you mean \"Work\"?)"),
+        "{err}"
+    );
+    assert!(
+        err.contains("btltl.toml:10:12: contract \"Sequence\" is keyed by a built-in node"),
+        "{err}"
+    );
+    assert!(
+        err.contains("proposition \"redy\" of spec \"s\" is in no contract or environment"),
+        "{err}"
+    );
+    assert!(!err.contains("\"ready\""), "{err}");
+    // The spec is valid whatever the warnings say.
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    // A correct manifest gets none.
+    let dir = project("no-typos", GOOD);
+    let out = btltl(&["check", "--no-cache", "--quiet"], &dir);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("warning"), "{err}");
+}

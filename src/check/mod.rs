@@ -6,6 +6,7 @@
 
 mod flex;
 mod memo;
+mod typos;
 
 use crate::decide::Limits;
 use crate::lower::{Options, Origin};
@@ -141,6 +142,7 @@ fn check_with(
             parse_memo.unusable
         ));
     }
+    warnings.extend(typos::warnings(&store, &project));
     let parsed: Batch = (Table::Parsed, std::mem::take(&mut parse_memo.fresh));
     // Units (specs, interface checks) whose planning is remembered and whose
     // verdicts are all passes in the store: answered without lowering their

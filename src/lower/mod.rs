@@ -1503,7 +1503,7 @@ impl Lowerer<'_> {
 
 /// Control nodes and decorators (beyond the ones the tree model names) that
 /// have a lowering of their own; every other one is of unknown semantics.
-const MODELLED: &[&str] = &[
+pub(crate) const MODELLED: &[&str] = &[
     "SequenceWithMemory",
     "SequenceStar",
     "AsyncSequence",

@@ -1,0 +1,145 @@
+//! Warnings for what is probably a slip of the keyboard: a contract that no
+//! node of any tree is keyed by (`[contracts.FolowPath]` leaves `FollowPath`
+//! with the default), a contract keyed by a built-in node (its own semantics
+//! is used, the contract never is), and a proposition of a spec or
+//! environment that no contract, environment or other spec mentions (it is
+//! unconstrained). None of them changes a verdict; each names where it is.
+
+use crate::ltl::Store;
+use crate::read::manifest::Project;
+use std::collections::BTreeSet;
+
+/// Built-in nodes whose lowering never consults a contract of their ID.
+const BUILTIN: &[&str] = &[
+    "ReactiveSequence",
+    "ReactiveFallback",
+    "Sequence",
+    "Fallback",
+    "Parallel",
+    "Inverter",
+    "ForceSuccess",
+    "ForceFailure",
+    "KeepRunningUntilFailure",
+    "AlwaysSuccess",
+    "AlwaysFailure",
+    "SubTree",
+];
+
+/// The warnings for `project`, in manifest order.
+pub fn warnings(store: &Store, project: &Project) -> Vec<String> {
+    let forest = &project.forest;
+    let mut ids: BTreeSet<&str> = forest.tree_ids().collect();
+    let mut leaves: BTreeSet<&str> = BTreeSet::new();
+    for tree in forest.tree_ids().filter_map(|id| forest.tree(id)) {
+        for n in tree.nodes() {
+            ids.insert(n.kind.id());
+            if matches!(n.kind, crate::tree::Kind::Leaf { .. }) {
+                leaves.insert(n.kind.id());
+            }
+        }
+    }
+    let mut out = Vec::new();
+    let contracts = &project.manifest.contracts;
+    for (key, c) in &contracts.contracts {
+        // (A leaf of that name, a custom action, does take the contract;
+        // the two built-in leaves never do.)
+        let builtin_leaf = matches!(key.as_str(), "AlwaysSuccess" | "AlwaysFailure");
+        let builtin =
+            BUILTIN.contains(&key.as_str()) || crate::lower::MODELLED.contains(&key.as_str());
+        if builtin && (builtin_leaf || !leaves.contains(key.as_str())) {
+            out.push(format!(
+                "{}: contract \"{key}\" is keyed by a built-in node, whose own semantics is \
+                 used: the contract is never consulted",
+                c.pos
+            ));
+        } else if !ids.contains(key.as_str()) {
+            let hint = closest(key, &ids)
+                .map(|s| format!(" (did you mean \"{s}\"?)"))
+                .unwrap_or_default();
+            out.push(format!(
+                "{}: contract \"{key}\" is keyed by no node of any tree{hint}",
+                c.pos
+            ));
+        }
+    }
+    // Propositions a contract or environment constrains.
+    let mut known: BTreeSet<u32> = BTreeSet::new();
+    for c in contracts.contracts.values() {
+        let b = c.behavior;
+        for f in [b.success, b.failure, b.guarantee] {
+            known.extend(store.aps_of(f));
+        }
+    }
+    for e in contracts.environments.values() {
+        let b = e.behavior;
+        for f in [b.success, b.failure, b.guarantee] {
+            known.extend(store.aps_of(f));
+        }
+    }
+    for spec in &project.manifest.specs {
+        for ap in store.aps_of(spec.formula.formula) {
+            let name = store.ap_name(ap);
+            // Status atoms and the lowering's own propositions are the
+            // tree's.
+            if known.contains(&ap) || name.contains(':') || name.contains('@') {
+                continue;
+            }
+            out.push(format!(
+                "{}: proposition \"{name}\" of spec \"{}\" is in no contract or environment, so \
+                 nothing constrains it",
+                spec.formula.pos, spec.name
+            ));
+        }
+    }
+    out
+}
+
+/// The node ID nearest to `key` (case aside, or at most two edits away).
+fn closest<'a>(key: &str, ids: &BTreeSet<&'a str>) -> Option<&'a str> {
+    let lower = key.to_lowercase();
+    ids.iter()
+        .map(|&id| {
+            let d = if id.to_lowercase() == lower {
+                0
+            } else {
+                edits(key, id)
+            };
+            (d, id)
+        })
+        .filter(|&(d, _)| d <= 2)
+        .min()
+        .map(|(_, id)| id)
+}
+
+/// Levenshtein distance (names are short).
+fn edits(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.iter().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn edit_distance() {
+        assert_eq!(edits("FolowPath", "FollowPath"), 1);
+        assert_eq!(edits("abc", "abc"), 0);
+        assert_eq!(edits("", "ab"), 2);
+        let ids: BTreeSet<&str> = ["FollowPath", "Spin", "inverter"].into_iter().collect();
+        assert_eq!(closest("FolowPath", &ids), Some("FollowPath"));
+        assert_eq!(closest("Inverter", &ids), Some("inverter"));
+        assert_eq!(closest("Backup", &ids), None);
+    }
+}
