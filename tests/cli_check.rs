@@ -284,6 +284,22 @@ formula = "G (ready | !ready) | redy"
     assert!(!err.contains("\"ready\""), "{err}");
     // The spec is valid whatever the warnings say.
     assert_eq!(out.status.code(), Some(0), "{err}");
+    // A built-in in the wrong case.
+    let dir = project("case", GOOD);
+    std::fs::write(
+        dir.join("tree.xml"),
+        TREE.replace(
+            "<ReactiveSequence>",
+            "<ReactiveSequence><inverter><IsReady/></inverter>",
+        ),
+    )
+    .unwrap();
+    let out = btltl(&["check", "--no-cache", "--quiet"], &dir);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("tree.xml:3:23: node \"inverter\" is not the built-in \"Inverter\""),
+        "{err}"
+    );
     // A correct manifest gets none.
     let dir = project("no-typos", GOOD);
     let out = btltl(&["check", "--no-cache", "--quiet"], &dir);

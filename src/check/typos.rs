@@ -3,7 +3,8 @@
 //! with the default), a contract keyed by a built-in node (its own semantics
 //! is used, the contract never is), and a proposition of a spec or
 //! environment that no contract, environment or other spec mentions (it is
-//! unconstrained). None of them changes a verdict; each names where it is.
+//! unconstrained), and a built-in's name in the wrong case (`<inverter>`).
+//! None of them changes a verdict; each names where it is.
 
 use crate::ltl::Store;
 use crate::read::manifest::Project;
@@ -39,6 +40,28 @@ pub fn warnings(store: &Store, project: &Project) -> Vec<String> {
         }
     }
     let mut out = Vec::new();
+    // A built-in's name in the wrong case (`<inverter>`): BehaviorTree.CPP
+    // does not know it, and btltl takes it for a custom node.
+    let builtins: Vec<&str> = BUILTIN
+        .iter()
+        .chain(crate::lower::MODELLED)
+        .copied()
+        .collect();
+    for tree in forest.tree_ids().filter_map(|id| forest.tree(id)) {
+        for n in tree.nodes() {
+            let id = n.kind.id();
+            if builtins.contains(&id) {
+                continue;
+            }
+            if let Some(b) = builtins.iter().find(|b| b.eq_ignore_ascii_case(id)) {
+                out.push(format!(
+                    "{}: node \"{id}\" is not the built-in \"{b}\" (names are case-sensitive; \
+                     BehaviorTree.CPP would not load it), so it is lowered as a custom node",
+                    n.pos
+                ));
+            }
+        }
+    }
     let contracts = &project.manifest.contracts;
     for (key, c) in &contracts.contracts {
         // (A leaf of that name, a custom action, does take the contract;
