@@ -548,3 +548,31 @@ fn behavior_too_large_to_print() {
     assert!(text.contains("too large to print"), "{text}");
     assert!(text.len() < 1000, "printed {} bytes", text.len());
 }
+
+/// Names of 65,536 characters and more (the most `format!` pads to) print in
+/// text tables without a panic: a proposition of `sat`, and a leaf whose
+/// default propositions appear in a counterexample of `verify`.
+#[test]
+fn very_long_names_print() {
+    let name = "a".repeat(65_536);
+    let (code, text) = btltl(&["sat", &name]);
+    assert_eq!(code, Some(0), "{}", &text[..text.len().min(300)]);
+    assert!(!text.contains("panicked"));
+    let tag = "A".repeat(70_000);
+    let dir = project(
+        "long-tag",
+        &[(
+            "trees/main.xml",
+            tree(
+                "",
+                &format!("<ReactiveSequence><{tag}/><{tag}/></ReactiveSequence>"),
+            )
+            .as_bytes(),
+        )],
+    );
+    let file = dir.join("trees/main.xml");
+    let spec = format!("G F \"Main/ReactiveSequence/{tag}[0]@s\"");
+    let (code, text) = btltl(&["verify", "--spec", &spec, file.to_str().unwrap()]);
+    assert_eq!(code, Some(1), "{}", &text[..text.len().min(300)]);
+    assert!(!text.contains("panicked"));
+}

@@ -182,7 +182,8 @@ fn counterexample_table(store: &Store, r: &ObligationResult) -> String {
             } else {
                 "."
             };
-            out.push_str(&format!(" {v:>w$}"));
+            out.push(' ');
+            out.push_str(&super::right(v, w));
         }
         if c.trace.is_some() {
             let root = c.root.get(i).copied().flatten();

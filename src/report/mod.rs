@@ -39,6 +39,15 @@ pub fn lasso_json(store: &Store, aps: &[u32], lasso: &Lasso) -> Value {
     json!({"prefix": steps(&lasso.prefix), "cycle": steps(&lasso.cycle)})
 }
 
+/// `s` right-aligned in `width` columns. (`format!`'s `{:>w$}` panics on a
+/// width of 65,536 or more, and a proposition's name may be that long.)
+pub(crate) fn right(s: &str, width: usize) -> String {
+    let pad = width.saturating_sub(s.chars().count());
+    let mut out = " ".repeat(pad);
+    out.push_str(s);
+    out
+}
+
 /// A lasso as a table: one row per step, one column per proposition, the cycle
 /// marked.
 pub fn lasso_table(store: &Store, aps: &[u32], lasso: &Lasso) -> String {
@@ -47,7 +56,8 @@ pub fn lasso_table(store: &Store, aps: &[u32], lasso: &Lasso) -> String {
     let mut out = String::new();
     out.push_str("  step  ");
     for (n, w) in names.iter().zip(&width) {
-        out.push_str(&format!(" {n:>w$}"));
+        out.push(' ');
+        out.push_str(&right(n, *w));
     }
     out.push('\n');
     let row = |out: &mut String, label: String, letter: &[u32]| {
@@ -58,7 +68,8 @@ pub fn lasso_table(store: &Store, aps: &[u32], lasso: &Lasso) -> String {
             } else {
                 "."
             };
-            out.push_str(&format!(" {v:>w$}"));
+            out.push(' ');
+            out.push_str(&right(v, *w));
         }
         out.push('\n');
     };
