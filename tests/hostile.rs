@@ -576,3 +576,14 @@ fn very_long_names_print() {
     assert_eq!(code, Some(1), "{}", &text[..text.len().min(300)]);
     assert!(!text.contains("panicked"));
 }
+
+/// A UTF-8 byte-order mark at the start of a `sat -F` file is not part of
+/// its first formula.
+#[test]
+fn byte_order_mark_is_skipped() {
+    let dir = project("bom", &[("f.ltl", b"\xEF\xBB\xBFa & !a\n")]);
+    let file = dir.join("f.ltl");
+    let (code, text) = btltl(&["sat", "-F", file.to_str().unwrap()]);
+    assert!(text.contains("line 1: unsat"), "{text}");
+    assert_ne!(code, Some(2), "{text}");
+}

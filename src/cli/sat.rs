@@ -93,6 +93,10 @@ fn read_input(path: &Path) -> Result<String, String> {
     if bytes.len() as u64 > MAX_INPUT_BYTES {
         return Err(format!("{name}: larger than {} MiB", MAX_INPUT_BYTES >> 20));
     }
+    // A UTF-8 byte-order mark (as some Windows editors write) is no formula.
+    if bytes.starts_with(b"\xEF\xBB\xBF") {
+        bytes.drain(..3);
+    }
     String::from_utf8(bytes).map_err(|e| {
         let valid = &e.as_bytes()[..e.utf8_error().valid_up_to()];
         let text = String::from_utf8_lossy(valid);
