@@ -10,6 +10,7 @@
 //! formula becomes one of the original by giving each `p` the value of `g`
 //! at each letter (in definition order, so that `g` may read earlier ones).
 
+use crate::ltl::lasso::evaluate_all;
 use crate::ltl::substitute::Substitution;
 use crate::ltl::{F, Lasso, Node, Store};
 use rustc_hash::{FxHashMap, FxHashSet};
@@ -41,7 +42,7 @@ pub fn eliminate(store: &mut Store, f: F) -> (F, Definitions) {
             _ => None,
         };
         let Some((p, g)) = def else { continue };
-        if aps_in(store, g).contains(&p) || !claimed.insert(p) {
+        if store.aps_of(g).contains(&p) || !claimed.insert(p) {
             continue;
         }
         candidates.push((i, p, g));
@@ -56,7 +57,8 @@ pub fn eliminate(store: &mut Store, f: F) -> (F, Definitions) {
     let deps: Vec<Vec<usize>> = candidates
         .iter()
         .map(|&(_, _, g)| {
-            aps_in(store, g)
+            store
+                .aps_of(g)
                 .into_iter()
                 .filter_map(|q| index.get(&q).copied())
                 .collect()
@@ -128,92 +130,28 @@ pub fn eliminate(store: &mut Store, f: F) -> (F, Definitions) {
 
 impl Definitions {
     /// `lasso` (a word of the reduced formula) with every defined
-    /// proposition set as its definition says, letter by letter.
+    /// proposition set as its definition says, at every letter.
     pub fn extend(&self, store: &Store, lasso: Lasso) -> Lasso {
-        if self.defined.is_empty() {
-            return lasso;
-        }
-        let orders: Vec<Vec<F>> = self
-            .defined
-            .iter()
-            .map(|&(_, g)| post_order(store, g))
-            .collect();
-        let letter = |l: Vec<u32>| {
-            let mut l = l;
-            for (&(p, g), order) in self.defined.iter().zip(&orders) {
-                l.retain(|&q| q != p);
-                let on: FxHashSet<u32> = l.iter().copied().collect();
-                if holds(store, g, order, &on) {
-                    l.push(p);
+        let mut lasso = lasso;
+        let np = lasso.prefix.len();
+        for &(p, g) in &self.defined {
+            // (In order: `g` may read earlier definitions, already set.)
+            let values = evaluate_all(store, g, &lasso);
+            for (i, on) in values.into_iter().enumerate() {
+                let letter = if i < np {
+                    &mut lasso.prefix[i]
+                } else {
+                    &mut lasso.cycle[i - np]
+                };
+                letter.retain(|&q| q != p);
+                if on {
+                    letter.push(p);
+                    letter.sort_unstable();
                 }
             }
-            l.sort_unstable();
-            l
-        };
-        Lasso {
-            prefix: lasso.prefix.into_iter().map(letter).collect(),
-            cycle: lasso.cycle.into_iter().map(letter).collect(),
         }
+        lasso
     }
-}
-
-/// The distinct subformulas of `f`, children before parents, visiting only
-/// `f`'s nodes.
-fn post_order(store: &Store, f: F) -> Vec<F> {
-    let mut seen: FxHashSet<F> = FxHashSet::default();
-    let mut order = Vec::new();
-    let mut stack = vec![(f, false)];
-    while let Some((g, expanded)) = stack.pop() {
-        if expanded {
-            order.push(g);
-        } else if seen.insert(g) {
-            stack.push((g, true));
-            stack.extend(store.children(g).into_iter().map(|c| (c, false)));
-        }
-    }
-    order
-}
-
-/// The propositions of `f`, visiting only `f`'s nodes (a definition's body
-/// is small; the store may be large).
-fn aps_in(store: &Store, f: F) -> Vec<u32> {
-    let mut seen: FxHashSet<F> = FxHashSet::default();
-    let mut stack = vec![f];
-    let mut aps = Vec::new();
-    while let Some(g) = stack.pop() {
-        if !seen.insert(g) {
-            continue;
-        }
-        match store.node(g) {
-            Node::Ap(p) => aps.push(*p),
-            node => stack.extend(store.children_of(node)),
-        }
-    }
-    aps
-}
-
-/// A propositional formula's value on one letter (`order`: its
-/// [`post_order`]).
-fn holds(store: &Store, f: F, order: &[F], on: &FxHashSet<u32>) -> bool {
-    let mut memo: FxHashMap<F, bool> = FxHashMap::default();
-    for &g in order {
-        let kids = store.children(g);
-        let v = |k: usize| memo[&kids[k]];
-        let value = match store.node(g) {
-            Node::True => true,
-            Node::False => false,
-            Node::Ap(p) => on.contains(p),
-            Node::Not(_) => !v(0),
-            Node::And(_) => kids.iter().all(|c| memo[c]),
-            Node::Or(_) => kids.iter().any(|c| memo[c]),
-            Node::Xor(..) => v(0) != v(1),
-            Node::Implies(..) => !v(0) || v(1),
-            Node::Equiv(..) => v(0) == v(1),
-            _ => unreachable!("a definition's body is propositional"),
-        };
-        memo.insert(g, value);
-    }
-    memo[&f]
 }
 
 #[cfg(test)]

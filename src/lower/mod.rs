@@ -15,10 +15,13 @@
 //!   reaches itself through inlined SubTrees is an error naming the cycle;
 //!   through an interface contract it is fine;
 //! - nodes that keep state between ticks (`Sequence`, `Fallback`,
-//!   `Parallel`, `Retry...`, `Repeat`, Nav2's `PipelineSequence`, ...) are
-//!   never treated as reactive: their hidden state becomes fresh
-//!   propositions (a sound over-approximation, listed in
-//!   [`Lowered::abstractions`]); unknown controls and decorators take the
+//!   `Parallel`, `Retry...`, `Repeat`, Nav2's `PipelineSequence` and
+//!   `RecoveryNode`, ...) are never treated as reactive: where their ticks
+//!   are exact, `Sequence`, `Fallback`, `PipelineSequence` (`state`) and
+//!   `RecoveryNode` (`recovery`) get state propositions with transitions
+//!   (listed in [`Lowered::exact`]); elsewhere, and for the others, their
+//!   hidden state becomes fresh propositions (a sound over-approximation,
+//!   listed in [`Lowered::abstractions`]); unknown controls and decorators take the
 //!   contract keyed by their ID or an unconstrained behavior. The table and
 //!   the soundness argument are in ARCHITECTURE.md, "Lowering
 //!   BehaviorTree.CPP".
@@ -455,25 +458,13 @@ impl Lowerer<'_> {
         // this part holds.
         // A stateful child's transitions read its tick, so the definition
         // becomes part of this part's state.
-        let own_tick = self.store.ap(&tick_name(&path));
         for c in self.composition.part(part).children.clone() {
             let local = crate::behavior::pre::pre(self.store, &self.composition, c);
-            let child_tick = self.store.ap(&tick_name(&self.nodes[c].path));
-            let when = self.store.and2(own_tick, local);
-            let iff = self.store.equiv(child_tick, when);
-            let def = self.store.globally(iff);
-            self.tick_defs[c] = def;
-            self.tick_local[c] = local;
-            self.tick_exact[c] = !self.loose_node && !self.multi_pass;
             let kept_local = self.custom_kept.remove(&c).unwrap_or(crate::ltl::TRUE);
-            self.kept_local[c] = kept_local;
+            let [tick, kept] = self.define_child(&path, c, local, kept_local);
+            self.tick_exact[c] = !self.loose_node && !self.multi_pass;
             if self.composition.part(c).behavior.is_stateful() {
-                self.composition.constrain(self.store, part, def);
-                let own_kept = self.store.ap(&kept_name(&path));
-                let child_kept = self.store.ap(&kept_name(&self.nodes[c].path));
-                let when = self.store.and2(own_kept, kept_local);
-                let iff = self.store.equiv(child_kept, when);
-                let kept = self.store.globally(iff);
+                self.composition.constrain(self.store, part, tick);
                 self.composition.constrain(self.store, part, kept);
             }
         }
@@ -494,6 +485,29 @@ impl Lowerer<'_> {
             part,
             name: n.attribute("name").map(str::to_string),
         });
+    }
+
+    /// Child `c` of the part at `path` is ticked when the part is and
+    /// `local` holds, and kept (not halted later in the instant) when the
+    /// part is and `kept_local` holds: recorded, and returned as
+    /// `[G(c@tick <-> P@tick & local), G(c@kept <-> P@kept & kept_local)]`.
+    fn define_child(&mut self, path: &str, c: PartId, local: F, kept_local: F) -> [F; 2] {
+        self.tick_local[c] = local;
+        self.kept_local[c] = kept_local;
+        let child = self.nodes[c].path.clone();
+        let defs = [
+            (tick_name(path), tick_name(&child), local),
+            (kept_name(path), kept_name(&child), kept_local),
+        ]
+        .map(|(own, of_child, when)| {
+            let own = self.store.ap(&own);
+            let of_child = self.store.ap(&of_child);
+            let when = self.store.and2(own, when);
+            let iff = self.store.equiv(of_child, when);
+            self.store.globally(iff)
+        });
+        self.tick_defs[c] = defs[0];
+        defs
     }
 
     fn leaf(
@@ -1551,9 +1565,10 @@ const WAKES: &[&str] = &[
 /// Nodes whose lowering does not say exactly when their children are
 /// ticked, so that a child's tick proposition would not be its physical
 /// tick: `RetryUntilSuccessful` and `Repeat` loop over a child that
-/// completed (`retry_node.cpp`, `repeat_node.cpp`); Nav2's `RecoveryNode`
-/// ticks its first child again after the recovery succeeded
-/// (`recovery_node.cpp`); the wake-up RUNNING of `SequenceWithMemory` and the
+/// completed (`retry_node.cpp`, `repeat_node.cpp`); Nav2's `RecoveryNode`,
+/// where it is not lowered exactly (`recovery::RecoveryPlan`), ticks its
+/// first child again after the recovery succeeded (`recovery_node.cpp`);
+/// the wake-up RUNNING of `SequenceWithMemory` and the
 /// `Async*` nodes comes after a child was ticked; `RoundRobin`'s `@done`
 /// stands for children that were ticked and failed as well as for skipped
 /// ones; a `Parallel`'s early `@fail`, a `WhileDoElse` without an else

@@ -29,6 +29,7 @@ use crate::ltl::substitute::Substitution;
 use crate::ltl::{F, FALSE, Node, TRUE};
 use crate::tree::{Kind, NodeId, Tree};
 use rustc_hash::FxHashMap;
+use std::collections::BTreeSet;
 
 /// Retry counts above this keep the per-instant abstraction (the count is
 /// one proposition per retry).
@@ -212,12 +213,14 @@ impl Lowerer<'_> {
         let to_rec_ok = self.store.and2(to_rec, b.success);
         let main_again_name = format!("{path}@main-again");
         let main_again = self.store.ap(&main_again_name);
-        let mut last_main = self.last_pass(main, main_again, &path);
+        let main_tree = Subtree::of(self, main);
+        let rec_tree = Subtree::of(self, rec);
+        let mut last_main = self.last_pass(&main_tree, main_again, &path);
         // The last passes' states go into the node's own (their leaves stay
         // stateless, so that no synthetic part needs a tick definition).
         let mut a2 = self.apply_behavior(&mut last_main, a);
         let mut children_states = vec![std::mem::replace(&mut a2.state, TRUE)];
-        self.substitute_subtree(main, &mut last_main);
+        self.substitute_subtree(&main_tree, &mut last_main);
         // The recovery's second tick: after the first child's last pass
         // failed with a retry left.
         let not_full1 = self.store.not(full1);
@@ -225,13 +228,13 @@ impl Lowerer<'_> {
         let again_rec = self.store.and2(to_rec_ok, main2_failed);
         let rec_again_name = format!("{path}@recovery-again");
         let rec_again = self.store.ap(&rec_again_name);
-        let mut initial = self.initial_values(main);
+        let mut initial = self.initial_values(&main_tree);
         let b2 = if plan.recovery_exact {
-            let mut last_rec = self.last_pass(rec, rec_again, &path);
+            let mut last_rec = self.last_pass(&rec_tree, rec_again, &path);
             let mut b2 = self.apply_behavior(&mut last_rec, b);
             children_states.push(std::mem::replace(&mut b2.state, TRUE));
-            self.substitute_subtree(rec, &mut last_rec);
-            initial.extend(self.initial_values(rec));
+            self.substitute_subtree(&rec_tree, &mut last_rec);
+            initial.extend(self.initial_values(&rec_tree));
             self.composition.set_state(rec, TRUE);
             b2
         } else {
@@ -248,7 +251,7 @@ impl Lowerer<'_> {
             );
             let name = format!("{rec_node}@second.f");
             let f = self.store.ap(&name);
-            for p in self.composition.subtree(rec) {
+            for &p in &rec_tree.parts {
                 self.views[p] = None;
                 self.tick_exact[p] = p == rec;
             }
@@ -272,11 +275,10 @@ impl Lowerer<'_> {
             Behavior::new(FALSE, f, TRUE)
         };
         self.composition.set_state(main, TRUE);
-        for p in self.composition.subtree(main) {
-            self.retick_child[p] = Some(main);
-        }
-        for p in self.composition.subtree(rec) {
-            self.retick_child[p] = Some(rec);
+        for t in [&main_tree, &rec_tree] {
+            for &p in &t.parts {
+                self.retick_child[p] = Some(t.root);
+            }
         }
 
         // The operator tree.
@@ -374,17 +376,7 @@ impl Lowerer<'_> {
             self.pass_props.push((path.clone(), name));
         }
         for (child, local) in [(main, main_local), (rec, to_rec)] {
-            let child_tick = self.store.ap(&tick_name(&self.nodes[child].path));
-            let when = self.store.and2(tick, local);
-            let iff = self.store.equiv(child_tick, when);
-            let def = self.store.globally(iff);
-            self.tick_defs[child] = def;
-            self.tick_local[child] = local;
-            self.kept_local[child] = TRUE;
-            let child_kept = self.store.ap(&kept_name(&self.nodes[child].path));
-            let iff = self.store.equiv(child_kept, kept);
-            let kept_def = self.store.globally(iff);
-            defs.extend([def, kept_def]);
+            defs.extend(self.define_child(&path, child, local, TRUE));
         }
 
         // The node's own state: after a tick that returned RUNNING and was
@@ -443,18 +435,20 @@ impl Lowerer<'_> {
             .expect("the recovery's operators fit their children")
     }
 
-    /// `!m` for the state propositions of the subtree at `root`: the
-    /// subtree's own initial values read the last pass, but the first tick
-    /// at instant 0 reads the constructor's values.
-    fn initial_values(&mut self, root: PartId) -> Vec<F> {
-        let parts: std::collections::BTreeSet<PartId> =
-            self.composition.subtree(root).into_iter().collect();
-        let props: Vec<F> = self
-            .exact
+    /// The state propositions of the exact nodes of `t`.
+    fn state_props(&self, t: &Subtree) -> Vec<F> {
+        self.exact
             .iter()
-            .filter(|e| parts.contains(&e.part))
+            .filter(|e| t.parts.contains(&e.part))
             .flat_map(|e| e.transitions.iter().map(|&(m, _)| m))
-            .collect();
+            .collect()
+    }
+
+    /// `!m` for the state propositions of `t`: the subtree's own initial
+    /// values read the last pass, but the first tick at instant 0 reads the
+    /// constructor's values.
+    fn initial_values(&mut self, t: &Subtree) -> Vec<F> {
+        let props = self.state_props(t);
         props.into_iter().map(|m| self.store.not(m)).collect()
     }
 
@@ -471,17 +465,13 @@ impl Lowerer<'_> {
     /// - `p := again ? p' : p` for each proposition of one tick of a node in
     ///   the subtree (a choice of an abstraction, a nested RecoveryNode's
     ///   own second ticks), `p'` a copy for the second tick.
-    fn last_pass(&mut self, root: PartId, again: F, owner: &str) -> Substitution {
-        let parts: std::collections::BTreeSet<PartId> =
-            self.composition.subtree(root).into_iter().collect();
-        let paths: std::collections::BTreeSet<String> =
-            parts.iter().map(|&p| self.nodes[p].path.clone()).collect();
-        let props: Vec<F> = self
-            .exact
+    fn last_pass(&mut self, t: &Subtree, again: F, owner: &str) -> Substitution {
+        let paths: BTreeSet<&str> = t
+            .parts
             .iter()
-            .filter(|e| parts.contains(&e.part))
-            .flat_map(|e| e.transitions.iter().map(|&(m, _)| m))
+            .map(|&p| self.nodes[p].path.as_str())
             .collect();
+        let props = self.state_props(t);
         let from_start = state::mutant(state::Mutant::RecoveryRetickFromStart);
         let not_again = self.store.not(again);
         let mut last = FxHashMap::default();
@@ -500,7 +490,7 @@ impl Lowerer<'_> {
         let choices: Vec<(String, String)> = self
             .pass_props
             .iter()
-            .filter(|(at, _)| paths.contains(at))
+            .filter(|(at, _)| paths.contains(at.as_str()))
             .cloned()
             .collect();
         for (at, name) in choices {
@@ -527,22 +517,20 @@ impl Lowerer<'_> {
     /// tick and halt conditions, transitions) as its last pass; its ticks
     /// below `root` are then those of the last pass, not every tick of the
     /// instant, so they are no longer exact.
-    fn substitute_subtree(&mut self, root: PartId, sub: &mut Substitution) {
-        let parts = self.composition.subtree(root);
-        for &p in &parts {
+    fn substitute_subtree(&mut self, t: &Subtree, sub: &mut Substitution) {
+        for &p in &t.parts {
             if let Some(v) = self.views[p] {
                 self.views[p] = Some(self.apply_behavior(sub, v));
             }
             self.tick_local[p] = sub.apply(self.store, self.tick_local[p]);
             self.kept_local[p] = sub.apply(self.store, self.kept_local[p]);
             self.tick_defs[p] = sub.apply(self.store, self.tick_defs[p]);
-            if p != root {
+            if p != t.root {
                 self.tick_exact[p] = false;
             }
         }
-        let set: std::collections::BTreeSet<PartId> = parts.into_iter().collect();
         for i in 0..self.exact.len() {
-            if !set.contains(&self.exact[i].part) {
+            if !t.parts.contains(&self.exact[i].part) {
                 continue;
             }
             let transitions: Vec<(F, F)> = self.exact[i]
@@ -553,6 +541,21 @@ impl Lowerer<'_> {
                 .collect();
             self.exact[i].constraint = state::machine(self.store, &transitions);
             self.exact[i].transitions = transitions;
+        }
+    }
+}
+
+/// A child of the RecoveryNode and every part below it.
+struct Subtree {
+    root: PartId,
+    parts: BTreeSet<PartId>,
+}
+
+impl Subtree {
+    fn of(l: &Lowerer<'_>, root: PartId) -> Self {
+        Subtree {
+            root,
+            parts: l.composition.subtree(root).into_iter().collect(),
         }
     }
 }

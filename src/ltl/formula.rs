@@ -8,7 +8,7 @@
 //! operator and its children's hashes: it does not depend on insertion order or on
 //! the process, so it can key a persistent cache.
 
-use rustc_hash::FxHashMap;
+use rustc_hash::{FxHashMap, FxHashSet};
 
 /// The id of a formula inside its [`Store`]. Ids are only meaningful for the store
 /// that made them: one serializes as its bare id, which means something only
@@ -499,11 +499,13 @@ impl Store {
 
     /// The atomic propositions occurring in `f`, by index, sorted by name.
     pub fn aps_of(&self, f: F) -> Vec<u32> {
-        let mut seen = vec![false; self.nodes.len()];
+        // (A set of the nodes met, not a flag per node of the store: callers
+        // ask about small formulas of large stores, one after another.)
+        let mut seen: FxHashSet<F> = FxHashSet::default();
         let mut stack = vec![f];
         let mut aps = Vec::new();
         while let Some(g) = stack.pop() {
-            if std::mem::replace(&mut seen[g.index()], true) {
+            if !seen.insert(g) {
                 continue;
             }
             match self.node(g) {
@@ -518,7 +520,8 @@ impl Store {
 
     /// Every distinct subformula of `f` (including `f`), children before parents.
     pub fn subformulas(&self, f: F) -> Vec<F> {
-        let mut seen = vec![false; self.nodes.len()];
+        // (A set of the nodes met, as in `aps_of`.)
+        let mut seen: FxHashSet<F> = FxHashSet::default();
         let mut order = Vec::new();
         // Iterative post-order, so deep formulas cannot overflow the stack.
         let mut stack: Vec<(F, bool)> = vec![(f, false)];
@@ -527,13 +530,12 @@ impl Store {
                 order.push(g);
                 continue;
             }
-            if seen[g.index()] {
+            if !seen.insert(g) {
                 continue;
             }
-            seen[g.index()] = true;
             stack.push((g, true));
             for c in self.children(g).into_iter().rev() {
-                if !seen[c.index()] {
+                if !seen.contains(&c) {
                     stack.push((c, false));
                 }
             }

@@ -92,7 +92,34 @@ struct Sim<'a> {
     reticks: usize,
 }
 
-impl Sim<'_> {
+impl<'a> Sim<'a> {
+    /// A tree before its first tick: every node IDLE, no state; `exact`
+    /// per node, the oracle seeded with `seed`.
+    fn new(
+        tree: &'a Tree,
+        leaves: &'a BTreeMap<String, [Vec<bool>; 3]>,
+        exact: Vec<bool>,
+        seed: u64,
+    ) -> Self {
+        let count = tree.nodes().len();
+        Sim {
+            tree,
+            leaves,
+            state: vec![State::default(); count],
+            status: vec![St::Idle; count],
+            pos: 0,
+            rng: Rng::new(seed),
+            witness: BTreeMap::new(),
+            returned: vec![None; count],
+            running_ok: true,
+            aborted: false,
+            woken: false,
+            ticked: vec![false; count],
+            exact,
+            reticks: 0,
+        }
+    }
+
     fn kids(&self, id: NodeId) -> Vec<NodeId> {
         self.tree.node(id).children.clone()
     }
@@ -1196,22 +1223,8 @@ fn run_word(
     let exact_nodes: Vec<NodeId> = (0..count)
         .filter(|&id| exact.contains(renamed(&tree.node(id).path, rename).as_str()))
         .collect();
-    let mut sim = Sim {
-        tree,
-        leaves: &leaves,
-        state: vec![State::default(); count],
-        status: vec![St::Idle; count],
-        pos: 0,
-        rng: Rng::new(rng.next_u64()),
-        witness: BTreeMap::new(),
-        returned: vec![None; count],
-        running_ok: true,
-        aborted: false,
-        woken: false,
-        ticked: vec![false; count],
-        exact: (0..count).map(|id| exact_nodes.contains(&id)).collect(),
-        reticks: 0,
-    };
+    let exact_flags = (0..count).map(|id| exact_nodes.contains(&id)).collect();
+    let mut sim = Sim::new(tree, &leaves, exact_flags, rng.next_u64());
     let (np, nc) = (word.prefix.len(), word.cycle.len());
     // Instants until the hidden state repeats at the start of a cycle of
     // the word: then the run from there on is a lasso too.
@@ -1852,24 +1865,10 @@ fn nav2_navigator_counterexample_is_a_physical_run() {
     let exact: std::collections::BTreeSet<&str> = l.exact.iter().map(|e| e.path.as_str()).collect();
     let mut physical = 0;
     for seed in 0..20 {
-        let mut sim = Sim {
-            tree,
-            leaves: &leaves,
-            state: vec![State::default(); count],
-            status: vec![St::Idle; count],
-            pos: 0,
-            rng: Rng::new(seed),
-            witness: BTreeMap::new(),
-            returned: vec![None; count],
-            running_ok: true,
-            aborted: false,
-            woken: false,
-            ticked: vec![false; count],
-            exact: (0..count)
-                .map(|n| exact.contains(tree.node(n).path.as_str()))
-                .collect(),
-            reticks: 0,
-        };
+        let exact_flags = (0..count)
+            .map(|n| exact.contains(tree.node(n).path.as_str()))
+            .collect();
+        let mut sim = Sim::new(tree, &leaves, exact_flags, seed);
         let (np, nc) = (word.prefix.len(), word.cycle.len());
         let mut seen: Vec<(Vec<State>, Vec<St>)> = Vec::new();
         let mut succeeded = false;
