@@ -6,7 +6,7 @@
 
 mod flex;
 mod memo;
-mod typos;
+pub(crate) mod typos;
 
 use crate::decide::Limits;
 use crate::lower::{Options, Origin};

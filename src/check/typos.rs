@@ -8,6 +8,7 @@
 
 use crate::ltl::Store;
 use crate::read::manifest::Project;
+use crate::source::SourcePos;
 use std::collections::BTreeSet;
 
 /// Built-in nodes whose lowering never consults a contract of their ID.
@@ -28,14 +29,18 @@ const BUILTIN: &[&str] = &[
 
 /// The warnings for `project`, in manifest order.
 pub fn warnings(store: &Store, project: &Project) -> Vec<String> {
+    // (From the outlines: a run answered from the cache parses no tree.)
     let forest = &project.forest;
     let mut ids: BTreeSet<&str> = forest.tree_ids().collect();
     let mut leaves: BTreeSet<&str> = BTreeSet::new();
-    for tree in forest.tree_ids().filter_map(|id| forest.tree(id)) {
-        for n in tree.nodes() {
-            ids.insert(n.kind.id());
-            if matches!(n.kind, crate::tree::Kind::Leaf { .. }) {
-                leaves.insert(n.kind.id());
+    let mut firsts: Vec<(&str, &SourcePos)> = Vec::new();
+    for outline in forest.outlines() {
+        for (id, used) in &outline.node_ids {
+            if ids.insert(id) {
+                firsts.push((id, &used.pos));
+            }
+            if used.leaf {
+                leaves.insert(id);
             }
         }
     }
@@ -47,19 +52,15 @@ pub fn warnings(store: &Store, project: &Project) -> Vec<String> {
         .chain(crate::lower::MODELLED)
         .copied()
         .collect();
-    for tree in forest.tree_ids().filter_map(|id| forest.tree(id)) {
-        for n in tree.nodes() {
-            let id = n.kind.id();
-            if builtins.contains(&id) {
-                continue;
-            }
-            if let Some(b) = builtins.iter().find(|b| b.eq_ignore_ascii_case(id)) {
-                out.push(format!(
-                    "{}: node \"{id}\" is not the built-in \"{b}\" (names are case-sensitive; \
-                     BehaviorTree.CPP would not load it), so it is lowered as a custom node",
-                    n.pos
-                ));
-            }
+    for (id, pos) in firsts {
+        if builtins.contains(&id) {
+            continue;
+        }
+        if let Some(b) = builtins.iter().find(|b| b.eq_ignore_ascii_case(id)) {
+            out.push(format!(
+                "{pos}: node \"{id}\" is not the built-in \"{b}\" (names are case-sensitive; \
+                 BehaviorTree.CPP would not load it), so it is lowered as a custom node"
+            ));
         }
     }
     let contracts = &project.manifest.contracts;

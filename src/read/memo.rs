@@ -118,6 +118,7 @@ fn outline_positions(o: &mut Outline, f: &mut dyn FnMut(&mut SourcePos)) {
     o.trees.iter_mut().for_each(|(_, p)| f(p));
     o.models.values_mut().for_each(|m| f(&mut m.pos));
     o.includes.iter_mut().for_each(|i| f(&mut i.pos));
+    o.node_ids.values_mut().for_each(|u| f(&mut u.pos));
 }
 
 pub fn remember_outline(outline: &Outline) -> Vec<u8> {
@@ -307,7 +308,10 @@ mod tests {
                 second.recalled,
                 p2.manifest.contract_files.len() + p2.forest.outlines().count()
             );
-            // Nothing parsed until a tree is asked for...
+            // Nothing parsed until a tree is asked for (the typo warnings
+            // read the outlines, and agree with a plain parse's)...
+            let warned = crate::check::typos::warnings(&s2, &p2);
+            assert_eq!(warned, crate::check::typos::warnings(&fresh_store, &fresh));
             assert_eq!(p2.forest.parsed_count(), 0, "{}", manifest.display());
             let one = p2.forest.tree_ids().next().unwrap().to_string();
             assert!(p2.forest.tree(&one).is_some());

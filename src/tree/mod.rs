@@ -385,8 +385,29 @@ impl Document {
             models: self.models.clone(),
             includes: self.includes.clone(),
             content: self.content,
+            node_ids: {
+                let mut ids: BTreeMap<String, NodeUse> = BTreeMap::new();
+                for n in self.trees.iter().flat_map(|t| t.nodes()) {
+                    let leaf = matches!(n.kind, Kind::Leaf { .. });
+                    ids.entry(n.kind.id().to_string())
+                        .and_modify(|u| u.leaf |= leaf)
+                        .or_insert_with(|| NodeUse {
+                            pos: n.pos.clone(),
+                            leaf,
+                        });
+                }
+                ids
+            },
         }
     }
+}
+
+/// How a document uses a node ID: where first, and whether as a leaf
+/// anywhere.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct NodeUse {
+    pub pos: SourcePos,
+    pub leaf: bool,
 }
 
 /// A [`Document`] without its trees' nodes: everything a project needs of a
@@ -402,6 +423,9 @@ pub struct Outline {
     pub models: BTreeMap<String, NodeModel>,
     pub includes: Vec<Include>,
     pub content: [u8; 32],
+    /// Every node ID of its trees (for warnings about contracts that no node
+    /// uses, without parsing the file again).
+    pub node_ids: BTreeMap<String, NodeUse>,
 }
 
 /// How a forest parses a document it holds as outline and text.
