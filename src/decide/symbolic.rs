@@ -237,6 +237,10 @@ pub struct Config {
     pub cluster_nodes: usize,
     /// A top-level disjunction is decided one disjunct at a time.
     pub split_disjunctions: bool,
+    /// The conjuncts of the invariants are merged into one conjunct of the
+    /// relation while it stays under this many nodes; the others stay
+    /// conjuncts of their own.
+    pub invariant_nodes: usize,
 }
 
 impl Default for Config {
@@ -247,6 +251,7 @@ impl Default for Config {
             invariants: true,
             cluster_nodes: 5000,
             split_disjunctions: true,
+            invariant_nodes: 100_000,
         }
     }
 }
@@ -336,8 +341,9 @@ struct Model<'a> {
     xvar: FxHashMap<F, usize>,
     /// `sat(g)` over letter and next-copy variables.
     sat_memo: FxHashMap<F, Bdd>,
-    /// Initial states with their first letter, over letter and current copy.
-    init: Bdd,
+    /// `sat` of the top-level conjuncts other than invariants, over letter
+    /// and next copy (with the invariants: the first letter and state).
+    top: Bdd,
     /// Initial states (letters quantified), current copy.
     init_x: Bdd,
     clusters: Vec<Cluster>,
@@ -363,7 +369,19 @@ impl<'a> Model<'a> {
         while let Some(g) = conjuncts.pop() {
             match store.node(g) {
                 Node::And(xs) => conjuncts.extend_from_slice(xs),
-                Node::Globally(a) if config.invariants => invariants.push(*a),
+                Node::Globally(a) if config.invariants => {
+                    // Each conjunct of an invariant on its own (merged below
+                    // while small): the conjunction of every state machine
+                    // of a tree, its behavior and the environment can be
+                    // far larger than its pieces.
+                    let mut inner = vec![*a];
+                    while let Some(h) = inner.pop() {
+                        match store.node(h) {
+                            Node::And(ys) => inner.extend_from_slice(ys),
+                            _ => invariants.push(h),
+                        }
+                    }
+                }
                 _ => tops.push(g),
             }
         }
@@ -483,7 +501,7 @@ impl<'a> Model<'a> {
             cur: Vec::new(),
             xvar: FxHashMap::default(),
             sat_memo: FxHashMap::default(),
-            init: Bdd::TRUE,
+            top: Bdd::TRUE,
             init_x: Bdd::TRUE,
             clusters: Vec::new(),
             fair: Vec::new(),
@@ -524,23 +542,29 @@ impl<'a> Model<'a> {
             };
             parts.push(t);
         }
+        // The invariants' conjunction prunes every image early, so it is
+        // kept whole while it stays small; beyond that, in pieces.
         let mut inv = Bdd::TRUE;
         for &a in &invariants {
             let s = model.sat(a)?;
-            inv = model.mgr.and(inv, s)?;
+            let merged = model.mgr.and(inv, s)?;
+            if model.mgr.size(merged) <= config.invariant_nodes {
+                inv = merged;
+            } else {
+                parts.push(s);
+            }
         }
         if !inv.is_true() {
             parts.push(inv);
         }
-        // Initial states: the top-level conjuncts and invariants at position 0.
-        let mut init = inv;
+        // Initial states: the top-level conjuncts and invariants at position
+        // 0 (computed once the relation is clustered, below).
+        let mut top = Bdd::TRUE;
         for &g in &tops {
             let s = model.sat(g)?;
-            init = model.mgr.and(init, s)?;
+            top = model.mgr.and(top, s)?;
         }
-        model.init = model.cur_copy(init)?;
-        let letters = model.letter_cube()?;
-        model.init_x = model.mgr.exists(model.init, letters)?;
+        model.top = top;
 
         // Fairness: each eventuality is infinitely often fulfilled or not
         // pending.
@@ -563,6 +587,11 @@ impl<'a> Model<'a> {
         }
 
         model.cluster(parts, config.cluster_nodes)?;
+        // The states entered at position 0: where the top-level conjuncts
+        // and the invariants hold, reached from no state (every current
+        // variable is free, and each occurs in its own conjunct only).
+        let first = model.image(Bdd::TRUE, model.top)?;
+        model.init_x = model.cur_copy(first)?;
         Ok(model)
     }
 
@@ -655,11 +684,6 @@ impl<'a> Model<'a> {
             .get(&g)
             .ok_or_else(|| DecideError::Internal("subformula without a state variable".into()))?;
         Ok(self.mgr.var(self.cur[k] + 1)?)
-    }
-
-    fn letter_cube(&mut self) -> Result<Bdd, DecideError> {
-        let vars: Vec<Var> = self.aps.iter().map(|&(_, v)| v).collect();
-        Ok(self.mgr.cube(&vars)?)
     }
 
     /// Rename next copies to current copies (an order-preserving renaming:
@@ -773,6 +797,23 @@ impl<'a> Model<'a> {
             acc = self.mgr.and_exists(acc, bdd, cube)?;
         }
         Ok(acc)
+    }
+
+    /// The letters on which a run starts in state `s0`: the top-level
+    /// conjuncts and the invariants hold on them and `s0` (no current
+    /// state: its variables are quantified as soon as their cluster is in).
+    fn first_letters(&mut self, s0: &[bool]) -> Result<Bdd, DecideError> {
+        let entered = self.state_cube(s0, true)?;
+        let mut acc = self.mgr.and(self.top, entered)?;
+        let cur = self.cur.clone();
+        let cube = self.mgr.cube(&cur)?;
+        for i in 0..self.clusters.len() {
+            let bdd = self.clusters[i].bdd;
+            acc = self.mgr.and_exists(acc, bdd, cube)?;
+        }
+        let next: Vec<Var> = self.cur.iter().map(|&v| v + 1).collect();
+        let next = self.mgr.cube(&next)?;
+        Ok(self.mgr.exists(acc, next)?)
     }
 
     /// Successors of `from`, current copy.
@@ -1029,8 +1070,7 @@ impl<'a> Model<'a> {
     fn witness(&mut self, fair: Bdd) -> Result<Lasso, DecideError> {
         let starts = self.mgr.and(fair, self.init_x)?;
         let s0 = self.pick_state(starts)?;
-        let s0c = self.state_cube(&s0, false)?;
-        let first = self.mgr.restrict(self.init, s0c)?;
+        let first = self.first_letters(&s0)?;
         let l0 = self.pick_letter(first)?;
         let mut states = vec![s0];
         let mut letters = vec![l0];
@@ -1160,6 +1200,8 @@ mod tests {
                             invariants,
                             cluster_nodes,
                             split_disjunctions: cluster_nodes == 1,
+                            // Every invariant conjunct apart, or merged.
+                            invariant_nodes: if cluster_nodes == 1 { 0 } else { 100_000 },
                         });
                         for &(src, sat) in CASES {
                             assert_eq!(decide(&engine, src).is_sat(), sat, "{src}");
