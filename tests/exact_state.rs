@@ -147,3 +147,37 @@ fn check_finds_the_manifest_from_a_subfolder() {
         "{json}"
     );
 }
+
+/// Nav2's RoundRobin as state (`fixtures/round_robin`): the next tick starts
+/// after the child that succeeded and resumes a running one, which the
+/// per-instant abstraction (any child may be skipped at any instant) refutes.
+#[test]
+fn round_robin_specs_hold_and_fail_as_stated() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/round_robin");
+    let (code, json) = common::check_json(&dir);
+    assert_eq!(code, 1, "{json}");
+    let st = common::statuses(&json);
+    for id in [
+        "spec:wait-follows-spin",
+        "spec:resumes-the-running-behavior",
+        "spec:never-fails-without-errors",
+    ] {
+        assert_eq!(st[id], "holds", "{id}: {json}");
+    }
+    assert_eq!(st["spec:spin-runs-again"], "fails", "{json}");
+    let fails = json["obligations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["id"] == "spec:spin-runs-again")
+        .unwrap();
+    let message = fails["message"].as_str().unwrap();
+    assert!(
+        message.contains("no node is over-approximated"),
+        "{message}"
+    );
+    assert!(
+        !fails["notes"].to_string().contains("abstraction"),
+        "{fails}"
+    );
+}

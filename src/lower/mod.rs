@@ -17,8 +17,9 @@
 //! - nodes that keep state between ticks (`Sequence`, `Fallback`,
 //!   `Parallel`, `Retry...`, `Repeat`, Nav2's `PipelineSequence` and
 //!   `RecoveryNode`, ...) are never treated as reactive: where their ticks
-//!   are exact, `Sequence`, `Fallback`, `PipelineSequence` (`state`) and
-//!   `RecoveryNode` (`recovery`) get state propositions with transitions
+//!   are exact, `Sequence`, `Fallback`, `PipelineSequence` (`state`),
+//!   `RecoveryNode` (`recovery`) and `RoundRobin` (`round_robin`) get state
+//!   propositions with transitions
 //!   (listed in [`Lowered::exact`]); elsewhere, and for the others, their
 //!   hidden state becomes fresh propositions (a sound over-approximation,
 //!   listed in [`Lowered::abstractions`]); unknown controls and decorators take the
@@ -204,6 +205,15 @@ pub struct Lowered {
     /// Per part: whether its tick proposition, given its parent's, is its
     /// physical tick (false under the nodes of [`LOOSE_TICKS`]).
     pub tick_exact: Vec<bool>,
+    /// Per part: the part whose tick its tick definition reads (`None` for
+    /// the root). Its parent in the composition, except below an exact
+    /// `RoundRobin` or `RecoveryNode`, whose children are ticked from more
+    /// than one place of the node's composition.
+    pub tick_parent: Vec<Option<PartId>>,
+    /// Per part: the tree node's part that it is a copy of (a leaf with that
+    /// part's behavior, where a node's composition needs a child in two
+    /// places), for reports.
+    pub copy_of: Vec<Option<PartId>>,
     /// The nodes lowered exactly with state propositions, in lowering order.
     pub exact: Vec<ExactNode>,
     /// Per part: what its last tick in an instant answers. Its behavior,
@@ -341,6 +351,8 @@ fn lower_with(
         tick_local: Vec::new(),
         kept_local: Vec::new(),
         tick_exact: Vec::new(),
+        tick_parent: Vec::new(),
+        copy_of: Vec::new(),
         multi_pass: !exact_allowed,
         loose_node: false,
         exact: Vec::new(),
@@ -387,6 +399,8 @@ fn lower_with(
             tick_local: l.tick_local,
             kept_local: l.kept_local,
             tick_exact: l.tick_exact,
+            tick_parent: l.tick_parent,
+            copy_of: l.copy_of,
             exact: l.exact,
             views: l.views,
             retick_child: l.retick_child,
@@ -423,6 +437,8 @@ struct Lowerer<'a> {
     tick_local: Vec<F>,
     kept_local: Vec<F>,
     tick_exact: Vec<bool>,
+    tick_parent: Vec<Option<PartId>>,
+    copy_of: Vec<Option<PartId>>,
     /// Whether the root may be ticked more than once per instant
     /// (`tickOnce()` with a wake-up emitter): no tick proposition is then
     /// exact below the root.
@@ -461,7 +477,7 @@ impl Lowerer<'_> {
         for c in self.composition.part(part).children.clone() {
             let local = crate::behavior::pre::pre(self.store, &self.composition, c);
             let kept_local = self.custom_kept.remove(&c).unwrap_or(crate::ltl::TRUE);
-            let [tick, kept] = self.define_child(&path, c, local, kept_local);
+            let [tick, kept] = self.define_child(&path, part, c, local, kept_local);
             self.tick_exact[c] = !self.loose_node && !self.multi_pass;
             if self.composition.part(c).behavior.is_stateful() {
                 self.composition.constrain(self.store, part, tick);
@@ -472,6 +488,8 @@ impl Lowerer<'_> {
         self.tick_local.push(crate::ltl::TRUE);
         self.kept_local.push(crate::ltl::TRUE);
         self.tick_exact.push(true);
+        self.tick_parent.push(None);
+        self.copy_of.push(None);
         self.views.push(Some(self.composition.part(part).behavior));
         self.retick_child.push(None);
         let n = tree.node(node);
@@ -487,12 +505,20 @@ impl Lowerer<'_> {
         });
     }
 
-    /// Child `c` of the part at `path` is ticked when the part is and
-    /// `local` holds, and kept (not halted later in the instant) when the
-    /// part is and `kept_local` holds: recorded, and returned as
+    /// Child `c` of the part `owner` at `path` is ticked when the part is
+    /// and `local` holds, and kept (not halted later in the instant) when
+    /// the part is and `kept_local` holds: recorded, and returned as
     /// `[G(c@tick <-> P@tick & local), G(c@kept <-> P@kept & kept_local)]`.
-    fn define_child(&mut self, path: &str, c: PartId, local: F, kept_local: F) -> [F; 2] {
+    fn define_child(
+        &mut self,
+        path: &str,
+        owner: PartId,
+        c: PartId,
+        local: F,
+        kept_local: F,
+    ) -> [F; 2] {
         self.tick_local[c] = local;
+        self.tick_parent[c] = Some(owner);
         self.kept_local[c] = kept_local;
         let child = self.nodes[c].path.clone();
         let defs = [
@@ -856,10 +882,14 @@ impl Lowerer<'_> {
         } else {
             None
         };
-        let reticks = LOOSE_TICKS.contains(&id.as_str()) && exact_recovery.is_none();
+        let exact_round_robin = id == "RoundRobin" && self.round_robin_exact(tree, node);
+        let reticks =
+            LOOSE_TICKS.contains(&id.as_str()) && exact_recovery.is_none() && !exact_round_robin;
         self.loose_ticks += usize::from(reticks);
         for (j, &c) in n.children.iter().enumerate() {
             let child_path = format!("{path}{}", &tree.node(c).path[n.path.len()..]);
+            // A recovery child that an exact RecoveryNode cannot describe on
+            // its second tick keeps the per-instant abstractions.
             // A recovery child that an exact RecoveryNode cannot describe on
             // its second tick keeps the per-instant abstractions.
             let loose_child = exact_recovery.is_some_and(|plan| j == 1 && !plan.recovery_exact);
@@ -1025,6 +1055,11 @@ impl Lowerer<'_> {
             "RoundRobin" => {
                 if count == 0 {
                     return Err(arity("at least one child"));
+                }
+                if exact_round_robin {
+                    debug_assert!(!any_skip, "may_skip covers the children's SKIPPED");
+                    let p = self.exact_round_robin(tree, node, path, kids);
+                    return Ok((p, false));
                 }
                 remember(self, &mut kids, 0..count, "done", false, Recall::Failure);
                 let p = self
@@ -1569,9 +1604,9 @@ const WAKES: &[&str] = &[
 /// where it is not lowered exactly (`recovery::RecoveryPlan`), ticks its
 /// first child again after the recovery succeeded (`recovery_node.cpp`);
 /// the wake-up RUNNING of `SequenceWithMemory` and the
-/// `Async*` nodes comes after a child was ticked; `RoundRobin`'s `@done`
-/// stands for children that were ticked and failed as well as for skipped
-/// ones; a `Parallel`'s early `@fail`, a `WhileDoElse` without an else
+/// `Async*` nodes comes after a child was ticked; the `@done` of a
+/// `RoundRobin` not lowered exactly (`round_robin`) stands for children
+/// that were ticked and failed as well as for skipped ones; a `Parallel`'s early `@fail`, a `WhileDoElse` without an else
 /// branch and an `IfThenElse` answer without the composition ticking the
 /// children they did tick. Their subtrees keep the per-instant
 /// abstractions.
@@ -1640,6 +1675,7 @@ fn binomial(n: u64, k: u64) -> u64 {
 }
 
 mod recovery;
+mod round_robin;
 pub(crate) mod state;
 pub mod status;
 

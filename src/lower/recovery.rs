@@ -132,7 +132,7 @@ impl Lowerer<'_> {
     /// Whether some node of the subtree at `node` might answer SKIPPED (by
     /// its pre-conditions, or as a node whose lowering may skip: `RunOnce`,
     /// `Precondition`, SubTrees and nodes of unknown semantics).
-    fn may_skip(&mut self, tree: &Tree, node: NodeId) -> bool {
+    pub(super) fn may_skip(&mut self, tree: &Tree, node: NodeId) -> bool {
         let n = tree.node(node);
         if ["_skipIf", "_while"]
             .iter()
@@ -304,6 +304,7 @@ impl Lowerer<'_> {
             Origin::Synthetic,
             main2,
         );
+        self.copy_of[main2] = Some(main);
         let rec2 = self.composition.leaf(b2);
         self.record(
             tree,
@@ -312,6 +313,7 @@ impl Lowerer<'_> {
             Origin::Synthetic,
             rec2,
         );
+        self.copy_of[rec2] = Some(rec);
         let rec2_fails = self.apply(Operator::ForceFailure, vec![rec2]);
         self.record(
             tree,
@@ -376,7 +378,7 @@ impl Lowerer<'_> {
             self.pass_props.push((path.clone(), name));
         }
         for (child, local) in [(main, main_local), (rec, to_rec)] {
-            defs.extend(self.define_child(&path, child, local, TRUE));
+            defs.extend(self.define_child(&path, r, child, local, TRUE));
         }
 
         // The node's own state: after a tick that returned RUNNING and was

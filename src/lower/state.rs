@@ -88,6 +88,10 @@ pub enum Mutant {
     /// `RecoveryNode`'s second tick of its first child reads the state at the
     /// start of the instant, not the one its first tick left.
     RecoveryRetickFromStart,
+    /// `RoundRobin` stays on the child that succeeded (older Nav2).
+    RoundRobinStaysOnSuccess,
+    /// `RoundRobin` keeps its index and count when halted.
+    RoundRobinKeepsStateOnHalt,
 }
 
 #[cfg(test)]

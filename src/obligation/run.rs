@@ -178,7 +178,11 @@ fn counterexample(store: &Store, ob: &Obligation, lasso: Lasso) -> Counterexampl
                 .map(|step| {
                     t.nodes
                         .iter()
-                        .filter_map(|n| step.status[n.part].map(|st| (n.path.clone(), st)))
+                        .filter_map(|n| {
+                            // A copy of a node's behavior reports for the node.
+                            let named = t.copy_of[n.part].map_or(n, |c| &t.nodes[c]);
+                            step.status[n.part].map(|st| (named.path.clone(), st))
+                        })
                         .collect()
                 })
                 .collect();
@@ -195,7 +199,12 @@ fn counterexample(store: &Store, ob: &Obligation, lasso: Lasso) -> Counterexampl
         leaf_paths: ob
             .tree
             .as_ref()
-            .map(|t| t.leaves().map(|n| n.path.clone()).collect())
+            .map(|t| {
+                t.leaves()
+                    .filter(|n| t.copy_of[n.part].is_none())
+                    .map(|n| n.path.clone())
+                    .collect()
+            })
             .unwrap_or_default(),
         trace,
     }

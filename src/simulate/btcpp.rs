@@ -177,6 +177,16 @@ impl<'a> Sim<'a> {
                     self.mark(format!("{p}@retries>={k}"), count >= k);
                 }
             }
+            "RoundRobin" => {
+                let p = self.path(id);
+                let (idx, count) = (self.state[id].idx, self.state[id].count);
+                let active = self.status[id] == St::Running;
+                for k in 1..kids.len() {
+                    self.mark(format!("{p}@at{k}"), idx == k);
+                    self.mark(format!("{p}@failed>={k}"), count >= k);
+                }
+                self.mark(format!("{p}@active"), active);
+            }
             other => panic!("no state propositions known for {other}"),
         }
     }
@@ -416,9 +426,11 @@ impl<'a> Sim<'a> {
                 if result == St::Failure {
                     self.halt_node(id);
                 }
-                for (j, &c) in kids.iter().enumerate() {
-                    let p = self.path(c);
-                    self.mark(format!("{p}@done"), last != Some(j));
+                if !self.exact[id] {
+                    for (j, &c) in kids.iter().enumerate() {
+                        let p = self.path(c);
+                        self.mark(format!("{p}@done"), last != Some(j));
+                    }
                 }
                 result
             }
@@ -773,17 +785,25 @@ impl<'a> Sim<'a> {
             let rec_again = recovery_ticks > 1;
             self.mark(format!("{path}@main-again"), main_again);
             self.mark(format!("{path}@recovery-again"), rec_again);
-            for (j, again) in [(0, main_again), (1, rec_again)] {
-                if again {
-                    let last = self.marks_under(kids[j]);
-                    self.witness.extend(
-                        last.into_iter()
-                            .map(|(k, v)| (format!("{k}@pass2:{path}"), v)),
-                    );
+            let lasts: Vec<BTreeMap<String, bool>> = [(0, main_again), (1, rec_again)]
+                .into_iter()
+                .filter(|&(_, again)| again)
+                .map(|(j, _)| self.marks_under(kids[j]))
+                .collect();
+            // The first tick's marks, exactly: what only a later tick marked
+            // goes too (the first view reads the first tick).
+            for (j, marks) in first_marks.into_iter().enumerate() {
+                let Some(marks) = marks else { continue };
+                for k in self.marks_under(kids[j]).into_keys() {
+                    self.witness.remove(&k);
                 }
-            }
-            for marks in first_marks.into_iter().flatten() {
                 self.witness.extend(marks);
+            }
+            for last in lasts {
+                self.witness.extend(
+                    last.into_iter()
+                        .map(|(k, v)| (format!("{k}@pass2:{path}"), v)),
+                );
             }
         }
         // An exact lowering whose recovery child's second tick is free:
@@ -984,6 +1004,8 @@ fn random_exact_xml(rng: &mut Rng, depth: usize, out: &mut String) {
         ("ReactiveSequence", 2),
         ("ReactiveFallback", 2),
         ("PipelineSequence", 2),
+        ("RoundRobin", 2),
+        ("RoundRobin", 3),
         ("Inverter", 1),
         ("KeepRunningUntilFailure", 1),
         ("RateController", 1),
@@ -1429,7 +1451,7 @@ fn with_ticks(store: &mut Store, l: &Lowered, letter: &[u32]) -> (Vec<u32>, Vec<
     let mut kept = vec![false; parts.len()];
     // Parents come after their children.
     for i in (0..parts.len()).rev() {
-        let parent = parts[i].parent.is_none_or(|p| ticks[p]);
+        let parent = l.tick_parent[i].is_none_or(|p| ticks[p]);
         ticks[i] = parent && evaluate(store, l.tick_local[i], &at);
         if ticks[i] {
             out.push(testing::ap_index(
@@ -1738,15 +1760,58 @@ fn exact_state_holds_on_whole_runs() {
         fig.hidden
     );
     assert!(fig.lassos > 2000, "only {} lassos", fig.lassos);
-    assert!(
-        fig.hidden.get("done").copied().unwrap_or(0) > 1000,
-        "{:?}",
-        fig.hidden
-    );
+    for (kind, floor) in [
+        ("done", 1000),
+        ("at1", 200),
+        ("at2", 50),
+        ("failed>=1", 100),
+        ("failed>=2", 20),
+        ("active", 200),
+    ] {
+        assert!(
+            fig.hidden.get(kind).copied().unwrap_or(0) > floor,
+            "{kind}: {:?}",
+            fig.hidden
+        );
+    }
     assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
     assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
     assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
     assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
+}
+
+/// The `RoundRobin` mutants are caught on whole runs: one that stays on
+/// the child that succeeded (older Nav2's rule), and one that keeps its
+/// index and count when halted.
+#[test]
+fn round_robin_mutants_are_caught() {
+    use crate::lower::state::{Mutant, set_mutant};
+    for m in [
+        None,
+        Some(Mutant::RoundRobinStaysOnSuccess),
+        Some(Mutant::RoundRobinKeepsStateOnHalt),
+    ] {
+        set_mutant(m);
+        // Under a ReactiveSequence whose first child may fail, so that a
+        // running RoundRobin is halted now and then.
+        let fig = check_trees(300, 31, &[], |rng, out| {
+            let n = 2 + rng.below(3);
+            out.push_str("<ReactiveSequence><C/><RoundRobin>");
+            for _ in 0..n {
+                random_exact_xml(rng, 1, out);
+            }
+            out.push_str("</RoundRobin></ReactiveSequence>");
+        });
+        set_mutant(None);
+        let caught = fig.state_broken + fig.mismatched + fig.not_logical + fig.ticks_wrong;
+        eprintln!("{m:?}: caught in {caught} of {} runs", fig.checked);
+        if m.is_none() {
+            assert_eq!(caught, 0, "{:?}", fig.example);
+            assert!(fig.lassos > 500, "only {} lassos", fig.lassos);
+        } else {
+            assert!(caught > 0, "{m:?} unnoticed over {} runs", fig.checked);
+        }
+    }
 }
 
 /// Nav2's shape, `PipelineSequence(.., RateController(..), ..)`, so that the

@@ -275,7 +275,11 @@ pub fn running_paths(lowered: &Lowered, trace: &Trace) -> Vec<Vec<String>> {
         .map(|s| {
             s.running
                 .iter()
-                .map(|&p| lowered.nodes[p].path.clone())
+                .map(|&p| {
+                    // A copy of a node's behavior runs for the node.
+                    let p = lowered.copy_of[p].unwrap_or(p);
+                    lowered.nodes[p].path.clone()
+                })
                 .collect()
         })
         .collect()
