@@ -108,7 +108,7 @@ pub fn manifest_read(data: &[u8]) {
     if let Err(e) = ContractSet::parse(&text, &file, &mut store) {
         assert_errors_inside(&text, &e);
     }
-    let manifest = match Manifest::parse_text(&text, &file, &mut store) {
+    let mut manifest = match Manifest::parse_text(&text, &file, &mut store) {
         Ok(m) => m,
         Err(e) => return assert_errors_inside(&text, &e),
     };

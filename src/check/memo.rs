@@ -115,18 +115,33 @@ pub fn fingerprint(store: &Store, project: &Project, reads: &Reads) -> [u8; 32] 
     let forest = &project.forest;
     let mut h = blake3::Hasher::new();
     h.update(b"btltl plan reads\0");
-    let tree_doc = |h: &mut blake3::Hasher, id: &str| match forest.outline_of(id) {
-        Some(d) => {
-            h.update(b"T");
-            h.update(&d.content);
-        }
-        None => {
+    // Every file defining the ID: which of them a name resolves to depends
+    // on all of them.
+    let tree_doc = |h: &mut blake3::Hasher, id: &str| {
+        let defining = forest.defining(id);
+        if defining.is_empty() {
             h.update(b"-");
+        }
+        for (name, d) in defining {
+            h.update(b"T");
+            text(h, name);
+            h.update(&d.content);
         }
     };
     h.update(&(reads.contracts.len() as u64).to_le_bytes());
     for key in &reads.contracts {
         text(&mut h, key);
+        // `ID[`: the instance contracts of the ID, whichever there are.
+        if key.ends_with('[') {
+            for (k, c) in m.contracts.contracts.range(key.clone()..) {
+                if !k.starts_with(key.as_str()) {
+                    break;
+                }
+                text(&mut h, k);
+                behavior_bytes(&mut h, store, &c.behavior);
+            }
+            continue;
+        }
         match m.contracts.contracts.get(key) {
             Some(c) => {
                 h.update(b"C");

@@ -250,7 +250,7 @@ fn units(project: &Project) -> Vec<Unit> {
     m.contracts
         .contracts
         .keys()
-        .filter(|k| project.forest.has_tree(k))
+        .filter(|k| project.forest.defines(k))
         .map(|k| Unit::Interface(k.clone()))
         .chain((0..m.specs.len()).map(Unit::Spec))
         .collect()

@@ -31,7 +31,7 @@ const BUILTIN: &[&str] = &[
 pub fn warnings(store: &Store, project: &Project) -> Vec<String> {
     // (From the outlines: a run answered from the cache parses no tree.)
     let forest = &project.forest;
-    let mut ids: BTreeSet<&str> = forest.tree_ids().collect();
+    let mut ids: BTreeSet<&str> = forest.ids().collect();
     let mut leaves: BTreeSet<&str> = BTreeSet::new();
     let mut firsts: Vec<(&str, &SourcePos)> = Vec::new();
     for outline in forest.outlines() {
@@ -64,7 +64,9 @@ pub fn warnings(store: &Store, project: &Project) -> Vec<String> {
         }
     }
     let contracts = &project.manifest.contracts;
-    for (key, c) in &contracts.contracts {
+    for (full, c) in &contracts.contracts {
+        // An instance contract is about its node ID.
+        let key = &crate::tree::selector::base(full).to_string();
         // (A leaf of that name, a custom action, does take the contract;
         // the two built-in leaves never do.)
         let builtin_leaf = matches!(key.as_str(), "AlwaysSuccess" | "AlwaysFailure");

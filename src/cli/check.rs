@@ -150,17 +150,17 @@ fn load_trees(
 /// only tree.
 fn pick_tree(forest: &Forest, tree: Option<&str>) -> Result<String, String> {
     if let Some(t) = tree {
-        return Ok(t.to_string());
+        return forest.resolve(t);
     }
-    if let [main] = forest.main_trees()[..] {
-        return Ok(main.to_string());
+    if let [main] = &forest.main_trees()[..] {
+        return Ok(main.clone());
     }
     let ids: Vec<&str> = forest.tree_ids().collect();
     match ids[..] {
         [only] => Ok(only.to_string()),
         _ => Err(format!(
             "several trees and no main_tree_to_execute: pick one with --tree ({})",
-            ids.join(", ")
+            forest.some_names(8)
         )),
     }
 }

@@ -301,12 +301,11 @@ pub fn lower(
     options: &Options,
 ) -> Result<Lowered, InputErrors> {
     let Some(tree) = forest.tree(tree_id) else {
-        let known: Vec<&str> = forest.tree_ids().collect();
-        return Err(InputError::general(format!(
-            "no BehaviorTree with ID \"{tree_id}\" (known trees: {})",
-            known.join(", ")
-        ))
-        .into());
+        let why = match forest.resolve(tree_id) {
+            Err(e) => e,
+            Ok(name) => format!("\"{tree_id}\" is the tree \"{name}\": lower it by that name"),
+        };
+        return Err(InputError::general(why).into());
     };
     // Under `tickOnce()`, a node that emits the wake-up signal makes the
     // root be ticked again within the instant, re-ticking nodes that already
@@ -340,7 +339,7 @@ fn lower_with(
         nodes: Vec::new(),
         defaulted: Vec::new(),
         abstractions: Vec::new(),
-        strict_errors: InputErrors::default(),
+        deferred_errors: InputErrors::default(),
         stack: vec![tree_id.to_string()],
         reads: Reads::default(),
         exact_allowed,
@@ -364,8 +363,8 @@ fn lower_with(
     let root = tree.root();
     let path = tree.node(root).path.clone();
     let (top, _) = l.node(tree, root, path, 1)?;
-    if !l.strict_errors.is_empty() {
-        return Err(l.strict_errors);
+    if !l.deferred_errors.is_empty() {
+        return Err(l.deferred_errors);
     }
     // The root is ticked at every instant.
     let root_tick = l.store.ap(&tick_name(&l.nodes[top].path));
@@ -418,7 +417,7 @@ struct Lowerer<'a> {
     nodes: Vec<LoweredNode>,
     defaulted: Vec<DefaultedLeaf>,
     abstractions: Vec<Abstraction>,
-    strict_errors: InputErrors,
+    deferred_errors: InputErrors,
     /// The trees being inlined, outermost first.
     stack: Vec<String>,
     reads: Reads,
@@ -462,10 +461,60 @@ impl Lowerer<'_> {
         self.contracts.get(key).copied()
     }
 
-    /// Whether a tree with this ID exists, recorded.
+    /// The contract of leaf `n` with ID `id`, and its key: the instance
+    /// contract (`ID[attribute=value, ...]`) whose attributes all match
+    /// and that names the most of them, else the contract keyed `ID`; an
+    /// error when two instance contracts match with as many attributes.
+    fn leaf_contract(
+        &mut self,
+        n: &crate::tree::Node,
+        id: &str,
+    ) -> Result<Option<(String, Behavior)>, String> {
+        use crate::tree::selector::{Selector, instance_prefix};
+        let prefix = instance_prefix(id);
+        // (Recorded as looked up: a cached lowering depends on every
+        // instance contract of the ID, present or not.)
+        self.reads.contracts.insert(prefix.clone());
+        let mut best: Vec<(usize, &String, Behavior)> = Vec::new();
+        for (key, b) in self
+            .contracts
+            .range(prefix.clone()..)
+            .take_while(|(k, _)| k.starts_with(&prefix))
+        {
+            let Ok(s) = Selector::parse(key) else {
+                continue;
+            };
+            if s.id != id || !s.matches(n) {
+                continue;
+            }
+            let count = s.attributes.len();
+            match best.first().map(|&(c, _, _)| c) {
+                Some(c) if c > count => {}
+                Some(c) if c == count => best.push((count, key, *b)),
+                _ => best = vec![(count, key, *b)],
+            }
+        }
+        match &best[..] {
+            [] => Ok(self.contract(id).map(|b| (id.to_string(), b))),
+            [(_, key, b)] => {
+                let key = (*key).clone();
+                self.reads.contracts.insert(key.clone());
+                Ok(Some((key, *b)))
+            }
+            _ => {
+                let keys: Vec<&str> = best.iter().map(|(_, k, _)| k.as_str()).collect();
+                Err(format!(
+                    "leaf \"{id}\" matches the contracts {} equally: make one more specific",
+                    keys.join(", ")
+                ))
+            }
+        }
+    }
+
+    /// Whether some file defines a tree with this ID, recorded.
     fn has_tree(&mut self, id: &str) -> bool {
         self.reads.trees.insert(id.to_string());
-        self.forest.has_tree(id)
+        self.forest.defines(id)
     }
 
     fn record(&mut self, tree: &Tree, node: NodeId, path: String, origin: Origin, part: PartId) {
@@ -808,7 +857,7 @@ impl Lowerer<'_> {
         }
         let pos = tree.node(node).pos.clone();
         if self.options.strict {
-            self.strict_errors.push(InputError::at(
+            self.deferred_errors.push(InputError::at(
                 pos,
                 format!(
                     "node \"{id}\" at {path} has children, unknown semantics and no contract \
@@ -1445,15 +1494,19 @@ impl Lowerer<'_> {
             }
             _ => {}
         }
-        if let Some(b) = self.contract(id) {
-            let origin = Origin::Contract {
-                key: id.to_string(),
-            };
-            return self.leaf(tree, node, path, b, origin);
+        match self.leaf_contract(tree.node(node), id) {
+            Ok(Some((key, b))) => {
+                let origin = Origin::Contract { key };
+                return self.leaf(tree, node, path, b, origin);
+            }
+            Ok(None) => {}
+            Err(e) => self
+                .deferred_errors
+                .push(InputError::at(tree.node(node).pos.clone(), e)),
         }
         let pos = tree.node(node).pos.clone();
         if self.options.strict {
-            self.strict_errors.push(InputError::at(
+            self.deferred_errors.push(InputError::at(
                 pos.clone(),
                 format!("leaf \"{id}\" at {path} has no contract (strict mode)"),
             ));
@@ -1506,18 +1559,31 @@ impl Lowerer<'_> {
         }
         let pos = tree.node(node).pos.clone();
         self.reads.trees.insert(target.to_string());
-        let Some(inner) = self.forest.tree(target) else {
-            let known: Vec<&str> = self.forest.tree_ids().collect();
-            return Err(InputError::at(
-                pos,
+        let from = self.stack.last().cloned().unwrap_or_default();
+        let resolved = self.forest.subtree_target(&from, target);
+        let Some(inner) = resolved.as_deref().and_then(|t| self.forest.tree(t)) else {
+            let message = if self.forest.defines(target) {
+                let files: Vec<&str> = self
+                    .forest
+                    .defining(target)
+                    .into_iter()
+                    .map(|(name, _)| name)
+                    .collect();
+                format!(
+                    "SubTree \"{target}\" at {path}: several files define that ID ({}) and \
+                     neither this file nor one it includes does",
+                    files.join(", ")
+                )
+            } else {
                 format!(
                     "SubTree \"{target}\" at {path}: no BehaviorTree with that ID and no \
                      contract for it (known trees: {})",
-                    known.join(", ")
-                ),
-            )
-            .into());
+                    self.forest.some_names(8)
+                )
+            };
+            return Err(InputError::at(pos, message).into());
         };
+        let target = resolved.as_deref().expect("resolved above");
         if let Some(start) = self.stack.iter().position(|t| t == target) {
             let mut cycle: Vec<&str> = self.stack[start..].iter().map(String::as_str).collect();
             cycle.push(target);

@@ -295,7 +295,8 @@ pub fn plan_project_skipping(
     }
     // Interface contracts: the tree must refine the contract it is used as.
     for (key, c) in &m.contracts.contracts {
-        if !project.forest.has_tree(key) {
+        // (Several files defining the ID: the lowering says so, an error.)
+        if !project.forest.defines(key) {
             continue;
         }
         let kind = c

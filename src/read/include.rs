@@ -23,7 +23,7 @@
 
 use super::memo::{self, Memo};
 use crate::source::{InputError, InputErrors};
-use crate::tree::{Forest, Include, Part};
+use crate::tree::{Forest, Include, Part, Placement};
 use std::collections::{HashMap, HashSet};
 use std::ffi::OsString;
 use std::path::{Component, Path, PathBuf};
@@ -47,7 +47,8 @@ pub fn read_forest_with(
     root: &Path,
     memo: &mut Memo<'_>,
 ) -> Result<Forest, InputErrors> {
-    Forest::from_parts(read_parts(files, root, memo)?)
+    let (parts, placements) = read_parts(files, root, memo)?;
+    Forest::placed(parts, placements)
 }
 
 /// Read `files` (in order) and, after each, the files it includes, depth
@@ -56,7 +57,7 @@ fn read_parts(
     files: &[PathBuf],
     root: &Path,
     memo: &mut Memo<'_>,
-) -> Result<Vec<Part>, InputErrors> {
+) -> Result<(Vec<Part>, Vec<Placement>), InputErrors> {
     let root_dir = if root.as_os_str().is_empty() {
         Path::new(".")
     } else {
@@ -159,6 +160,8 @@ fn read_parts(
         listed,
         seen: HashSet::new(),
         docs: Vec::new(),
+        placements: Vec::new(),
+        doc_of: HashMap::new(),
         errors: InputErrors::default(),
         prefetched: prefetched
             .into_iter()
@@ -168,7 +171,7 @@ fn read_parts(
     for (file, canonical) in files.iter().zip(canonical_of) {
         loader.read_listed(file, canonical);
     }
-    loader.errors.into_result(loader.docs)
+    loader.errors.into_result((loader.docs, loader.placements))
 }
 
 /// The canonical path of each file (`None` where there is none), resolving
@@ -220,6 +223,10 @@ struct Loader {
     /// Canonical paths of the files read (or being read).
     seen: HashSet<OsString>,
     docs: Vec<Part>,
+    /// Per document: its name in the project and what it includes.
+    placements: Vec<Placement>,
+    /// Canonical path -> document index.
+    doc_of: HashMap<OsString, usize>,
     errors: InputErrors,
     /// Listed files already read, by canonical path (taken when read).
     prefetched: HashMap<OsString, Result<Part, InputError>>,
@@ -252,6 +259,7 @@ impl Loader {
                 continue;
             };
             top.next += 1;
+            let from = top.doc;
             let Some((canonical, shown)) = self.resolve(&include, &top.shown_dir) else {
                 continue;
             };
@@ -268,10 +276,14 @@ impl Loader {
                 continue;
             }
             if self.seen.contains(canonical.as_os_str()) {
+                if let Some(&d) = self.doc_of.get(canonical.as_os_str()) {
+                    self.placements[from].includes.push(d);
+                }
                 continue;
             }
             let listed = self.listed.contains(canonical.as_os_str());
             if let Some(frame) = self.read(&shown, canonical, listed) {
+                self.placements[from].includes.push(frame.doc);
                 stack.push(frame);
             }
         }
@@ -304,6 +316,18 @@ impl Loader {
                     doc.drop_main_tree();
                 }
                 self.docs.push(doc);
+                // Named relative to the project folder, as `FILE#ID` is.
+                let name = canonical
+                    .strip_prefix(&self.root)
+                    .unwrap_or(shown)
+                    .to_string_lossy()
+                    .into_owned();
+                self.placements.push(Placement {
+                    name,
+                    includes: Vec::new(),
+                });
+                self.doc_of
+                    .insert(canonical.as_os_str().to_owned(), self.docs.len() - 1);
                 Some(Frame {
                     doc: self.docs.len() - 1,
                     canonical,

@@ -286,7 +286,7 @@ impl Project {
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let (manifest, forest) =
             Manifest::parse_with(&text, &file, &dir, store, Expand::AndReadTrees, memo);
-        let manifest = manifest?;
+        let mut manifest = manifest?;
         let forest = match forest {
             Some(forest) => forest?,
             // The tree patterns had errors: those are in `manifest`'s.
@@ -433,7 +433,15 @@ impl Manifest {
         // the rest of the manifest and the contract files, which need the one
         // store, are read on the other.
         let mut tree_errors = InputErrors::default();
-        let tree_files = expand_patterns(dir, &tree_patterns, &mut tree_errors);
+        let excluded: std::collections::HashSet<PathBuf> = r
+            .excluded(&doc)
+            .iter()
+            .flat_map(|p| glob::expand(dir, &p.value))
+            .collect();
+        let tree_files: Vec<PathBuf> = expand_patterns(dir, &tree_patterns, &mut tree_errors)
+            .into_iter()
+            .filter(|f| !excluded.contains(f))
+            .collect();
         let read_trees = expand == Expand::AndReadTrees && tree_errors.is_empty();
         let own = std::fs::canonicalize(
             dir.join(
@@ -498,41 +506,29 @@ impl Manifest {
     /// Check what needs the trees: spec and refinement trees exist, refinement
     /// abstracts are contracts, and `refinement`/`environment` appear only on
     /// interface contracts (keyed by a tree ID).
-    pub fn check_references(&self, forest: &Forest) -> Result<(), InputErrors> {
+    pub fn check_references(&mut self, forest: &Forest) -> Result<(), InputErrors> {
         let mut errors = InputErrors::default();
-        let known_trees = || {
-            let ids: Vec<&str> = forest.tree_ids().collect();
-            if ids.is_empty() {
-                "no tree was read".to_string()
-            } else {
-                format!("known trees: {}", ids.join(", "))
-            }
-        };
-        for spec in &self.specs {
-            if !forest.has_tree(&spec.tree.value) {
-                errors.push(InputError::at(
+        // Each spec and refinement names its tree by the forest's name for
+        // it (`FILE#ID` where several files define the ID).
+        for spec in &mut self.specs {
+            match forest.resolve(&spec.tree.value) {
+                Ok(name) => spec.tree.value = name,
+                Err(e) => errors.push(InputError::at(
                     spec.tree.pos.clone(),
-                    format!(
-                        "spec \"{}\": no BehaviorTree with ID \"{}\" ({})",
-                        spec.name,
-                        spec.tree.value,
-                        known_trees()
-                    ),
-                ));
+                    format!("spec \"{}\": {e}", spec.name),
+                )),
+            }
+        }
+        for r in &mut self.refinements {
+            match forest.resolve(&r.implementation.value) {
+                Ok(name) => r.implementation.value = name,
+                Err(e) => errors.push(InputError::at(
+                    r.implementation.pos.clone(),
+                    format!("refinement \"{}\": {e}", r.name),
+                )),
             }
         }
         for r in &self.refinements {
-            if !forest.has_tree(&r.implementation.value) {
-                errors.push(InputError::at(
-                    r.implementation.pos.clone(),
-                    format!(
-                        "refinement \"{}\": no BehaviorTree with ID \"{}\" ({})",
-                        r.name,
-                        r.implementation.value,
-                        known_trees()
-                    ),
-                ));
-            }
             if !self
                 .contracts
                 .contracts
@@ -548,7 +544,7 @@ impl Manifest {
             }
         }
         for c in self.contracts.contracts.values() {
-            if forest.has_tree(&c.key) {
+            if forest.defines(&c.key) {
                 continue;
             }
             let field = c
@@ -916,7 +912,7 @@ impl<'a> FileReader<'a> {
         let Some(t) = self.table(v, "[project]") else {
             return (Vec::new(), Vec::new());
         };
-        self.check_keys(t, &["trees", "contracts", "tick"], "[project]");
+        self.check_keys(t, &["trees", "exclude", "contracts", "tick"], "[project]");
         let trees = match t.get("trees") {
             Some(v) => self.string_list(v, "`trees`"),
             None => {
@@ -929,6 +925,19 @@ impl<'a> FileReader<'a> {
             None => Vec::new(),
         };
         (trees, contracts)
+    }
+
+    /// `[project] exclude`: patterns of tree files not to read, though
+    /// `trees` matches them.
+    fn excluded(&mut self, doc: &DeTable<'a>) -> Vec<Located<String>> {
+        match doc
+            .get("project")
+            .and_then(|p| p.get_ref().as_table())
+            .and_then(|t| t.get("exclude"))
+        {
+            Some(v) => self.string_list(v, "`exclude`"),
+            None => Vec::new(),
+        }
     }
 
     /// `[project] tick`: `"once"` (`Tree::tickOnce()`, the default) or
@@ -973,6 +982,11 @@ impl<'a> FileReader<'a> {
                 let Some(ct) = self.table(v, &header) else {
                     continue;
                 };
+                // `ID[attribute=value, ...]`: a contract for some instances.
+                if let Err(e) = crate::tree::selector::Selector::parse(&key) {
+                    self.error(k.span(), e);
+                    continue;
+                }
                 if let Some(c) = self.contract(&key, k.span(), ct, store) {
                     local.contracts.insert(key, c);
                 }

@@ -493,23 +493,54 @@ impl Held {
     }
 }
 
+/// Where a document sits in its project: its name relative to the project
+/// folder (what `FILE#ID` names it by) and the documents it includes
+/// (indices into the forest's documents).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Placement {
+    pub name: String,
+    pub includes: Vec<usize>,
+}
+
 /// The documents of a project, with tree IDs resolved across files.
+///
+/// A tree is named by its ID when no other file defines that ID, and by
+/// `FILE#ID` (FILE as in its [`Placement`]) when several do: one application
+/// per file, each with its own `MainTree`, as Nav2 ships its navigators.
+/// `FILE#ID` also names a tree whose ID is unique. One file defining an ID
+/// twice is an error.
 #[derive(Clone, Debug, Default)]
 pub struct Forest {
     documents: Vec<Held>,
-    /// Tree ID -> (document index, tree index).
+    placements: Vec<Placement>,
+    /// Tree name -> (document index, tree index).
     trees: BTreeMap<String, (usize, usize)>,
+    /// Tree ID -> every definition, in document order.
+    definitions: BTreeMap<String, Vec<(usize, usize)>>,
 }
 
 impl Forest {
-    /// Gather documents; a tree ID defined twice (in one file or two) is an
-    /// error naming both places.
+    /// Gather documents; a tree ID defined twice in one file is an error
+    /// naming both places. Each document is named as its file is shown.
     pub fn new(documents: Vec<Document>) -> Result<Forest, InputErrors> {
         Forest::from_parts(documents.into_iter().map(Part::Parsed).collect())
     }
 
     /// [`Forest::new`] for documents some of which are only outlined.
     pub fn from_parts(parts: Vec<Part>) -> Result<Forest, InputErrors> {
+        let placements = parts
+            .iter()
+            .map(|p| Placement {
+                name: p.file().to_string(),
+                includes: Vec::new(),
+            })
+            .collect();
+        Forest::placed(parts, placements)
+    }
+
+    /// [`Forest::from_parts`] with each document's [`Placement`].
+    pub fn placed(parts: Vec<Part>, placements: Vec<Placement>) -> Result<Forest, InputErrors> {
+        debug_assert_eq!(parts.len(), placements.len());
         let documents: Vec<Held> = parts
             .into_iter()
             .map(|p| match p {
@@ -530,21 +561,167 @@ impl Forest {
             })
             .collect();
         let mut errors = InputErrors::default();
-        let mut trees: BTreeMap<String, (usize, usize)> = BTreeMap::new();
+        let mut definitions: BTreeMap<String, Vec<(usize, usize)>> = BTreeMap::new();
         for (d, doc) in documents.iter().enumerate() {
             for (t, (id, pos)) in doc.outline.trees.iter().enumerate() {
-                if let Some(&(d0, t0)) = trees.get(id) {
-                    let first = &documents[d0].outline.trees[t0].1;
+                let defs = definitions.entry(id.clone()).or_default();
+                if let Some(&(_, t0)) = defs.iter().find(|&&(d0, _)| d0 == d) {
+                    let first = &doc.outline.trees[t0].1;
                     errors.push(InputError::at(
                         pos.clone(),
                         format!("BehaviorTree ID \"{id}\" is already defined at {first}"),
                     ));
                 } else {
-                    trees.insert(id.clone(), (d, t));
+                    defs.push((d, t));
                 }
             }
         }
-        errors.into_result(Forest { documents, trees })
+        let mut forest = Forest {
+            documents,
+            placements,
+            trees: BTreeMap::new(),
+            definitions,
+        };
+        let named: Vec<(String, (usize, usize))> = forest
+            .definitions
+            .values()
+            .flatten()
+            .map(|&at| (forest.name_of(at), at))
+            .collect();
+        forest.trees.extend(named);
+        errors.into_result(forest)
+    }
+
+    /// The name of the tree at `(document, tree)`.
+    fn name_of(&self, (d, t): (usize, usize)) -> String {
+        let id = &self.documents[d].outline.trees[t].0;
+        if self.definitions[id].len() == 1 {
+            id.clone()
+        } else {
+            format!("{}#{id}", self.placements[d].name)
+        }
+    }
+
+    /// Where the tree `name` (a tree name, or `FILE#ID`) is defined.
+    fn locate(&self, name: &str) -> Option<(usize, usize)> {
+        if let Some(&at) = self.trees.get(name) {
+            return Some(at);
+        }
+        let (file, id) = name.rsplit_once('#')?;
+        self.definitions
+            .get(id)?
+            .iter()
+            .copied()
+            .find(|&(d, _)| self.placements[d].name == file)
+    }
+
+    /// The name of the tree that `name` means: a tree name, `FILE#ID`, or
+    /// `FILE` alone (the file's `main_tree_to_execute`, or its only tree).
+    /// An ID that several files define is an error listing them.
+    pub fn resolve(&self, name: &str) -> Result<String, String> {
+        if let Some(at) = self.locate(name) {
+            return Ok(self.name_of(at));
+        }
+        if let Some(defs) = self.definitions.get(name) {
+            let places: Vec<String> = defs
+                .iter()
+                .map(|&(d, t)| {
+                    let pos = &self.documents[d].outline.trees[t].1;
+                    format!("{}#{name} ({pos})", self.placements[d].name)
+                })
+                .collect();
+            return Err(format!(
+                "BehaviorTree ID \"{name}\" is defined in {} files; name one as FILE#ID: {}",
+                defs.len(),
+                places.join(", ")
+            ));
+        }
+        if let Some(d) = self.placements.iter().position(|p| p.name == name) {
+            let outline = &self.documents[d].outline;
+            let id = match (&outline.main_tree, &outline.trees[..]) {
+                (Some(main), _) => main.clone(),
+                (None, [(only, _)]) => only.clone(),
+                (None, _) => {
+                    return Err(format!(
+                        "{name} defines {} trees and no main_tree_to_execute: name one as \
+                         {name}#ID",
+                        outline.trees.len()
+                    ));
+                }
+            };
+            return self
+                .locate(&format!("{name}#{id}"))
+                .map(|at| self.name_of(at))
+                .ok_or_else(|| format!("{name}: main_tree_to_execute \"{id}\" is not defined"));
+        }
+        Err(if self.trees.is_empty() {
+            format!("no BehaviorTree with ID \"{name}\" (no tree was read)")
+        } else {
+            format!(
+                "no BehaviorTree with ID \"{name}\" (known trees: {})",
+                self.some_names(8)
+            )
+        })
+    }
+
+    /// The first `n` tree names, and how many more there are.
+    pub fn some_names(&self, n: usize) -> String {
+        let mut shown: Vec<&str> = self.tree_ids().take(n).collect();
+        let more = self.trees.len().saturating_sub(n);
+        let rest = format!("and {more} more");
+        if more > 0 {
+            shown.push(&rest);
+        }
+        shown.join(", ")
+    }
+
+    /// The tree that `<SubTree ID="id">` in tree `from` refers to: the one
+    /// of `from`'s own file, else of the files it includes (depth first),
+    /// else the one tree of the project with that ID. This is
+    /// BehaviorTree.CPP's namespace (`XMLParser`'s `tree_roots` in
+    /// `src/xml_parsing.cpp`: a file and its includes, loaded by one parser),
+    /// widened to the project for a tree registered from another file.
+    pub fn subtree_target(&self, from: &str, id: &str) -> Option<String> {
+        let defs = self.definitions.get(id)?;
+        if let [only] = defs[..] {
+            return Some(self.name_of(only));
+        }
+        let (start, _) = self.locate(from)?;
+        let mut seen = vec![false; self.documents.len()];
+        let mut stack = vec![start];
+        while let Some(d) = stack.pop() {
+            if std::mem::replace(&mut seen[d], true) {
+                continue;
+            }
+            if let Some(&at) = defs.iter().find(|&&(d0, _)| d0 == d) {
+                return Some(self.name_of(at));
+            }
+            stack.extend(self.placements[d].includes.iter().rev());
+        }
+        None
+    }
+
+    /// The documents that decide what `name` (a tree name, `FILE#ID` or an
+    /// ID) resolves to: every one that defines its ID, with its name (what
+    /// a cached lowering that looked `name` up depends on).
+    pub fn defining(&self, name: &str) -> Vec<(&str, &Outline)> {
+        let id = name.rsplit_once('#').map_or(name, |(_, id)| id);
+        self.definitions
+            .get(id)
+            .into_iter()
+            .flatten()
+            .map(|&(d, _)| (self.placements[d].name.as_str(), &self.documents[d].outline))
+            .collect()
+    }
+
+    /// Whether some file defines a tree with ID `id`.
+    pub fn defines(&self, id: &str) -> bool {
+        self.definitions.contains_key(id)
+    }
+
+    /// Every tree ID, sorted (each once, however many files define it).
+    pub fn ids(&self) -> impl Iterator<Item = &str> {
+        self.definitions.keys().map(String::as_str)
     }
 
     /// The documents' outlines, in the order given.
@@ -552,25 +729,25 @@ impl Forest {
         self.documents.iter().map(|d| &d.outline)
     }
 
-    /// Whether some file defines tree `id` (without parsing anything).
-    pub fn has_tree(&self, id: &str) -> bool {
-        self.trees.contains_key(id)
+    /// Whether `name` names a tree (without parsing anything).
+    pub fn has_tree(&self, name: &str) -> bool {
+        self.locate(name).is_some()
     }
 
-    /// The tree with ID `id`, from whichever file defines it (parsing that
+    /// The tree named `name`, from whichever file defines it (parsing that
     /// file now if it was only outlined).
-    pub fn tree(&self, id: &str) -> Option<&Tree> {
-        let &(d, t) = self.trees.get(id)?;
+    pub fn tree(&self, name: &str) -> Option<&Tree> {
+        let (d, t) = self.locate(name)?;
         self.documents[d].document()?.trees.get(t)
     }
 
-    /// The outline of the document that defines tree `id`.
-    pub fn outline_of(&self, id: &str) -> Option<&Outline> {
-        let &(d, _) = self.trees.get(id)?;
+    /// The outline of the document that defines tree `name`.
+    pub fn outline_of(&self, name: &str) -> Option<&Outline> {
+        let (d, _) = self.locate(name)?;
         Some(&self.documents[d].outline)
     }
 
-    /// Every tree ID, sorted.
+    /// Every tree name, sorted.
     pub fn tree_ids(&self) -> impl Iterator<Item = &str> {
         self.trees.keys().map(String::as_str)
     }
@@ -581,11 +758,16 @@ impl Forest {
         self.documents.iter().find_map(|d| d.outline.models.get(id))
     }
 
-    /// The main trees named by `main_tree_to_execute`, in document order.
-    pub fn main_trees(&self) -> Vec<&str> {
-        self.documents
+    /// The main trees named by `main_tree_to_execute`, in document order
+    /// (as tree names).
+    pub fn main_trees(&self) -> Vec<String> {
+        self.placements
             .iter()
-            .filter_map(|d| d.outline.main_tree.as_deref())
+            .zip(&self.documents)
+            .filter_map(|(p, d)| {
+                let id = d.outline.main_tree.as_deref()?;
+                self.resolve(&format!("{}#{id}", p.name)).ok()
+            })
             .collect()
     }
 
@@ -597,6 +779,8 @@ impl Forest {
             .count()
     }
 }
+
+pub mod selector;
 
 #[cfg(test)]
 mod tests {
@@ -665,31 +849,117 @@ mod tests {
         assert_eq!(segs, ["A[0]", "B", "A[1]", "C", "A[2]", "a%5B0%5D"]);
     }
 
+    /// A document `file` with trees `(ID, SubTree target or leaf)`.
+    fn doc(file: &str, trees: &[(&str, Option<&str>)]) -> Document {
+        let f: Arc<str> = Arc::from(file);
+        let p = SourcePos::new(&f, 2, 3);
+        let trees = trees
+            .iter()
+            .map(|&(id, sub)| {
+                let mut b = TreeBuilder::new(id, p.clone());
+                match sub {
+                    Some(t) => b.add(
+                        None,
+                        Kind::SubTree { id: t.into() },
+                        "SubTree",
+                        vec![],
+                        p.clone(),
+                    ),
+                    None => b.add(None, leaf("A"), "A", vec![], p.clone()),
+                };
+                b.finish()
+            })
+            .collect();
+        Document {
+            file: f,
+            format: Some("4".into()),
+            main_tree: None,
+            trees,
+            models: BTreeMap::new(),
+            includes: vec![],
+            content: [0; 32],
+        }
+    }
+
     #[test]
-    fn duplicate_tree_ids_are_reported() {
-        let mk = |file: &str| {
-            let f: Arc<str> = Arc::from(file);
-            let p = SourcePos::new(&f, 2, 3);
-            let mut b = TreeBuilder::new("Main", p.clone());
-            b.add(None, leaf("A"), "A", vec![], p);
-            Document {
-                file: f,
-                format: Some("4".into()),
-                main_tree: None,
-                trees: vec![b.finish()],
-                models: BTreeMap::new(),
-                includes: vec![],
-                content: [0; 32],
-            }
-        };
-        let err = Forest::new(vec![mk("a.xml"), mk("b.xml")]).unwrap_err();
-        assert_eq!(err.0.len(), 1);
+    fn an_id_defined_in_two_files_is_named_by_file() {
+        let forest = Forest::new(vec![
+            doc("a.xml", &[("Main", None)]),
+            doc("b.xml", &[("Main", None), ("Other", None)]),
+        ])
+        .unwrap();
+        assert_eq!(
+            forest.tree_ids().collect::<Vec<_>>(),
+            ["Other", "a.xml#Main", "b.xml#Main"]
+        );
+        assert!(forest.tree("a.xml#Main").is_some());
+        assert!(forest.tree("Main").is_none());
+        // FILE#ID names a unique tree too; FILE alone its only tree.
+        assert_eq!(forest.resolve("b.xml#Other").unwrap(), "Other");
+        assert_eq!(forest.resolve("a.xml").unwrap(), "a.xml#Main");
+        let err = forest.resolve("Main").unwrap_err();
+        assert!(
+            err.contains("defined in 2 files")
+                && err.contains("a.xml#Main (a.xml:2:3)")
+                && err.contains("b.xml#Main"),
+            "{err}"
+        );
+        assert!(
+            forest
+                .resolve("b.xml")
+                .unwrap_err()
+                .contains("2 trees and no main_tree_to_execute")
+        );
+        // One file defining an ID twice is an error.
+        let err = Forest::new(vec![doc("a.xml", &[("Main", None), ("Main", None)])]).unwrap_err();
         assert_eq!(
             err.to_string(),
-            "b.xml:2:3: BehaviorTree ID \"Main\" is already defined at a.xml:2:3"
+            "a.xml:2:3: BehaviorTree ID \"Main\" is already defined at a.xml:2:3"
         );
-        let forest = Forest::new(vec![mk("a.xml")]).unwrap();
-        assert!(forest.tree("Main").is_some());
-        assert_eq!(forest.tree_ids().collect::<Vec<_>>(), ["Main"]);
+    }
+
+    #[test]
+    fn a_subtree_is_looked_up_in_its_file_then_its_includes_then_the_project() {
+        let parts = vec![
+            doc("a.xml", &[("Main", Some("Helper")), ("Helper", None)]),
+            doc("b.xml", &[("Main", Some("Helper"))]),
+            doc("c.xml", &[("Helper", None), ("Shared", None)]),
+            doc("d.xml", &[("Main", Some("Shared"))]),
+        ];
+        let placements = vec![
+            Placement {
+                name: "a.xml".into(),
+                includes: vec![],
+            },
+            Placement {
+                name: "b.xml".into(),
+                includes: vec![2],
+            },
+            Placement {
+                name: "c.xml".into(),
+                includes: vec![],
+            },
+            Placement {
+                name: "d.xml".into(),
+                includes: vec![],
+            },
+        ];
+        let parts = parts.into_iter().map(Part::Parsed).collect();
+        let forest = Forest::placed(parts, placements).unwrap();
+        assert_eq!(
+            forest.subtree_target("a.xml#Main", "Helper").as_deref(),
+            Some("a.xml#Helper")
+        );
+        assert_eq!(
+            forest.subtree_target("b.xml#Main", "Helper").as_deref(),
+            Some("c.xml#Helper")
+        );
+        // Neither its file nor an include defines it: no choice among two.
+        assert_eq!(forest.subtree_target("d.xml#Main", "Helper"), None);
+        // A tree the project defines once.
+        assert_eq!(
+            forest.subtree_target("d.xml#Main", "Shared").as_deref(),
+            Some("Shared")
+        );
     }
 }

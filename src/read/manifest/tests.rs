@@ -171,7 +171,7 @@ fn unknown_keys_and_types() {
         [
             "btltl.toml:13:2: unknown key `spec` in the manifest (expected `project`, `contracts`, \
              `environments`, `specs`, `refinements`)",
-            "btltl.toml:3:1: unknown key `name` in [project] (expected `trees`, `contracts`, `tick`)",
+            "btltl.toml:3:1: unknown key `name` in [project] (expected `trees`, `exclude`, `contracts`, `tick`)",
             "btltl.toml:6:1: unknown key `succes` in [contracts.A] (expected `success`, \
              `failure`, `guarantee`, `condition`, `refinement`, `environment`)",
             "btltl.toml:11:11: spec \"s\" formula must be a string holding a formula, found \
@@ -335,9 +335,21 @@ fn file_errors() {
             "<root><BehaviorTree ID=\"Main\"><X/></BehaviorTree></root>",
         )],
     );
+    // Another file's `Main` is fine (each is then named FILE#Main); one
+    // file defining it twice is not.
+    assert!(got.is_empty(), "{got:?}");
+    let got = errors(
+        "badxml2",
+        "[project]\ntrees = [\"trees/*.xml\"]\n",
+        &[(
+            "trees/u.xml",
+            "<root><BehaviorTree ID=\"U\"><X/></BehaviorTree><BehaviorTree ID=\"U\"><Y/>\
+             </BehaviorTree></root>",
+        )],
+    );
     assert_eq!(got.len(), 1);
     assert!(
-        got[0].starts_with("trees/u.xml:1:7: BehaviorTree ID \"Main\" is already defined at"),
+        got[0] == "trees/u.xml:1:47: BehaviorTree ID \"U\" is already defined at trees/u.xml:1:7",
         "{got:?}"
     );
 }
