@@ -45,6 +45,15 @@ pub fn warnings(store: &Store, project: &Project) -> Vec<String> {
         }
     }
     let mut out = Vec::new();
+    // What the XML reader tolerated.
+    for outline in forest.outlines() {
+        out.extend(
+            outline
+                .notes
+                .iter()
+                .map(|(pos, note)| format!("{pos}: {note}")),
+        );
+    }
     // A built-in's name in the wrong case (`<inverter>`): BehaviorTree.CPP
     // does not know it, and btltl takes it for a custom node.
     let builtins: Vec<&str> = BUILTIN

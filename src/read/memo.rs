@@ -119,6 +119,7 @@ fn outline_positions(o: &mut Outline, f: &mut dyn FnMut(&mut SourcePos)) {
     o.models.values_mut().for_each(|m| f(&mut m.pos));
     o.includes.iter_mut().for_each(|i| f(&mut i.pos));
     o.node_ids.values_mut().for_each(|u| f(&mut u.pos));
+    o.notes.iter_mut().for_each(|(p, _)| f(p));
 }
 
 pub fn remember_outline(outline: &Outline) -> Vec<u8> {

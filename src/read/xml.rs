@@ -99,8 +99,89 @@ pub fn read_file(path: &Path) -> Result<Document, InputError> {
     parse_document(&text, &file)
 }
 
+/// Stands in for a raw `<` inside an attribute value while roxmltree parses
+/// (one character for one: every position stays where it was).
+const RAW_LT: char = '\u{E000}';
+
+/// `text` with each raw `<` inside an attribute value replaced by
+/// [`RAW_LT`], and the byte offsets of those `<`; `None` when there is none
+/// (or the text already holds a `RAW_LT`, which would then be ambiguous).
+/// tinyxml2, BehaviorTree.CPP's parser, accepts such a `<` (`code="x <
+/// 3"` in a script); XML forbids it. Comments, CDATA sections and
+/// processing instructions are skipped.
+fn raw_less_than(text: &str) -> Option<(String, Vec<usize>)> {
+    if !text.contains('<') || text.contains(RAW_LT) {
+        return None;
+    }
+    let bytes = text.as_bytes();
+    let mut found = Vec::new();
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] != b'<' {
+            i += 1;
+            continue;
+        }
+        let rest = &text[i..];
+        let skip_to = |end: &str| rest.find(end).map_or(bytes.len(), |k| i + k + end.len());
+        if rest.starts_with("<!--") {
+            i = skip_to("-->");
+        } else if rest.starts_with("<![CDATA[") {
+            i = skip_to("]]>");
+        } else if rest.starts_with("<?") {
+            i = skip_to("?>");
+        } else {
+            // A tag: up to its `>` outside quotes.
+            let mut quote = None;
+            i += 1;
+            while i < bytes.len() {
+                match (quote, bytes[i]) {
+                    (None, b'>') => break,
+                    (None, q @ (b'"' | b'\'')) => quote = Some(q),
+                    (Some(q), c) if c == q => quote = None,
+                    (Some(_), b'<') => found.push(i),
+                    _ => {}
+                }
+                i += 1;
+            }
+        }
+    }
+    if found.is_empty() {
+        return None;
+    }
+    let mut fixed = String::with_capacity(text.len() + 2 * found.len());
+    let mut last = 0;
+    for &at in &found {
+        fixed.push_str(&text[last..at]);
+        fixed.push(RAW_LT);
+        last = at + 1;
+    }
+    fixed.push_str(&text[last..]);
+    Some((fixed, found))
+}
+
 /// Parse `text`, the contents of `file`.
 pub fn parse_document(text: &str, file: &Arc<str>) -> Result<Document, InputError> {
+    let Some((fixed, raw)) = raw_less_than(text) else {
+        return parse_strict(text, file);
+    };
+    let mut doc = parse_strict(&fixed, file)?;
+    doc.content = content_hash(file, text);
+    doc.notes = raw
+        .into_iter()
+        .map(|at| {
+            (
+                SourcePos::at_offset(file, text, at),
+                "a raw '<' inside an attribute value: BehaviorTree.CPP (tinyxml2) reads it \
+                 as '<', XML forbids it (write &lt;)"
+                    .to_string(),
+            )
+        })
+        .collect();
+    Ok(doc)
+}
+
+/// [`parse_document`] of well-formed XML.
+fn parse_strict(text: &str, file: &Arc<str>) -> Result<Document, InputError> {
     // No DTD: BehaviorTree.CPP files need none, and a DTD's entities are how
     // a small file expands without bound (billion laughs) or names other
     // files (external entities). roxmltree refuses one when `allow_dtd` is
@@ -178,7 +259,7 @@ fn attributes(node: roxmltree::Node) -> Vec<Attribute> {
     node.attributes()
         .map(|a| Attribute {
             name: a.name().to_string(),
-            value: a.value().to_string(),
+            value: a.value().replace(RAW_LT, "<"),
         })
         .collect()
 }
@@ -219,6 +300,7 @@ impl Reader<'_, '_> {
             models: BTreeMap::new(),
             includes: Vec::new(),
             content: [0; 32],
+            notes: Vec::new(),
         };
         // Models first: the trees of this file are classified with them.
         for child in elements(root).filter(|c| tag(*c) == "TreeNodesModel") {

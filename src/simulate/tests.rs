@@ -296,6 +296,7 @@ fn random_forest(rng: &mut Rng) -> Forest {
         models: BTreeMap::new(),
         includes: vec![],
         content: [0; 32],
+        notes: vec![],
     };
     Forest::new(vec![doc]).unwrap()
 }

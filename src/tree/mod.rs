@@ -363,6 +363,9 @@ pub struct Document {
     /// blake3 of the file's name and text: everything a lowering can read
     /// from this document (nodes, attributes, positions, models).
     pub content: [u8; 32],
+    /// What the reader tolerated and the user should hear about (a raw `<`
+    /// in an attribute value), with where.
+    pub notes: Vec<(SourcePos, String)>,
 }
 
 impl Document {
@@ -385,6 +388,7 @@ impl Document {
             models: self.models.clone(),
             includes: self.includes.clone(),
             content: self.content,
+            notes: self.notes.clone(),
             node_ids: {
                 let mut ids: BTreeMap<String, NodeUse> = BTreeMap::new();
                 for n in self.trees.iter().flat_map(|t| t.nodes()) {
@@ -423,6 +427,8 @@ pub struct Outline {
     pub models: BTreeMap<String, NodeModel>,
     pub includes: Vec<Include>,
     pub content: [u8; 32],
+    /// [`Document::notes`].
+    pub notes: Vec<(SourcePos, String)>,
     /// Every node ID of its trees (for warnings about contracts that no node
     /// uses, without parsing the file again).
     pub node_ids: BTreeMap<String, NodeUse>,
@@ -878,6 +884,7 @@ mod tests {
             models: BTreeMap::new(),
             includes: vec![],
             content: [0; 32],
+            notes: vec![],
         }
     }
 

@@ -333,11 +333,36 @@ fn reads_the_shared_corpus() {
 }
 
 #[test]
-fn raw_less_than_in_an_attribute_is_rejected_with_a_hint() {
-    let text = r#"<root BTCPP_format="4"><BehaviorTree ID="M"><Script code="x < 3"/></BehaviorTree></root>"#;
-    let err = parse_document(text, &Arc::from("lt.xml"))
+fn raw_less_than_in_an_attribute_is_read_as_tinyxml2_does_with_a_note() {
+    // Two on one line, one in single quotes on the next; a `<` in a
+    // comment, a CDATA section and a `>` in a value are left alone.
+    let text = "<root BTCPP_format=\"4\"><!-- a < b --><BehaviorTree ID=\"M\">\
+                <Sequence><Script code=\"x < 3 or y<2\"/>\n<Script code='z < 1' \
+                other=\"a > b\"/><Script code=\"w\"/></Sequence></BehaviorTree></root>";
+    let doc = parse_document(text, &Arc::from("lt.xml")).unwrap();
+    let notes: Vec<String> = doc.notes.iter().map(|(p, _)| p.to_string()).collect();
+    assert_eq!(notes, ["lt.xml:1:85", "lt.xml:1:93", "lt.xml:2:17"]);
+    assert!(doc.notes[0].1.contains("write &lt;"));
+    let tree = doc.tree("M").unwrap();
+    let codes: Vec<&str> = tree
+        .nodes()
+        .iter()
+        .filter_map(|n| n.attribute("code"))
+        .collect();
+    assert_eq!(codes, ["x < 3 or y<2", "z < 1", "w"]);
+    // Positions after the `<` are where they are in the file.
+    let third = tree
+        .nodes()
+        .iter()
+        .find(|n| n.attribute("code") == Some("w"))
+        .unwrap();
+    assert_eq!(third.pos.to_string(), "lt.xml:2:37");
+    // The content hash is of the file as written.
+    assert_eq!(doc.content, content_hash("lt.xml", text));
+    // Malformed XML is still refused, at its place.
+    let bad = "<root><BehaviorTree ID=\"M\"><A code=\"x < 3\"></BehaviorTree></root>";
+    let err = parse_document(bad, &Arc::from("bad.xml"))
         .unwrap_err()
         .to_string();
-    assert!(err.starts_with("lt.xml:1:61: malformed XML"), "{err}");
-    assert!(err.contains("write &lt;"), "{err}");
+    assert!(err.starts_with("bad.xml:1:"), "{err}");
 }
