@@ -215,7 +215,12 @@ impl Lowerer<'_> {
                 }
             };
             let local = self.store.or2(a, b);
-            defs.extend(self.define_child(&path, r, kid, local, TRUE));
+            let tick_defs = self.define_child(&path, r, kid, local, TRUE);
+            // (A stateless child's tick definition is for status atoms only,
+            // as `record` does.)
+            if views[j].is_stateful() {
+                defs.extend(tick_defs);
+            }
             ticked_from.push([a, b]);
         }
 
