@@ -24,7 +24,22 @@ pub const MAX_FILE_BYTES: u64 = 16 * 1024 * 1024;
 /// character (neither XML nor TOML allows one).
 pub fn read_text(path: &Path, file: &Arc<str>) -> Result<String, InputError> {
     let cannot = |e: std::io::Error| InputError::in_file(file, format!("cannot read file: {e}"));
-    let handle = std::fs::File::open(path).map_err(cannot)?;
+    // Opened without blocking, then checked: opening a FIFO would wait for a
+    // writer for ever, and a device may never end.
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let handle = options.open(path).map_err(cannot)?;
+    if !handle.metadata().map_err(cannot)?.is_file() {
+        return Err(InputError::in_file(
+            file,
+            "not a regular file (a FIFO, device or folder): input files must be regular files",
+        ));
+    }
     // Room for the file as the file system reports it (and one byte more, to
     // see the end in the same call), so a project of many small files does
     // not touch a large fresh buffer for each; the size is only a hint.

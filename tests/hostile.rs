@@ -587,3 +587,56 @@ fn byte_order_mark_is_skipped() {
     assert!(text.contains("line 1: unsat"), "{text}");
     assert_ne!(code, Some(2), "{text}");
 }
+
+/// A FIFO where a tree file should be is refused at once (opening one for
+/// reading would wait for a writer for ever) by `behavior` and `verify`,
+/// and never matched by `check`'s patterns; each run is killed and the test
+/// fails after 20 s.
+#[cfg(unix)]
+#[test]
+fn a_fifo_is_refused_not_waited_on() {
+    let dir = project("fifo", &[]);
+    std::fs::remove_file(dir.join("trees/main.xml")).unwrap();
+    let made = Command::new("mkfifo")
+        .arg(dir.join("trees/main.xml"))
+        .status()
+        .expect("mkfifo runs");
+    assert!(made.success());
+    let fifo = dir.join("trees/main.xml");
+    let fifo = fifo.to_str().unwrap();
+    let check = ["check", dir.to_str().unwrap()];
+    for args in [
+        &["behavior", fifo][..],
+        &["verify", fifo, "--spec", "G p"][..],
+        &check[..],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_btltl"))
+            .args(args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let start = std::time::Instant::now();
+        let status = loop {
+            if let Some(s) = child.try_wait().unwrap() {
+                break s;
+            }
+            if start.elapsed() > std::time::Duration::from_secs(20) {
+                let _ = child.kill();
+                panic!("{args:?} still waiting on the FIFO after 20 s");
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        };
+        let out = child.wait_with_output().unwrap();
+        let text = String::from_utf8_lossy(&out.stderr).to_string()
+            + &String::from_utf8_lossy(&out.stdout);
+        assert_eq!(status.code(), Some(2), "{args:?}: {text}");
+        // (`check`'s patterns list regular files only: none matches.)
+        assert!(
+            text.contains("not a regular file") || text.contains("match no file"),
+            "{args:?}: {text}"
+        );
+    }
+    assert!(!dir.join(".btltl").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
