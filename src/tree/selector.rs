@@ -38,9 +38,13 @@ impl Selector {
         let Some(inner) = key[open + 1..].strip_suffix(']') else {
             return bad("it must end with `]`");
         };
-        let id = key[..open].trim();
-        if id.is_empty() {
+        let id = &key[..open];
+        if id.trim().is_empty() {
             return bad("no node ID before `[`");
+        }
+        // (The lowering finds a leaf's instance keys by the prefix `ID[`.)
+        if id.trim() != id {
+            return bad("no space around the node ID");
         }
         let mut attributes = Vec::new();
         for pair in inner.split(',') {
@@ -73,7 +77,7 @@ impl Selector {
 /// The node ID a contract key is for (`IsBatteryLow` for
 /// `IsBatteryLow[min_battery=0.2]`).
 pub fn base(key: &str) -> &str {
-    key.split_once('[').map_or(key, |(id, _)| id.trim_end())
+    key.split_once('[').map_or(key, |(id, _)| id)
 }
 
 /// The prefix every instance key of node ID `id` starts with.
@@ -105,6 +109,7 @@ mod tests {
             "Wait]",
             "W[a=1,a=2]",
             "W[=1]",
+            "Wait [x=1]",
         ] {
             assert!(Selector::parse(bad).is_err(), "{bad}");
         }
