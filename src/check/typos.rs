@@ -75,24 +75,23 @@ pub fn warnings(store: &Store, project: &Project) -> Vec<String> {
     let contracts = &project.manifest.contracts;
     for (full, c) in &contracts.contracts {
         // An instance contract is about its node ID.
-        let key = &crate::tree::selector::base(full).to_string();
+        let key = crate::tree::selector::base(full);
         // (A leaf of that name, a custom action, does take the contract;
         // the two built-in leaves never do.)
-        let builtin_leaf = matches!(key.as_str(), "AlwaysSuccess" | "AlwaysFailure");
-        let builtin =
-            BUILTIN.contains(&key.as_str()) || crate::lower::MODELLED.contains(&key.as_str());
-        if builtin && (builtin_leaf || !leaves.contains(key.as_str())) {
+        let builtin_leaf = matches!(key, "AlwaysSuccess" | "AlwaysFailure");
+        let builtin = BUILTIN.contains(&key) || crate::lower::MODELLED.contains(&key);
+        if builtin && (builtin_leaf || !leaves.contains(key)) {
             out.push(format!(
-                "{}: contract \"{key}\" is keyed by a built-in node, whose own semantics is \
+                "{}: contract \"{full}\" is keyed by a built-in node, whose own semantics is \
                  used: the contract is never consulted",
                 c.pos
             ));
-        } else if !ids.contains(key.as_str()) {
+        } else if !ids.contains(key) {
             let hint = closest(key, &ids)
                 .map(|s| format!(" (did you mean \"{s}\"?)"))
                 .unwrap_or_default();
             out.push(format!(
-                "{}: contract \"{key}\" is keyed by no node of any tree{hint}",
+                "{}: contract \"{full}\" is keyed by no node of any tree{hint}",
                 c.pos
             ));
         }

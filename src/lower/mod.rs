@@ -291,7 +291,8 @@ impl Lowered {
     }
 }
 
-/// Lower tree `tree_id` of `forest`, leaves and interfaces taken from
+/// Lower tree `tree_id` of `forest` (a name [`Forest::resolve`] takes; the
+/// result carries the tree's own name), leaves and interfaces taken from
 /// `contracts` (keyed by node ID or tree ID), formulas built in `store`.
 pub fn lower(
     store: &mut Store,
@@ -300,13 +301,12 @@ pub fn lower(
     tree_id: &str,
     options: &Options,
 ) -> Result<Lowered, InputErrors> {
-    let Some(tree) = forest.tree(tree_id) else {
-        let why = match forest.resolve(tree_id) {
-            Err(e) => e,
-            Ok(name) => format!("\"{tree_id}\" is the tree \"{name}\": lower it by that name"),
-        };
-        return Err(InputError::general(why).into());
-    };
+    let general = |e: String| InputErrors::from(InputError::general(e));
+    let name = forest.resolve(tree_id).map_err(general)?;
+    let tree_id = name.as_str();
+    let tree = forest
+        .tree(tree_id)
+        .ok_or_else(|| general(format!("tree \"{tree_id}\" could not be read")))?;
     // Under `tickOnce()`, a node that emits the wake-up signal makes the
     // root be ticked again within the instant, re-ticking nodes that already
     // completed in it; the exact transitions assume one tick per instant, so
@@ -1560,8 +1560,11 @@ impl Lowerer<'_> {
         let pos = tree.node(node).pos.clone();
         self.reads.trees.insert(target.to_string());
         let from = self.stack.last().cloned().unwrap_or_default();
-        let resolved = self.forest.subtree_target(&from, target);
-        let Some(inner) = resolved.as_deref().and_then(|t| self.forest.tree(t)) else {
+        let found = self
+            .forest
+            .subtree_target(&from, target)
+            .and_then(|name| Some((self.forest.tree(&name)?, name)));
+        let Some((inner, resolved)) = found else {
             let message = if self.forest.defines(target) {
                 let files: Vec<&str> = self
                     .forest
@@ -1583,7 +1586,7 @@ impl Lowerer<'_> {
             };
             return Err(InputError::at(pos, message).into());
         };
-        let target = resolved.as_deref().expect("resolved above");
+        let target = resolved.as_str();
         if let Some(start) = self.stack.iter().position(|t| t == target) {
             let mut cycle: Vec<&str> = self.stack[start..].iter().map(String::as_str).collect();
             cycle.push(target);
@@ -1672,7 +1675,8 @@ const WAKES: &[&str] = &[
 /// the wake-up RUNNING of `SequenceWithMemory` and the
 /// `Async*` nodes comes after a child was ticked; the `@done` of a
 /// `RoundRobin` not lowered exactly (`round_robin`) stands for children
-/// that were ticked and failed as well as for skipped ones; a `Parallel`'s early `@fail`, a `WhileDoElse` without an else
+/// that were ticked and failed as well as for skipped ones; a `Parallel`'s
+/// early `@fail`, a `WhileDoElse` without an else
 /// branch and an `IfThenElse` answer without the composition ticking the
 /// children they did tick. Their subtrees keep the per-instant
 /// abstractions.

@@ -112,19 +112,16 @@ impl Lowerer<'_> {
         let child_nodes = tree.node(node).children.clone();
         let kid_paths: Vec<String> = kids.iter().map(|&k| self.nodes[k].path.clone()).collect();
 
-        // Child `j` is at position `j - idx` of the rotation when `j >=
-        // idx`, at `n - idx + j` otherwise; position `p` is past the window
-        // when the count is at least `n - p`.
+        // Masked: another segment's child, or past the window (position
+        // `p` is past it when the count is at least `n - p`).
         let masked = |c: &Counter, j: usize, ahead: bool, store: &mut crate::ltl::Store| {
             let terms: Vec<F> = (0..n)
-                .map(|r| {
-                    let in_segment = if ahead { r <= j } else { r > j };
-                    if !in_segment {
-                        return c.at[r];
+                .map(|r| match position(n, j, r, ahead) {
+                    None => c.at[r],
+                    Some(pos) => {
+                        let past = c.failed(n as i64 - pos);
+                        store.and2(c.at[r], past)
                     }
-                    let pos = if ahead { j - r } else { n - r + j } as i64;
-                    let past = c.failed(n as i64 - pos);
-                    store.and2(c.at[r], past)
                 })
                 .collect();
             store.or(terms)
@@ -203,8 +200,10 @@ impl Lowerer<'_> {
         let tick = self.store.ap(&tick_name(&path));
         let kept = self.store.ap(&kept_name(&path));
         let mut defs = Vec::new();
-        // Per child: when it is ticked from the first segment, the second.
+        // Per child: when it is ticked from the first segment, the second,
+        // and at all.
         let mut ticked_from = Vec::with_capacity(n);
+        let mut ticked = Vec::with_capacity(n);
         for (j, &kid) in kids.iter().enumerate() {
             let a = crate::behavior::pre::pre(self.store, &self.composition, kid);
             let b = match behind.get(j) {
@@ -222,7 +221,9 @@ impl Lowerer<'_> {
                 defs.extend(tick_defs);
             }
             ticked_from.push([a, b]);
+            ticked.push(local);
         }
+        let runs: Vec<F> = views.iter().map(|v| v.running(self.store)).collect();
 
         // The transitions.
         let running = self.composition.part(r).behavior.running(self.store);
@@ -232,43 +233,31 @@ impl Lowerer<'_> {
         for k in 1..n {
             // Child k runs (and the node is not halted), or the child
             // before it succeeded.
-            let runs = {
-                let [a, b] = ticked_from[k];
-                let t = self.store.or2(a, b);
-                let r_k = views[k].running(self.store);
-                self.store.and([t, r_k, kept])
-            };
+            let running_k = self.store.and([ticked[k], runs[k], kept]);
             let before = if stays_on_success { k } else { k - 1 };
-            let succeeded = {
-                let [a, b] = ticked_from[before];
-                let t = self.store.or2(a, b);
-                self.store.and2(t, views[before].success)
-            };
-            let ticked = self.store.or2(runs, succeeded);
+            let succeeded = self.store.and2(ticked[before], views[before].success);
+            let moved = self.store.or2(running_k, succeeded);
             let idle = if state::mutant(state::Mutant::RoundRobinKeepsStateOnHalt) {
                 c.at_props[k - 1]
             } else {
                 let not_active = self.store.not(c.active);
                 self.store.and2(not_active, c.at_props[k - 1])
             };
-            let next = state::ite(self.store, tick, ticked, idle);
+            let next = state::ite(self.store, tick, moved, idle);
             transitions.push((c.at_props[k - 1], next));
         }
         // The count after a tick that returned RUNNING: the count before it
         // plus the children that failed in it (the running child's position).
         for k in 1..n as i64 {
             let mut terms = Vec::new();
-            for (j, view) in views.iter().enumerate() {
-                let r_j = view.running(self.store);
-                for (seg, &from) in ticked_from[j].iter().enumerate() {
+            for j in 0..n {
+                for (from, ahead) in ticked_from[j].into_iter().zip([true, false]) {
                     for r in 0..n {
-                        let pos = match (seg, r <= j) {
-                            (0, true) => (j - r) as i64,
-                            (1, false) => (n - r + j) as i64,
-                            _ => continue,
+                        let Some(pos) = position(n, j, r, ahead) else {
+                            continue;
                         };
                         let enough = c.failed(k - pos);
-                        terms.push(self.store.and([c.at[r], from, r_j, enough]));
+                        terms.push(self.store.and([c.at[r], from, runs[j], enough]));
                     }
                 }
             }
@@ -297,5 +286,16 @@ impl Lowerer<'_> {
             transitions,
         });
         r
+    }
+}
+
+/// Where child `j` stands in the rotation that starts at child `r`, when it
+/// is in the segment `ahead` (`j >= r`: position `j - r`) or the other one
+/// (`j < r`: position `n - r + j`); `None` when it is in the other segment.
+fn position(n: usize, j: usize, r: usize, ahead: bool) -> Option<i64> {
+    match (ahead, r <= j) {
+        (true, true) => Some((j - r) as i64),
+        (false, false) => Some((n - r + j) as i64),
+        _ => None,
     }
 }

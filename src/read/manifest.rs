@@ -415,7 +415,7 @@ impl Manifest {
             ],
             "the manifest",
         );
-        let (tree_patterns, contract_patterns) = r.project(&doc);
+        let [tree_patterns, exclude_patterns, contract_patterns] = r.project(&doc);
         manifest.tick = r.tick(&doc);
         if expand == Expand::No {
             r.contract_tables(&doc, store, &mut manifest.contracts);
@@ -433,8 +433,7 @@ impl Manifest {
         // the rest of the manifest and the contract files, which need the one
         // store, are read on the other.
         let mut tree_errors = InputErrors::default();
-        let excluded: std::collections::HashSet<PathBuf> = r
-            .excluded(&doc)
+        let excluded: std::collections::HashSet<PathBuf> = exclude_patterns
             .iter()
             .flat_map(|p| glob::expand(dir, &p.value))
             .collect();
@@ -903,14 +902,15 @@ impl<'a> FileReader<'a> {
         }
     }
 
-    /// `[project]`: the tree and contract patterns.
-    fn project(&mut self, doc: &DeTable<'a>) -> (Vec<Located<String>>, Vec<Located<String>>) {
+    /// `[project]`: the tree patterns, the excluded ones, and the contract
+    /// patterns.
+    fn project(&mut self, doc: &DeTable<'a>) -> [Vec<Located<String>>; 3] {
         let Some(v) = doc.get("project") else {
             self.error(0..0, "the manifest has no [project] table");
-            return (Vec::new(), Vec::new());
+            return Default::default();
         };
         let Some(t) = self.table(v, "[project]") else {
-            return (Vec::new(), Vec::new());
+            return Default::default();
         };
         self.check_keys(t, &["trees", "exclude", "contracts", "tick"], "[project]");
         let trees = match t.get("trees") {
@@ -920,24 +920,16 @@ impl<'a> FileReader<'a> {
                 Vec::new()
             }
         };
+        // Tree files not to read, though `trees` matches them.
+        let exclude = match t.get("exclude") {
+            Some(v) => self.string_list(v, "`exclude`"),
+            None => Vec::new(),
+        };
         let contracts = match t.get("contracts") {
             Some(v) => self.string_list(v, "`contracts`"),
             None => Vec::new(),
         };
-        (trees, contracts)
-    }
-
-    /// `[project] exclude`: patterns of tree files not to read, though
-    /// `trees` matches them.
-    fn excluded(&mut self, doc: &DeTable<'a>) -> Vec<Located<String>> {
-        match doc
-            .get("project")
-            .and_then(|p| p.get_ref().as_table())
-            .and_then(|t| t.get("exclude"))
-        {
-            Some(v) => self.string_list(v, "`exclude`"),
-            None => Vec::new(),
-        }
+        [trees, exclude, contracts]
     }
 
     /// `[project] tick`: `"once"` (`Tree::tickOnce()`, the default) or

@@ -772,7 +772,8 @@ impl Forest {
             .zip(&self.documents)
             .filter_map(|(p, d)| {
                 let id = d.outline.main_tree.as_deref()?;
-                self.resolve(&format!("{}#{id}", p.name)).ok()
+                let at = self.locate(&format!("{}#{id}", p.name))?;
+                Some(self.name_of(at))
             })
             .collect()
     }
