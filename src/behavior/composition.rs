@@ -28,6 +28,9 @@ pub enum Operator {
     ParallelFallback,
     /// A Parallel node with success threshold `m` (Lemma 4.17); `1 <= m <= n`.
     ParallelMOfN { m: usize },
+    /// BehaviorTree.CPP's `ParallelAll`: done when every child is, FAILURE
+    /// at `max_failures` failures; at least one child.
+    ParallelAll { max_failures: usize },
     /// ForceSuccess; one child.
     ForceSuccess,
     /// ForceFailure; one child.
@@ -96,6 +99,9 @@ impl Operator {
             Operator::ParallelSequence => parallel_sequence_all(store, children),
             Operator::ParallelFallback => parallel_fallback_all(store, children),
             Operator::ParallelMOfN { m } => parallel_m_of_n(store, children, m),
+            Operator::ParallelAll { max_failures } => {
+                super::parallel_all(store, children, max_failures)
+            }
             Operator::Choose { guard } => match children {
                 [a, b] => Some(choose(store, guard, *a, *b)),
                 _ => None,
@@ -120,6 +126,7 @@ impl Operator {
             Operator::ParallelSequence => "parallel sequence",
             Operator::ParallelFallback => "parallel fallback",
             Operator::ParallelMOfN { .. } => "parallel M-of-N",
+            Operator::ParallelAll { .. } => "parallel all",
             Operator::ForceSuccess => "force success",
             Operator::ForceFailure => "force failure",
             Operator::KeepRunningUntilFailure => "keep running until failure",

@@ -246,6 +246,57 @@ pub fn parallel_m_of_n(store: &mut Store, children: &[Behavior], m: usize) -> Op
     acc
 }
 
+/// BehaviorTree.CPP's `ParallelAll` on one tick (`parallel_all_node.cpp`):
+/// every child is ticked (the caller wraps the finished ones, which are
+/// recalled instead), and the node completes when every child has: FAILURE
+/// when at least `max_failures` of them failed, SUCCESS otherwise; while one
+/// runs it returns RUNNING, and every running child's guarantee holds.
+/// `s = D & !K`, `f = D & K`, `g = ⋀ (Cs | Cf | Cg)`, with `D = ⋀ (Cs | Cf)`
+/// and `K` = "at least `max_failures` of the `Cf`". `None` without children.
+pub fn parallel_all(
+    store: &mut Store,
+    children: &[Behavior],
+    max_failures: usize,
+) -> Option<Behavior> {
+    if children.is_empty() {
+        return None;
+    }
+    let done: Vec<F> = children
+        .iter()
+        .map(|c| store.or([c.success, c.failure]))
+        .collect();
+    let all_done = store.and(done);
+    let failures: Vec<F> = children.iter().map(|c| c.failure).collect();
+    let enough = at_least(store, max_failures, &failures);
+    let not_enough = store.not(enough);
+    let success = store.and([all_done, not_enough]);
+    let failure = store.and([all_done, enough]);
+    let each: Vec<F> = children
+        .iter()
+        .map(|c| store.or([c.success, c.failure, c.guarantee]))
+        .collect();
+    let guarantee = store.and(each);
+    Some(keeping(
+        store,
+        Behavior::new(success, failure, guarantee),
+        children,
+    ))
+}
+
+/// "At least `k` of `xs` hold", as a formula of size `O(k * xs.len())`
+/// (`at[j]` after `i` elements: at least `j` of the first `i`).
+pub fn at_least(store: &mut Store, k: usize, xs: &[F]) -> F {
+    let mut at = vec![FALSE; k + 1];
+    at[0] = TRUE;
+    for &x in xs {
+        for j in (1..=k).rev() {
+            let with = store.and([x, at[j - 1]]);
+            at[j] = store.or([at[j], with]);
+        }
+    }
+    at[k]
+}
+
 /// ForceSuccess: `(Bs | Bf, false, Bg)`.
 pub fn force_success(store: &mut Store, b: Behavior) -> Behavior {
     let done = store.or([b.success, b.failure]);

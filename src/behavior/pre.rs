@@ -66,6 +66,7 @@ pub fn pre(store: &mut Store, comp: &Composition, target: PartId) -> F {
             | Operator::ParallelSequence
             | Operator::ParallelFallback
             | Operator::ParallelMOfN { .. }
+            | Operator::ParallelAll { .. }
             | Operator::ForceSuccess
             | Operator::ForceFailure
             | Operator::KeepRunningUntilFailure

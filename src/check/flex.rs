@@ -76,6 +76,9 @@ fn operator_hash(store: &Store, kind: &PartKind) -> [u8; 32] {
                 Operator::ParallelMOfN { m } => {
                     h.update(&(m as u64).to_le_bytes());
                 }
+                Operator::ParallelAll { max_failures } => {
+                    h.update(&(max_failures as u64).to_le_bytes());
+                }
                 Operator::Choose { guard } => formula(&mut h, guard),
                 Operator::Recall { guard, recall } => {
                     formula(&mut h, guard);
@@ -97,7 +100,17 @@ fn operator_hash(store: &Store, kind: &PartKind) -> [u8; 32] {
                         }
                     };
                 }
-                _ => {}
+                // (Nothing beyond the name.)
+                Operator::Negation
+                | Operator::Sequence
+                | Operator::Fallback
+                | Operator::ParallelSequence
+                | Operator::ParallelFallback
+                | Operator::ForceSuccess
+                | Operator::ForceFailure
+                | Operator::KeepRunningUntilFailure
+                | Operator::Identity
+                | Operator::IfThenElse => {}
             }
         }
     }

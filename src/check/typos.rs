@@ -9,23 +9,8 @@
 use crate::ltl::Store;
 use crate::read::manifest::Project;
 use crate::source::SourcePos;
+use crate::tree::catalogue::{Builtin, Leaf};
 use std::collections::BTreeSet;
-
-/// Built-in nodes whose lowering never consults a contract of their ID.
-const BUILTIN: &[&str] = &[
-    "ReactiveSequence",
-    "ReactiveFallback",
-    "Sequence",
-    "Fallback",
-    "Parallel",
-    "Inverter",
-    "ForceSuccess",
-    "ForceFailure",
-    "KeepRunningUntilFailure",
-    "AlwaysSuccess",
-    "AlwaysFailure",
-    "SubTree",
-];
 
 /// The warnings for `project`, in manifest order.
 pub fn warnings(store: &Store, project: &Project) -> Vec<String> {
@@ -56,10 +41,9 @@ pub fn warnings(store: &Store, project: &Project) -> Vec<String> {
     }
     // A built-in's name in the wrong case (`<inverter>`): BehaviorTree.CPP
     // does not know it, and btltl takes it for a custom node.
-    let builtins: Vec<&str> = BUILTIN
-        .iter()
-        .chain(crate::lower::MODELLED)
-        .copied()
+    let builtins: Vec<&str> = Builtin::all()
+        .flat_map(|b| b.names().iter().copied())
+        .chain(["SubTree"])
         .collect();
     for (id, pos) in firsts {
         if builtins.contains(&id) {
@@ -76,11 +60,15 @@ pub fn warnings(store: &Store, project: &Project) -> Vec<String> {
     for (full, c) in &contracts.contracts {
         // An instance contract is about its node ID.
         let key = crate::tree::selector::base(full);
-        // (A leaf of that name, a custom action, does take the contract;
-        // the two built-in leaves never do.)
-        let builtin_leaf = matches!(key, "AlwaysSuccess" | "AlwaysFailure");
-        let builtin = BUILTIN.contains(&key) || crate::lower::MODELLED.contains(&key);
-        if builtin && (builtin_leaf || !leaves.contains(key)) {
+        // (A leaf of that name, a custom action, does take the contract,
+        // and so do the built-in leaves other than the two constant ones;
+        // controls and decorators never do.)
+        let never = match Builtin::from_id(key) {
+            Some(Builtin::Leaf(Leaf::AlwaysSuccess | Leaf::AlwaysFailure)) => true,
+            Some(Builtin::Leaf(_)) | None => false,
+            Some(Builtin::Control(_) | Builtin::Decorator(_)) => !leaves.contains(key),
+        };
+        if never || (key == "SubTree" && !leaves.contains(key)) {
             out.push(format!(
                 "{}: contract \"{full}\" is keyed by a built-in node, whose own semantics is \
                  used: the contract is never consulted",

@@ -53,7 +53,9 @@ use crate::behavior::composition::{Composition, Operator, PartId, PartKind, Reca
 use crate::behavior::{self, Behavior};
 use crate::ltl::{F, Store};
 use crate::source::{InputError, InputErrors, SourcePos};
+use crate::tree::catalogue::{Builtin, Control, Decorator, Leaf};
 use crate::tree::{Forest, Kind, LeafRole, NodeId, Tree, escape_segment};
+use control::Plans;
 use std::collections::{BTreeMap, BTreeSet};
 
 /// How deep trees may nest once SubTrees are inlined.
@@ -203,7 +205,8 @@ pub struct Lowered {
     /// `PipelineSequence`); see [`kept_name`].
     pub kept_local: Vec<F>,
     /// Per part: whether its tick proposition, given its parent's, is its
-    /// physical tick (false under the nodes of [`LOOSE_TICKS`]).
+    /// physical tick (false under nodes with loose ticks:
+    /// [`Control::loose_ticks`], [`Decorator::loose_ticks`]).
     pub tick_exact: Vec<bool>,
     /// Per part: the part whose tick its tick definition reads (`None` for
     /// the root). Its parent in the composition, except below an exact
@@ -425,7 +428,7 @@ struct Lowerer<'a> {
     /// [`lower`]: not under `tickOnce()` with a wake-up emitter).
     exact_allowed: bool,
     /// How many ancestors of the node being lowered do not state exactly
-    /// when it is ticked ([`LOOSE_TICKS`]).
+    /// when it is ticked (loose ticks ([`Control::loose_ticks`], [`Decorator::loose_ticks`])).
     loose_ticks: usize,
     /// Whether a node that may emit the wake-up signal was lowered.
     saw_wake: bool,
@@ -443,7 +446,7 @@ struct Lowerer<'a> {
     /// exact below the root.
     multi_pass: bool,
     /// Whether the parts being recorded belong to a node of
-    /// [`LOOSE_TICKS`] (its own part and the wrappers around its children).
+    /// loose ticks ([`Control::loose_ticks`], [`Decorator::loose_ticks`]) (its own part and the wrappers around its children).
     loose_node: bool,
     exact: Vec<ExactNode>,
     views: Vec<Option<Behavior>>,
@@ -719,132 +722,6 @@ impl Lowerer<'_> {
         self.exact_allowed && self.loose_ticks == 0
     }
 
-    /// BehaviorTree.CPP 4's `Sequence` (`seq`) or `Fallback`, exactly, over
-    /// the composition `p` of `wrapped` (every child but the last wrapped in
-    /// `done[i] ? SUCCESS : child`, resp. FAILURE).
-    ///
-    /// `current_child_idx_` is `k`, kept as `done[i] = i < k`. The code
-    /// (`src/controls/sequence_node.cpp`, `fallback_node.cpp`): a tick starts
-    /// at child `k`; a child's SUCCESS (FAILURE for the fallback) or SKIPPED
-    /// moves on; RUNNING returns RUNNING and keeps the index; the other
-    /// result, or the end of the children, resets the children and the index
-    /// to 0. `halt()` sets the index to 0. So after an instant the index is
-    /// the running child's when the node was ticked and returned RUNNING,
-    /// and 0 otherwise, unless its parent halted it after that tick:
-    /// `X done[i] <-> tick & running & kept & passed(0..=i)`.
-    #[allow(clippy::too_many_arguments)]
-    fn exact_memory(
-        &mut self,
-        tree: &Tree,
-        node: NodeId,
-        path: String,
-        p: PartId,
-        wrapped: &[PartId],
-        done: Vec<String>,
-        seq: bool,
-    ) {
-        let id = if seq { "Sequence" } else { "Fallback" };
-        self.record(tree, node, path.clone(), Origin::Exact { how: "memory" }, p);
-        let tick = self.store.ap(&tick_name(&path));
-        let kept = if state::mutant(state::Mutant::IgnoreKept) {
-            crate::ltl::TRUE
-        } else {
-            self.store.ap(&kept_name(&path))
-        };
-        let running = self.composition.part(p).behavior.running(self.store);
-        let running = self.store.and2(running, kept);
-        let go: Vec<F> = wrapped
-            .iter()
-            .map(|&c| {
-                let b = self.composition.part(c).behavior;
-                if seq { b.success } else { b.failure }
-            })
-            .collect();
-        let passed = state::prefixes(self.store, &go);
-        // Reset on halt (or, for the mutant, kept).
-        let keeps = state::mutant(state::Mutant::SequenceKeepsIndexOnHalt);
-        let transitions =
-            state::index_transitions(self.store, &done, &passed, tick, running, |m| {
-                if keeps { m } else { crate::ltl::FALSE }
-            });
-        let constraint = state::machine(self.store, &transitions);
-        self.composition.constrain(self.store, p, constraint);
-        let word = if seq { "SUCCESS" } else { "FAILURE" };
-        self.exact.push(ExactNode {
-            path,
-            id: id.to_string(),
-            how: format!(
-                "current child index: the children before it are skipped as {word} \
-                 (child@done = the child completed earlier in this run of the node); reset \
-                 on completion and on halt"
-            ),
-            propositions: done,
-            constraint,
-            part: p,
-            transitions,
-        });
-    }
-
-    /// Nav2's `PipelineSequence`, exactly, over the composition `p` of
-    /// `wrapped` (every child but the last wrapped in `pipe[i] ?
-    /// RunningAsSuccess(child) : child`).
-    ///
-    /// `last_child_ticked_` is `k`, kept as `pipe[i] = i < k`. The code
-    /// (`nav2_behavior_tree/plugins/control/pipeline_sequence.cpp`): a tick
-    /// ticks the children from the first; SUCCESS moves on, and so does
-    /// RUNNING before child `k`; RUNNING at `i >= k` sets `k = i` and returns
-    /// RUNNING; FAILURE, or the end of the children, halts the children and
-    /// sets `k = 0`. `halt()` only calls `ControlNode::halt()`: `k` survives
-    /// it. So `X pipe[i] <-> (tick ? running & passed(0..=i) : pipe[i])`, and
-    /// a child whose tick returned RUNNING is kept running only if the
-    /// pipeline returned RUNNING too (`@kept`).
-    fn exact_pipeline(
-        &mut self,
-        tree: &Tree,
-        node: NodeId,
-        path: String,
-        p: PartId,
-        wrapped: &[PartId],
-        pipe: Vec<String>,
-    ) {
-        let running = self.composition.part(p).behavior.running(self.store);
-        for &c in wrapped {
-            self.custom_kept.insert(c, running);
-        }
-        self.record(
-            tree,
-            node,
-            path.clone(),
-            Origin::Exact { how: "pipeline" },
-            p,
-        );
-        let tick = self.store.ap(&tick_name(&path));
-        let go: Vec<F> = wrapped
-            .iter()
-            .map(|&c| self.composition.part(c).behavior.success)
-            .collect();
-        let passed = state::prefixes(self.store, &go);
-        // Kept across a halt (or, for the mutant, reset).
-        let resets = state::mutant(state::Mutant::PipelineResetsOnHalt);
-        let transitions =
-            state::index_transitions(self.store, &pipe, &passed, tick, running, |m| {
-                if resets { crate::ltl::FALSE } else { m }
-            });
-        let constraint = state::machine(self.store, &transitions);
-        self.composition.constrain(self.store, p, constraint);
-        self.exact.push(ExactNode {
-            path,
-            id: "PipelineSequence".to_string(),
-            how: "last child ticked: the children before it count their RUNNING as SUCCESS \
-                  (child@pipe); reset on completion, kept across a halt"
-                .to_string(),
-            propositions: pipe,
-            constraint,
-            part: p,
-            transitions,
-        });
-    }
-
     /// A control node or decorator of unknown semantics: its contract, or
     /// the unconstrained default (children not lowered: they are never
     /// consulted).
@@ -903,45 +780,42 @@ impl Lowerer<'_> {
         depth: usize,
     ) -> Result<(PartId, bool), InputErrors> {
         let n = tree.node(node);
-        let id = n.kind.id().to_string();
-        let known = matches!(
-            n.kind,
-            Kind::ReactiveSequence
-                | Kind::ReactiveFallback
-                | Kind::Sequence
-                | Kind::Fallback
-                | Kind::Parallel { .. }
-                | Kind::Inverter
-                | Kind::ForceSuccess
-                | Kind::ForceFailure
-                | Kind::KeepRunningUntilFailure
-        ) || MODELLED.contains(&id.as_str());
-        if !known {
-            return Ok(self.unknown(tree, node, path, &id));
-        }
-        let mut kids = Vec::with_capacity(n.children.len());
-        let mut kid_skips = Vec::with_capacity(n.children.len());
-        let mut kid_paths = Vec::with_capacity(n.children.len());
-        self.saw_wake |= WAKES.contains(&id.as_str());
+        let inner = match n.kind.builtin() {
+            Some(Builtin::Control(c)) => Inner::Control(c),
+            Some(Builtin::Decorator(d)) => Inner::Decorator(d),
+            Some(Builtin::Leaf(_)) | None => {
+                return Ok(self.unknown(tree, node, path, n.kind.id()));
+            }
+        };
+        self.saw_wake |= inner.wakes();
         // A child whose tick the lowering does not state exactly cannot
         // follow a transition over its tick: its subtree keeps the
         // per-instant abstractions.
-        let exact_recovery = if id == "RecoveryNode" {
-            self.recovery_plan(tree, node)
-        } else {
-            None
+        let plans = Plans {
+            recovery: match inner {
+                Inner::Control(Control::RecoveryNode) => self.recovery_plan(tree, node),
+                _ => None,
+            },
+            round_robin: inner == Inner::Control(Control::RoundRobin)
+                && self.round_robin_exact(tree, node),
         };
-        let exact_round_robin = id == "RoundRobin" && self.round_robin_exact(tree, node);
-        let reticks =
-            LOOSE_TICKS.contains(&id.as_str()) && exact_recovery.is_none() && !exact_round_robin;
+        // (An IfThenElse lowered exactly states when it ticks its children.)
+        let exact_branch = inner == Inner::Control(Control::IfThenElse) && self.exact_here();
+        let exact_plan = plans.recovery.is_some() || plans.round_robin || exact_branch;
+        // A ParallelAll ticks a child that answers SKIPPED, which the
+        // composition reads as not ticked.
+        let skipping_parallel = inner == Inner::Control(Control::ParallelAll)
+            && n.children.iter().any(|&c| self.may_skip(tree, c));
+        let reticks = (inner.loose_ticks() && !exact_plan) || skipping_parallel;
         self.loose_ticks += usize::from(reticks);
+        let mut kids = Children::default();
         for (j, &c) in n.children.iter().enumerate() {
             let child_path = format!("{path}{}", &tree.node(c).path[n.path.len()..]);
             // A recovery child that an exact RecoveryNode cannot describe on
             // its second tick keeps the per-instant abstractions.
-            // A recovery child that an exact RecoveryNode cannot describe on
-            // its second tick keeps the per-instant abstractions.
-            let loose_child = exact_recovery.is_some_and(|plan| j == 1 && !plan.recovery_exact);
+            let loose_child = plans
+                .recovery
+                .is_some_and(|plan| j == 1 && !plan.recovery_exact);
             self.loose_ticks += usize::from(loose_child);
             let lowered = self.node(tree, c, child_path.clone(), depth + 1);
             self.loose_ticks -= usize::from(loose_child);
@@ -952,517 +826,70 @@ impl Lowerer<'_> {
                     return Err(e);
                 }
             };
-            kids.push(p);
-            kid_skips.push(sk);
-            kid_paths.push(child_path);
+            kids.parts.push(p);
+            kids.skips.push(sk);
+            kids.paths.push(child_path);
         }
         self.loose_ticks -= usize::from(reticks);
         self.loose_node = reticks;
-        let count = kids.len();
-        let all_skip = count > 0 && kid_skips.iter().all(|&x| x);
-        let any_skip = kid_skips.iter().any(|&x| x);
-        let arity = |need: &str| -> InputErrors {
-            InputError::at(
-                n.pos.clone(),
-                format!("{id} needs {need}, and {path} has {count}"),
-            )
-            .into()
-        };
-        let one = |need_one: bool| -> Result<(), InputErrors> {
-            if need_one && count != 1 {
-                Err(arity("exactly one child"))
-            } else {
-                Ok(())
-            }
-        };
-        let child_skip = kid_skips.first().copied().unwrap_or(false);
-        let exact_op = match id.as_str() {
-            "ReactiveSequence" => Some((Operator::Sequence, all_skip)),
-            "ReactiveFallback" => Some((Operator::Fallback, all_skip)),
-            "Inverter" => Some((Operator::Negation, child_skip)),
-            "ForceSuccess" => Some((Operator::ForceSuccess, child_skip)),
-            "ForceFailure" => Some((Operator::ForceFailure, child_skip)),
-            "KeepRunningUntilFailure" => Some((Operator::KeepRunningUntilFailure, child_skip)),
-            "GoalUpdater" => Some((Operator::Identity, child_skip)),
-            _ => None,
-        };
-        if let Some((op, skips)) = exact_op {
-            let part = self.composition.apply(self.store, op, kids).map_err(|_| {
-                arity(match op {
-                    Operator::Sequence | Operator::Fallback => "at least one child",
-                    _ => "exactly one child",
-                })
-            })?;
-            self.record(tree, node, path, Origin::Composed, part);
-            return Ok((part, skips));
-        }
-        // Wrap children `range` of `kids` in recalls named `child@suffix`.
         let mut fresh = Vec::new();
-        let mut remember = |this: &mut Self,
-                            kids: &mut Vec<PartId>,
-                            range: std::ops::Range<usize>,
-                            suffix: &str,
-                            outcome: bool,
-                            recall: Recall| {
-            for j in range {
-                let name = format!("{}@{suffix}", kid_paths[j]);
-                let r = if outcome {
-                    let s_name = format!("{name}.s");
-                    let success = this.store.ap(&s_name);
-                    fresh.push(s_name);
-                    Recall::Outcome { success }
-                } else {
-                    recall
-                };
-                kids[j] = this.wrap(tree, n.children[j], kids[j], &name, r);
-                fresh.push(name);
-            }
+        let made = match inner {
+            Inner::Control(c) => self.control(tree, node, &path, c, kids, plans, &mut fresh)?,
+            Inner::Decorator(d) => self.decorator(tree, node, &path, d, kids, &mut fresh)?,
         };
-        let abstracted = |how: &'static str| Origin::Abstracted { how };
-        let (part, skips, how): (PartId, bool, String) = match id.as_str() {
-            "Sequence" | "SequenceWithMemory" | "SequenceStar" | "AsyncSequence" | "Fallback"
-            | "AsyncFallback" => {
-                if count == 0 {
-                    return Err(arity("at least one child"));
-                }
-                let seq = !id.contains("Fallback");
-                let (op, recall, word) = if seq {
-                    (Operator::Sequence, Recall::Success, "SUCCESS")
-                } else {
-                    (Operator::Fallback, Recall::Failure, "FAILURE")
-                };
-                remember(self, &mut kids, 0..count - 1, "done", false, recall);
-                let wrapped = kids.clone();
-                let p = self
-                    .composition
-                    .apply(self.store, op, kids)
-                    .expect("children");
-                if matches!(id.as_str(), "Sequence" | "Fallback") && self.exact_here() {
-                    let done = kid_paths[..count - 1]
-                        .iter()
-                        .map(|k| format!("{k}@done"))
-                        .collect();
-                    self.exact_memory(tree, node, path, p, &wrapped, done, seq);
-                    return Ok((p, all_skip));
-                }
-                let seq_memory = matches!(id.as_str(), "SequenceWithMemory" | "SequenceStar");
-                let memory = match id.as_str() {
-                    "SequenceWithMemory" | "SequenceStar" => {
-                        "memory of the current child, kept across failures"
-                    }
-                    _ => "memory of the running child",
-                };
-                self.record(tree, node, path.clone(), abstracted("memory"), p);
-                let mut how = format!(
-                    "{memory}: on each tick the children before a hidden index are skipped as \
-                     {word} (child@done)"
-                );
-                let mut p = p;
-                // BT.CPP 4 returns RUNNING after a child that succeeded within
-                // the tick when more children remain (to stay interruptible),
-                // in AsyncSequence/AsyncFallback and in SequenceWithMemory
-                // (every node of a real tree requires wake-up).
-                if id.starts_with("Async") || seq_memory {
-                    let name = format!("{path}@wait");
-                    p = self.wrap(tree, node, p, &name, Recall::Running);
-                    fresh.push(name);
-                    how.push_str("; may return RUNNING between children (@wait, guarantee true)");
-                }
-                (p, all_skip, how)
-            }
-            "PipelineSequence" => {
-                if count == 0 {
-                    return Err(arity("at least one child"));
-                }
-                remember(
-                    self,
-                    &mut kids,
-                    0..count - 1,
-                    "pipe",
-                    false,
-                    Recall::RunningAsSuccess,
-                );
-                let wrapped = kids.clone();
-                let p = self
-                    .composition
-                    .apply(self.store, Operator::Sequence, kids)
-                    .expect("children");
-                if self.exact_here() {
-                    let pipe = kid_paths[..count - 1]
-                        .iter()
-                        .map(|k| format!("{k}@pipe"))
-                        .collect();
-                    self.exact_pipeline(tree, node, path, p, &wrapped, pipe);
-                    return Ok((p, all_skip));
-                }
-                self.record(tree, node, path.clone(), abstracted("pipeline"), p);
-                let how = "remembers the furthest child ticked: a RUNNING child before it counts \
-                           as SUCCESS (child@pipe)"
-                    .to_string();
-                (p, all_skip, how)
-            }
-            "RoundRobin" => {
-                if count == 0 {
-                    return Err(arity("at least one child"));
-                }
-                if exact_round_robin {
-                    debug_assert!(!any_skip, "may_skip covers the children's SKIPPED");
-                    let p = self.exact_round_robin(tree, node, path, kids);
-                    return Ok((p, false));
-                }
-                remember(self, &mut kids, 0..count, "done", false, Recall::Failure);
-                let p = self
-                    .composition
-                    .apply(self.store, Operator::Fallback, kids)
-                    .expect("children");
-                self.record(tree, node, path.clone(), abstracted("round robin"), p);
-                // Nav2 (`round_robin_node.cpp`) ticks at least one child on
-                // every tick (its failure count is below the number of
-                // children whenever it is ticked): the child that decided
-                // (its SUCCESS, RUNNING or the last FAILURE) is never masked.
-                let unmasked: Vec<F> = kid_paths
-                    .iter()
-                    .map(|k| {
-                        let d = self.store.ap(&format!("{k}@done"));
-                        self.store.not(d)
-                    })
-                    .collect();
-                let one = self.store.or(unmasked);
-                let always = self.store.globally(one);
-                self.composition.constrain(self.store, p, always);
-                let how = "hidden start index and failure count: the result is one child's \
-                           SUCCESS, RUNNING or FAILURE; every other child is skipped as \
-                           FAILURE (child@done, never all of them)"
-                    .to_string();
-                (p, false, how)
-            }
-            "RecoveryNode" => {
-                if count != 2 {
-                    return Err(arity("exactly two children"));
-                }
-                if let Some(plan) = exact_recovery {
-                    let p = self.exact_recovery(tree, node, path, [kids[0], kids[1]], plan);
-                    return Ok((p, false));
-                }
-                // `number_of_retries="0"`: Nav2 since jazzy
-                // (`recovery_node.cpp`: `while (... retry_count_ <
-                // number_of_retries_)`) returns FAILURE without ticking a
-                // child; humble's loop (`retry_count_ <= number_of_retries_`)
-                // ticks the first child once and never the recovery. Both
-                // are covered by choosing between the first child and a
-                // FAILURE that ticks nothing.
-                let never = n.attribute("number_of_retries").map(str::trim) == Some("0");
-                let (name, op) = if never {
-                    let never_ticked = Recall::Failure;
-                    (
-                        format!("{}@never", kid_paths[1]),
-                        Operator::Recall {
-                            guard: crate::ltl::TRUE,
-                            recall: never_ticked,
-                        },
-                    )
-                } else {
-                    (format!("{}@recovery", kid_paths[1]), Operator::ForceFailure)
-                };
-                let ff = self
-                    .composition
-                    .apply(self.store, op, vec![kids[1]])
-                    .expect("one child");
-                self.record(tree, n.children[1], name, Origin::Synthetic, ff);
-                let last = format!("{path}@last");
-                let guard = self.store.ap(&last);
-                let p = self
-                    .composition
-                    .apply(self.store, Operator::Choose { guard }, vec![kids[0], ff])
-                    .expect("two children");
-                self.record(tree, node, path.clone(), abstracted("recovery"), p);
-                fresh.push(last);
-                let how = if never {
-                    "no retries: the first child's result (when @last), or FAILURE without \
-                     ticking a child"
-                } else {
-                    "retries within a tick: the result is the last child ticked, the first \
-                     (when @last) or the recovery with its SUCCESS turned to FAILURE"
-                }
-                .to_string();
-                (p, kid_skips[0], how)
-            }
-            "IfThenElse" | "WhileDoElse" => {
-                if count != 2 && count != 3 {
-                    return Err(arity("two or three children"));
-                }
-                if any_skip {
-                    return Err(InputError::at(
-                        n.pos.clone(),
-                        format!(
-                            "{id} at {path}: a child may return SKIPPED, which is not modelled \
-                             here (give that child a contract)"
-                        ),
-                    )
-                    .into());
-                }
-                let memory = id == "IfThenElse";
-                if memory {
-                    remember(self, &mut kids, 0..1, "done", true, Recall::Success);
-                }
-                let p = self
-                    .composition
-                    .apply(self.store, Operator::IfThenElse, kids)
-                    .expect("two or three children");
-                let mut p = p;
-                let mut how = if memory {
-                    "remembers the branch taken: the condition's result may be recalled \
-                     (cond@done, cond@done.s) instead of ticked"
-                        .to_string()
-                } else {
-                    "condition re-evaluated every tick (exact)".to_string()
-                };
-                self.record(tree, node, path.clone(), abstracted("if-then-else"), p);
-                if !memory && count == 2 {
-                    let name = format!("{path}@else");
-                    let s_name = format!("{name}.s");
-                    let success = self.store.ap(&s_name);
-                    p = self.wrap(tree, node, p, &name, Recall::Outcome { success });
-                    fresh.extend([name, s_name]);
-                    how = "without an else branch, the result on a false condition is left free"
-                        .to_string();
-                }
-                (p, false, how)
-            }
-            "Parallel" => return self.parallel(tree, node, path, kids, kid_paths, &kid_skips),
-            _ => {
-                one(true)?;
-                let (suffix, recall, how): (&str, Recall, &str) = match id.as_str() {
-                    "RetryUntilSuccessful" | "RetryUntilSuccesful" => (
-                        "wait",
-                        Recall::Running,
-                        "re-ticks its child within a tick: returns the child's last result, or \
-                         RUNNING with no child running (@wait, guarantee true)",
-                    ),
-                    "Repeat" => (
-                        "wait",
-                        Recall::Running,
-                        "counts the child's successes: returns the child's last result, or \
-                         RUNNING with no child running (@wait, guarantee true)",
-                    ),
-                    "Delay" => (
-                        "wait",
-                        Recall::Running,
-                        "waits before ticking the child: RUNNING with no child running \
-                         (@wait, guarantee true), then the child's result",
-                    ),
-                    "Timeout" => (
-                        "timeout",
-                        Recall::Failure,
-                        "a timer may halt the child and return FAILURE (@timeout)",
-                    ),
-                    "Precondition" => match n.attribute("else").map(str::trim) {
-                        None | Some("FAILURE") => (
-                            "else",
-                            Recall::Failure,
-                            "its script (not modelled) may return FAILURE instead (@else)",
-                        ),
-                        Some("SUCCESS") => (
-                            "else",
-                            Recall::Success,
-                            "its script (not modelled) may return SUCCESS instead (@else)",
-                        ),
-                        Some("RUNNING") => (
-                            "else",
-                            Recall::Running,
-                            "its script (not modelled) may return RUNNING instead (@else, \
-                             guarantee true)",
-                        ),
-                        Some(_) => ("else", Recall::Running, ""),
-                    },
-                    "RunOnce" => ("once", Recall::Running, ""),
-                    "RateController" => (
-                        "hold",
-                        Recall::Running,
-                        "between periods answers RUNNING (Nav2's `return status()`) without \
-                         ticking its child (@hold, guarantee true)",
-                    ),
-                    _ => ("hold", Recall::Running, ""),
-                };
-                let name = format!("{path}@{suffix}");
-                let (recall, how, skips) = if how.is_empty() {
-                    // Outcomes left free: RunOnce's remembered (or skipped)
-                    // result, a Precondition's non-literal `else`, and the
-                    // Nav2/v3 decorators that answer without ticking.
-                    let s_name = format!("{name}.s");
-                    let success = self.store.ap(&s_name);
-                    fresh.push(s_name);
-                    match id.as_str() {
-                        "RunOnce" => (
-                            Recall::Outcome { success },
-                            "after its child completed, returns the remembered result or \
-                             SKIPPED without ticking it (@once)",
-                            n.attribute("then_skip").map(str::trim) != Some("false"),
-                        ),
-                        "Precondition" => (
-                            Recall::Outcome { success },
-                            "its script (not modelled) may return its `else` status instead \
-                             (@else)",
-                            true,
-                        ),
-                        _ => {
-                            let f_name = format!("{name}.f");
-                            let failure = self.store.ap(&f_name);
-                            fresh.push(f_name);
-                            (
-                                Recall::Any { success, failure },
-                                "may answer any status without ticking its child (period, \
-                                 distance, speed, trigger or blackboard state not modelled; \
-                                 @hold, guarantee true)",
-                                false,
-                            )
-                        }
-                    }
-                } else {
-                    (recall, how, false)
-                };
-                let mut guard = self.store.ap(&name);
-                fresh.push(name);
-                let mut how = how.to_string();
-                if id == "RateController" && pipelined(tree, node) {
-                    // Holding needs a status other than IDLE, which the
-                    // PipelineSequence clears whenever it completes or halts;
-                    // so the controller succeeded or held before and the
-                    // pipeline has moved past it: it holds only when its
-                    // `@pipe` is true (and its RUNNING counts as done).
-                    let pipe = self.store.ap(&format!("{path}@pipe"));
-                    guard = self.store.and([guard, pipe]);
-                    how.push_str("; under a PipelineSequence, only when its @pipe holds");
-                }
-                let p = self
-                    .composition
-                    .apply(self.store, Operator::Recall { guard, recall }, kids)
-                    .expect("one child");
-                self.record(tree, node, path.clone(), abstracted("decorator"), p);
-                if id == "RateController" && !self.multi_pass {
-                    // At the first instant every node is IDLE, and an IDLE
-                    // RateController ticks its child (`first_time_`,
-                    // `rate_controller.cpp`); so does one that its parent
-                    // reset before ticking it again within the instant.
-                    let hold = self.store.ap(&format!("{path}@hold"));
-                    let not_yet = self.store.not(hold);
-                    self.composition.constrain(self.store, p, not_yet);
-                    how.push_str("; never at the first instant");
-                }
-                (p, skips || child_skip, how)
-            }
-        };
-        self.note(tree, node, &path, how, fresh);
-        Ok((part, skips))
+        if let Some(how) = made.how {
+            self.note(tree, node, &path, how, fresh);
+        }
+        Ok((made.part, made.skips))
     }
 
-    /// BehaviorTree.CPP's Parallel: thresholds as integer literals (negative
-    /// counts from the number of children; defaults: all must succeed, one
-    /// failure fails), finished children remembered.
-    fn parallel(
+    /// `{id} needs {need}, and {path} has {count}`, at the node.
+    fn arity(
+        &self,
+        tree: &Tree,
+        node: NodeId,
+        path: &str,
+        need: &str,
+        count: usize,
+    ) -> InputErrors {
+        let n = tree.node(node);
+        let id = n.kind.id();
+        InputError::at(
+            n.pos.clone(),
+            format!("{id} needs {need}, and {path} has {count}"),
+        )
+        .into()
+    }
+
+    /// Wrap children `range` of `kids` in recalls named `child@suffix`
+    /// (with a free outcome `child@suffix.s` when `outcome`, else
+    /// `recall`), the names pushed to `fresh`.
+    #[allow(clippy::too_many_arguments)]
+    fn remember(
         &mut self,
         tree: &Tree,
         node: NodeId,
-        path: String,
-        mut kids: Vec<PartId>,
-        kid_paths: Vec<String>,
-        kid_skips: &[bool],
-    ) -> Result<(PartId, bool), InputErrors> {
-        let all_skip = kid_skips.iter().all(|&x| x);
-        let n = tree.node(node);
-        let count = kids.len() as i64;
-        let err = |msg: String| -> InputErrors { InputError::at(n.pos.clone(), msg).into() };
-        if count == 0 {
-            return Err(err(format!(
-                "Parallel needs at least one child, and {path} has 0"
-            )));
-        }
-        let threshold = |names: &[&str], default: i64| -> Result<i64, InputErrors> {
-            match names.iter().find_map(|a| n.attribute(a).map(|v| (a, v))) {
-                None => Ok(default),
-                Some((a, v)) => {
-                    let t: i64 = v.trim().parse().map_err(|_| {
-                        err(format!(
-                            "Parallel at {path}: {a}=\"{v}\" is not an integer literal (a \
-                             blackboard threshold is not modelled; give the node a literal)"
-                        ))
-                    })?;
-                    Ok(if t < 0 { count + t + 1 } else { t })
-                }
-            }
-        };
-        let m = threshold(&["success_count", "success_threshold", "threshold"], -1)?;
-        let ft = threshold(&["failure_count", "failure_threshold"], 1)?;
-        if m < 1 || m > count {
-            return Err(err(format!(
-                "Parallel at {path}: success threshold {m} is outside 1..={count}"
-            )));
-        }
-        let subsets = binomial(count as u64, m as u64);
-        if subsets > MAX_PARALLEL_SUBSETS {
-            return Err(err(format!(
-                "Parallel at {path}: {count} children with threshold {m} make {subsets} \
-                 subsets (limit {MAX_PARALLEL_SUBSETS})"
-            )));
-        }
-        let mut fresh = Vec::new();
-        // A SKIPPED child is neither a success nor a failure, except that
-        // with a negative success threshold BT.CPP counts it as a success.
-        let counts_skip = names_value(n, &["success_count", "success_threshold", "threshold"])
-            .is_none_or(|v| v.trim().starts_with('-'));
-        for (j, kp) in kid_paths.iter().enumerate() {
-            if kid_skips[j] {
-                let name = format!("{kp}@skipped");
-                let r = if counts_skip {
-                    Recall::Success
-                } else {
-                    Recall::Running
-                };
-                kids[j] = self.wrap(tree, n.children[j], kids[j], &name, r);
-                fresh.push(name);
-            }
-            let name = format!("{kp}@done");
-            let s_name = format!("{name}.s");
-            let success = self.store.ap(&s_name);
-            kids[j] = self.wrap(
-                tree,
-                n.children[j],
-                kids[j],
-                &name,
-                Recall::Outcome { success },
-            );
-            fresh.extend([name, s_name]);
-        }
-        let m = m as usize;
-        let p = self
-            .composition
-            .apply(self.store, Operator::ParallelMOfN { m }, kids)
-            .expect("1 <= m <= n");
-        self.record(
-            tree,
-            node,
-            path.clone(),
-            Origin::Abstracted { how: "parallel" },
-            p,
-        );
-        let mut how = format!(
-            "remembers finished children: each may be recalled with its result (child@done, \
-             child@done.s) instead of ticked; SUCCESS at {m} successes"
-        );
-        let mut p = p;
-        if ft >= 1 && ft < count - m as i64 + 1 {
-            let name = format!("{path}@fail");
-            p = self.wrap(tree, node, p, &name, Recall::Failure);
+        kids: &mut Children,
+        range: std::ops::Range<usize>,
+        suffix: &str,
+        outcome: bool,
+        recall: Recall,
+        fresh: &mut Vec<String>,
+    ) {
+        for j in range {
+            let name = format!("{}@{suffix}", kids.paths[j]);
+            let r = if outcome {
+                let s_name = format!("{name}.s");
+                let success = self.store.ap(&s_name);
+                fresh.push(s_name);
+                Recall::Outcome { success }
+            } else {
+                recall
+            };
+            let child = tree.node(node).children[j];
+            kids.parts[j] = self.wrap(tree, child, kids.parts[j], &name, r);
             fresh.push(name);
-            how.push_str(&format!(
-                "; FAILURE at {ft} failures, before success is impossible, is left free (@fail)"
-            ));
         }
-        if kid_skips.iter().any(|&x| x) {
-            how.push_str("; a child that may be SKIPPED is recalled as such (child@skipped)");
-        }
-        self.note(tree, node, &path, how, fresh);
-        Ok((p, all_skip))
     }
 
     fn leaf_node(
@@ -1473,26 +900,26 @@ impl Lowerer<'_> {
         id: &str,
         role: LeafRole,
     ) -> PartId {
-        match id {
-            "AlwaysSuccess" => {
-                return self.leaf(
-                    tree,
-                    node,
-                    path,
-                    behavior::always_success(),
-                    Origin::Builtin,
-                );
-            }
-            "AlwaysFailure" => {
-                return self.leaf(
-                    tree,
-                    node,
-                    path,
-                    behavior::always_failure(),
-                    Origin::Builtin,
-                );
-            }
-            _ => {}
+        let builtin = match tree.node(node).kind.builtin() {
+            Some(Builtin::Leaf(l)) => Some(l),
+            _ => None,
+        };
+        // Built-in semantics win over a contract of that name.
+        let always = match builtin {
+            Some(Leaf::AlwaysSuccess) => Some(behavior::always_success()),
+            Some(Leaf::AlwaysFailure) => Some(behavior::always_failure()),
+            Some(
+                Leaf::Script
+                | Leaf::ScriptCondition
+                | Leaf::SetBlackboard
+                | Leaf::UnsetBlackboard
+                | Leaf::WasEntryUpdated
+                | Leaf::Sleep,
+            )
+            | None => None,
+        };
+        if let Some(b) = always {
+            return self.leaf(tree, node, path, b, Origin::Builtin);
         }
         match self.leaf_contract(tree.node(node), id) {
             Ok(Some((key, b))) => {
@@ -1512,7 +939,7 @@ impl Lowerer<'_> {
             ));
         }
         let condition = role == LeafRole::Condition
-            || SYNCHRONOUS.contains(&id)
+            || builtin.is_some_and(Leaf::synchronous)
             || (role == LeafRole::Unknown && {
                 self.reads.models.insert(id.to_string());
                 self.forest
@@ -1523,6 +950,11 @@ impl Lowerer<'_> {
         let s = self.store.ap(&s_name);
         let (b, propositions) = if condition {
             (behavior::condition(self.store, s), vec![s_name])
+        } else if builtin == Some(Leaf::Sleep) {
+            // `sleep_node.cpp`: RUNNING until its timer fires, then SUCCESS;
+            // never FAILURE.
+            let b = Behavior::new(s, crate::ltl::FALSE, crate::ltl::TRUE);
+            (b, vec![s_name])
         } else {
             let f_name = format!("{path}@f");
             let f = self.store.ap(&f_name);
@@ -1619,102 +1051,79 @@ impl Lowerer<'_> {
     }
 }
 
-/// Control nodes and decorators (beyond the ones the tree model names) that
-/// have a lowering of their own; every other one is of unknown semantics.
-pub(crate) const MODELLED: &[&str] = &[
-    "SequenceWithMemory",
-    "SequenceStar",
-    "AsyncSequence",
-    "AsyncFallback",
-    "PipelineSequence",
-    "RoundRobin",
-    "RecoveryNode",
-    "IfThenElse",
-    "WhileDoElse",
-    "RetryUntilSuccessful",
-    "RetryUntilSuccesful",
-    "Repeat",
-    "Timeout",
-    "Delay",
-    "RunOnce",
-    "Precondition",
-    "RateController",
-    "DistanceController",
-    "SpeedController",
-    "GoalUpdatedController",
-    "SingleTrigger",
-    "PathLongerOnApproach",
-    "GoalUpdater",
-    "BlackboardCheckInt",
-    "BlackboardCheckDouble",
-    "BlackboardCheckString",
-    "BlackboardCheckBool",
-];
+/// A control node or a decorator of the catalogue.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+enum Inner {
+    Control(Control),
+    Decorator(Decorator),
+}
 
-/// Nodes that emit the wake-up signal (BehaviorTree.CPP 4: after a child
-/// that was IDLE completed synchronously, `emitWakeUpSignal()`), so that
-/// `Tree::tickOnce()` ticks the root again within the instant.
-/// (`sequence_with_memory_node.cpp`, `sequence_node.cpp` with `asynch_`,
-/// `fallback_node.cpp`, `retry_node.cpp`, `repeat_node.cpp`.)
-const WAKES: &[&str] = &[
-    "SequenceWithMemory",
-    "SequenceStar",
-    "AsyncSequence",
-    "AsyncFallback",
-    "RetryUntilSuccessful",
-    "RetryUntilSuccesful",
-    "Repeat",
-];
+impl Inner {
+    fn wakes(self) -> bool {
+        match self {
+            Inner::Control(c) => c.wakes(),
+            Inner::Decorator(d) => d.wakes(),
+        }
+    }
 
-/// Nodes whose lowering does not say exactly when their children are
-/// ticked, so that a child's tick proposition would not be its physical
-/// tick: `RetryUntilSuccessful` and `Repeat` loop over a child that
-/// completed (`retry_node.cpp`, `repeat_node.cpp`); Nav2's `RecoveryNode`,
-/// where it is not lowered exactly (`recovery::RecoveryPlan`), ticks its
-/// first child again after the recovery succeeded (`recovery_node.cpp`);
-/// the wake-up RUNNING of `SequenceWithMemory` and the
-/// `Async*` nodes comes after a child was ticked; the `@done` of a
-/// `RoundRobin` not lowered exactly (`round_robin`) stands for children
-/// that were ticked and failed as well as for skipped ones; a `Parallel`'s
-/// early `@fail`, a `WhileDoElse` without an else
-/// branch and an `IfThenElse` answer without the composition ticking the
-/// children they did tick. Their subtrees keep the per-instant
-/// abstractions.
-const LOOSE_TICKS: &[&str] = &[
-    "RetryUntilSuccessful",
-    "RetryUntilSuccesful",
-    "Repeat",
-    "RecoveryNode",
-    "SequenceWithMemory",
-    "SequenceStar",
-    "AsyncSequence",
-    "AsyncFallback",
-    "RoundRobin",
-    "Parallel",
-    "IfThenElse",
-    "WhileDoElse",
-    // Nav2 decorators whose code was not examined: whether they leave a
-    // RUNNING child unticked is not known.
-    "DistanceController",
-    "SpeedController",
-    "GoalUpdatedController",
-    "SingleTrigger",
-    "PathLongerOnApproach",
-    "BlackboardCheckInt",
-    "BlackboardCheckDouble",
-    "BlackboardCheckString",
-    "BlackboardCheckBool",
-];
+    /// [`Control::loose_ticks`], [`Decorator::loose_ticks`].
+    fn loose_ticks(self) -> bool {
+        match self {
+            Inner::Control(c) => c.loose_ticks(),
+            Inner::Decorator(d) => d.loose_ticks(),
+        }
+    }
+}
 
-/// BehaviorTree.CPP built-in leaves that never return RUNNING (synchronous
-/// actions and conditions); without a contract they get the condition default.
-const SYNCHRONOUS: &[&str] = &[
-    "Script",
-    "ScriptCondition",
-    "SetBlackboard",
-    "UnsetBlackboard",
-    "WasEntryUpdated",
-];
+/// A control node's or decorator's children, lowered: their parts, whether
+/// each may answer SKIPPED, their paths.
+#[derive(Default)]
+struct Children {
+    parts: Vec<PartId>,
+    skips: Vec<bool>,
+    paths: Vec<String>,
+}
+
+impl Children {
+    fn len(&self) -> usize {
+        self.parts.len()
+    }
+
+    fn all_skip(&self) -> bool {
+        !self.skips.is_empty() && self.skips.iter().all(|&x| x)
+    }
+
+    fn any_skip(&self) -> bool {
+        self.skips.iter().any(|&x| x)
+    }
+}
+
+/// What a family's lowering made: the node's part, whether it may answer
+/// SKIPPED, and the note of its abstraction (none when it is exact or
+/// composed, or noted itself).
+struct Made {
+    part: PartId,
+    skips: bool,
+    how: Option<String>,
+}
+
+impl Made {
+    fn plain(part: PartId, skips: bool) -> Self {
+        Made {
+            part,
+            skips,
+            how: None,
+        }
+    }
+
+    fn noted(part: PartId, skips: bool, how: String) -> Self {
+        Made {
+            part,
+            skips,
+            how: Some(how),
+        }
+    }
+}
 
 /// BehaviorTree.CPP v4 pre-condition attributes (any node).
 const PRECONDITIONS: &[&str] = &["_skipIf", "_successIf", "_failureIf", "_while"];
@@ -1744,6 +1153,8 @@ fn binomial(n: u64, k: u64) -> u64 {
     r
 }
 
+mod control;
+mod decorator;
 mod recovery;
 mod round_robin;
 pub(crate) mod state;

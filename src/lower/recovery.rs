@@ -27,6 +27,7 @@ use crate::behavior::Behavior;
 use crate::behavior::composition::{Operator, PartId, Recall};
 use crate::ltl::substitute::Substitution;
 use crate::ltl::{F, FALSE, Node, TRUE};
+use crate::tree::catalogue::{Builtin, Control, Decorator};
 use crate::tree::{Kind, NodeId, Tree};
 use rustc_hash::FxHashMap;
 use std::collections::BTreeSet;
@@ -98,25 +99,18 @@ impl Lowerer<'_> {
         let kids_safe = |this: &mut Self, place: Place| {
             n.children.iter().all(|&c| this.retick_safe(tree, c, place))
         };
-        match &n.kind {
-            Kind::Leaf { id, .. } => !self.has_tree(id),
-            Kind::SubTree { .. } | Kind::Parallel { .. } => false,
-            Kind::ReactiveSequence
-            | Kind::ReactiveFallback
-            | Kind::Inverter
-            | Kind::ForceSuccess
-            | Kind::ForceFailure
-            | Kind::KeepRunningUntilFailure
-            | Kind::Sequence
-            | Kind::Fallback => kids_safe(self, Place::Inner),
-            Kind::Control { id } | Kind::Decorator { id } => match id.as_str() {
-                "PipelineSequence" if place == Place::ChildRoot => {
-                    kids_safe(self, Place::UnderRootPipeline)
+        match (&n.kind, n.kind.builtin()) {
+            (Kind::Leaf { id, .. }, _) => !self.has_tree(id),
+            (Kind::SubTree { .. }, _) => false,
+            (_, Some(Builtin::Control(c))) => match c {
+                Control::ReactiveSequence
+                | Control::ReactiveFallback
+                | Control::Sequence
+                | Control::Fallback => kids_safe(self, Place::Inner),
+                Control::PipelineSequence => {
+                    place == Place::ChildRoot && kids_safe(self, Place::UnderRootPipeline)
                 }
-                "RateController" if place == Place::UnderRootPipeline => {
-                    kids_safe(self, Place::Inner)
-                }
-                "RecoveryNode" => {
+                Control::RecoveryNode => {
                     // Lowered exactly itself (the same test, one level down).
                     let retries_ok = match n.attribute("number_of_retries").map(str::trim) {
                         None => true,
@@ -124,8 +118,45 @@ impl Lowerer<'_> {
                     };
                     n.children.len() == 2 && retries_ok && kids_safe(self, Place::ChildRoot)
                 }
-                _ => false,
+                Control::SequenceWithMemory
+                | Control::AsyncSequence
+                | Control::AsyncFallback
+                | Control::Parallel
+                | Control::ParallelAll
+                | Control::IfThenElse
+                | Control::WhileDoElse
+                | Control::Switch
+                | Control::ManualSelector
+                | Control::RoundRobin => false,
             },
+            (_, Some(Builtin::Decorator(d))) => match d {
+                Decorator::Inverter
+                | Decorator::ForceSuccess
+                | Decorator::ForceFailure
+                | Decorator::KeepRunningUntilFailure => kids_safe(self, Place::Inner),
+                Decorator::RateController => {
+                    place == Place::UnderRootPipeline && kids_safe(self, Place::Inner)
+                }
+                Decorator::RetryUntilSuccessful
+                | Decorator::Repeat
+                | Decorator::Timeout
+                | Decorator::Delay
+                | Decorator::RunOnce
+                | Decorator::Precondition
+                | Decorator::Loop
+                | Decorator::SkipUnlessUpdated
+                | Decorator::WaitValueUpdate
+                | Decorator::ConsumeQueue
+                | Decorator::BlackboardCheck
+                | Decorator::DistanceController
+                | Decorator::SpeedController
+                | Decorator::GoalUpdatedController
+                | Decorator::SingleTrigger
+                | Decorator::PathLongerOnApproach
+                | Decorator::GoalUpdater => false,
+            },
+            // A control or decorator of unknown semantics.
+            (_, Some(Builtin::Leaf(_)) | None) => false,
         }
     }
 
@@ -140,14 +171,21 @@ impl Lowerer<'_> {
         {
             return true;
         }
-        let own = match &n.kind {
-            Kind::Leaf { id, .. } => self.has_tree(id),
-            Kind::SubTree { .. } => true,
-            Kind::Control { id } | Kind::Decorator { id } => {
-                matches!(id.as_str(), "RunOnce" | "Precondition")
-                    || !super::MODELLED.contains(&id.as_str())
-            }
-            _ => false,
+        let own = match (&n.kind, n.kind.builtin()) {
+            (Kind::Leaf { id, .. }, _) => self.has_tree(id),
+            (Kind::SubTree { .. }, _) => true,
+            // (Over-approximated: `RunOnce` with `then_skip="false"`, a
+            // `Precondition` or `Loop*` with a literal status do not.)
+            (_, Some(Builtin::Decorator(d))) => matches!(
+                d,
+                Decorator::RunOnce
+                    | Decorator::Precondition
+                    | Decorator::SkipUnlessUpdated
+                    | Decorator::Loop
+            ),
+            (_, Some(Builtin::Control(_))) => false,
+            // Unknown semantics.
+            (_, Some(Builtin::Leaf(_)) | None) => true,
         };
         own || n.children.iter().any(|&c| self.may_skip(tree, c))
     }

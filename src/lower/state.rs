@@ -92,6 +92,10 @@ pub enum Mutant {
     RoundRobinStaysOnSuccess,
     /// `RoundRobin` keeps its index and count when halted.
     RoundRobinKeepsStateOnHalt,
+    /// `IfThenElse` keeps its branch when halted.
+    IfThenElseKeepsBranchOnHalt,
+    /// `RunOnce` forgets that it ran at an instant it is not ticked.
+    RunOnceForgetsUnticked,
 }
 
 #[cfg(test)]

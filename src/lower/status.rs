@@ -11,7 +11,7 @@
 //! failure or running formula and `K@tick` its tick proposition, defined
 //! along the route from the root by each parent (`Lowered::tick_defs`).
 //! Under a node whose lowering does not state when it ticks its children
-//! (`LOOSE_TICKS`), the child's tick is only bounded by its parent's
+//! (`Control::loose_ticks`, `Decorator::loose_ticks`), the child's tick is only bounded by its parent's
 //! (`G(child@tick -> parent@tick)`): a sound over-approximation, reported.
 //! The outcome formulas are what the lowering claims the node returns at
 //! its last tick of the instant, which the simulator checks.

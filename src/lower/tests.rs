@@ -710,3 +710,113 @@ fn recovery_node_reads_its_number_of_retries() {
     assert!(!holds(&mut s, 2, word2, "XX FAILS"));
     assert!(!holds(&mut s, 3, word2, "XXXX FAILS"));
 }
+
+/// The catalogue's newer rows: a `Parallel` without thresholds (all must
+/// succeed), `ParallelAll`'s `max_failures`, `Switch`'s cases, `Loop*`'s
+/// `if_empty`, a `Sleep` that never fails; and their input errors.
+#[test]
+fn catalogue_rows_lower_as_documented() {
+    use crate::decide::{Limits, Verdict, entails};
+    let tree = |id: &str, body: &str| format!("<BehaviorTree ID=\"{id}\">{body}</BehaviorTree>");
+    let text = [
+        tree("P", "<Parallel><A/><B/></Parallel>"),
+        tree("PA1", "<ParallelAll><A/><B/></ParallelAll>"),
+        tree(
+            "PA2",
+            "<ParallelAll max_failures=\"2\"><A/><B/></ParallelAll>",
+        ),
+        tree(
+            "S",
+            "<Switch2 variable=\"{v}\" case_1=\"1\" case_2=\"2\"><A/><B/><C/></Switch2>",
+        ),
+        tree(
+            "L",
+            "<LoopInt queue=\"1;2\" if_empty=\"FAILURE\"><A/></LoopInt>",
+        ),
+        tree("Z", "<Sleep msec=\"10\"/>"),
+    ]
+    .concat();
+    let f = forest(&[("c.xml", &format!("<root>{text}</root>"))]);
+    let mut s = Store::new();
+    let c = contracts(
+        &mut s,
+        &[
+            ("A", "a", "!a & fa", "true"),
+            ("B", "b", "!b & fb", "true"),
+            ("C", "c", "!c & fc", "true"),
+        ],
+    );
+    // `claim` holds on every logical run of tree `id` (`SUCC`/`FAIL` = its
+    // success/failure formulas).
+    let holds = |s: &mut Store, id: &str, claim: &str| -> bool {
+        let l = lower(s, &f, &c, id, &Options::default()).unwrap();
+        let b = l.behavior();
+        let runs = b.logical_runs(s);
+        let (succ, fail) = (s.to_text(b.success), s.to_text(b.failure));
+        let claim = claim
+            .replace("SUCC", &format!("({succ})"))
+            .replace("FAIL", &format!("({fail})"));
+        let claim = p(s, &claim);
+        let ok = entails(s, runs, claim, &Limits::default()).unwrap().verdict;
+        matches!(ok, Verdict::Unsat)
+    };
+    // A Parallel without thresholds succeeds only when both do (the
+    // default -1 is "all"), and one failure fails it.
+    assert!(holds(&mut s, "P", "G(SUCC -> \"P/Parallel/A@done\" | a)"));
+    assert!(!holds(&mut s, "P", "G !SUCC"));
+    // ParallelAll completes only when both have: one failure fails it
+    // with the default max_failures, two are needed with 2.
+    // (`fresh`: neither child recalled.)
+    let fresh = |t: &str| format!("!\"{t}/ParallelAll/A@done\" & !\"{t}/ParallelAll/B@done\"");
+    let (f1, f2) = (fresh("PA1"), fresh("PA2"));
+    assert!(holds(
+        &mut s,
+        "PA1",
+        &format!("G(({f1} & !a & fa & b) -> FAIL)")
+    ));
+    assert!(!holds(
+        &mut s,
+        "PA2",
+        &format!("G(({f2} & !a & fa & b) -> FAIL)")
+    ));
+    assert!(holds(
+        &mut s,
+        "PA2",
+        &format!("G(({f2} & !a & fa & b) -> SUCC)")
+    ));
+    let running = format!("G(({f1} & a & !b & !fb) -> !SUCC & !FAIL)");
+    assert!(holds(&mut s, "PA1", &running));
+    // A Switch answers as the child of the chosen case.
+    assert!(holds(&mut s, "S", "G(\"S/Switch2@case1\" -> (SUCC <-> a))"));
+    assert!(holds(
+        &mut s,
+        "S",
+        "G(!\"S/Switch2@case1\" & !\"S/Switch2@case2\" -> (SUCC <-> c))"
+    ));
+    // A Loop never succeeds with if_empty FAILURE, and fails on an empty
+    // queue without ticking its child.
+    assert!(holds(&mut s, "L", "G !SUCC"));
+    assert!(!holds(&mut s, "L", "G(FAIL -> !a & fa)"));
+    assert!(holds(&mut s, "L", "G(\"L/LoopInt@empty\" -> FAIL)"));
+    // Sleep never fails.
+    assert!(holds(&mut s, "Z", "G !FAIL"));
+    // Input errors, at the node.
+    for (body, want) in [
+        (
+            "<ParallelAll max_failures=\"3\"><A/><B/></ParallelAll>",
+            "max_failures 3 is more than its 2 children",
+        ),
+        (
+            "<ParallelAll max_failures=\"{k}\"><A/><B/></ParallelAll>",
+            "not an integer literal",
+        ),
+        (
+            "<Switch3 variable=\"{v}\"><A/><B/></Switch3>",
+            "Switch3 needs 4 children (3 cases and the default), and E/Switch3 has 2",
+        ),
+    ] {
+        let f = forest(&[("e.xml", &format!("<root>{}</root>", tree("E", body)))]);
+        let e = lower_err(&f, &c, "E");
+        assert!(e.contains(want) && e.contains("e.xml:1:"), "{body}: {e}");
+    }
+}

@@ -27,6 +27,7 @@
 //! file over 16 MiB, invalid UTF-8 or a NUL character.
 
 use crate::source::{InputError, SourcePos};
+use crate::tree::catalogue::Builtin;
 use crate::tree::{
     Attribute, Category, Document, Include, Kind, LeafRole, NodeModel, Port, TreeBuilder,
 };
@@ -36,55 +37,6 @@ use std::sync::Arc;
 
 /// Trees nested deeper than this are refused: later passes recurse on depth.
 pub const MAX_DEPTH: usize = 500;
-
-/// Built-in (or widespread) control nodes that keep state between ticks or
-/// otherwise differ from the paper's reactive operators.
-const CONTROLS: &[&str] = &[
-    "SequenceWithMemory",
-    "SequenceStar",
-    "ParallelAll",
-    "IfThenElse",
-    "WhileDoElse",
-    "Switch2",
-    "Switch3",
-    "Switch4",
-    "Switch5",
-    "Switch6",
-    "ManualSelector",
-    "AsyncSequence",
-    "AsyncFallback",
-    "PipelineSequence",
-    "RoundRobin",
-    "RecoveryNode",
-];
-
-/// Built-in (or widespread) decorators other than the exact combinational ones.
-const DECORATORS: &[&str] = &[
-    "RetryUntilSuccessful",
-    "RetryUntilSuccesful",
-    "Repeat",
-    "Timeout",
-    "Delay",
-    "RunOnce",
-    "Precondition",
-    "SkipUnlessUpdated",
-    "WaitValueUpdate",
-    "LoopInt",
-    "LoopDouble",
-    "LoopString",
-    "LoopBool",
-    "ConsumeQueue",
-    "BlackboardCheckInt",
-    "BlackboardCheckDouble",
-    "BlackboardCheckString",
-    "BlackboardCheckBool",
-    "RateController",
-    "DistanceController",
-    "SpeedController",
-    "GoalUpdater",
-    "SingleTrigger",
-    "PathLongerOnApproach",
-];
 
 /// The most XML nodes (elements, text, comments) one file may have: far above
 /// any real tree (a few thousand), low enough to bound the reader's memory.
@@ -482,33 +434,36 @@ impl Reader<'_, '_> {
             "ForceSuccess" => Kind::ForceSuccess,
             "ForceFailure" => Kind::ForceFailure,
             "KeepRunningUntilFailure" => Kind::KeepRunningUntilFailure,
-            _ if CONTROLS.contains(&name) => Kind::Control { id: name.into() },
-            _ if DECORATORS.contains(&name) => Kind::Decorator { id: name.into() },
-            _ => {
-                let declared = groot.or_else(|| models.get(name).map(|m| m.category));
-                let id = name.to_string();
-                match declared {
-                    Some(Category::Action) => Kind::Leaf {
-                        id,
-                        role: LeafRole::Action,
-                    },
-                    Some(Category::Condition) => Kind::Leaf {
-                        id,
-                        role: LeafRole::Condition,
-                    },
-                    Some(Category::Control) => Kind::Control { id },
-                    Some(Category::Decorator) => Kind::Decorator { id },
-                    Some(Category::SubTree) => Kind::SubTree { id },
-                    None => match elements(node).count() {
-                        0 => Kind::Leaf {
+            _ => match Builtin::from_id(name).map(Builtin::category) {
+                Some(Category::Control) => Kind::Control { id: name.into() },
+                Some(Category::Decorator) => Kind::Decorator { id: name.into() },
+                // Built-in leaves, and nodes that are not built in.
+                _ => {
+                    let declared = groot.or_else(|| models.get(name).map(|m| m.category));
+                    let id = name.to_string();
+                    match declared {
+                        Some(Category::Action) => Kind::Leaf {
                             id,
-                            role: LeafRole::Unknown,
+                            role: LeafRole::Action,
                         },
-                        1 => Kind::Decorator { id },
-                        _ => Kind::Control { id },
-                    },
+                        Some(Category::Condition) => Kind::Leaf {
+                            id,
+                            role: LeafRole::Condition,
+                        },
+                        Some(Category::Control) => Kind::Control { id },
+                        Some(Category::Decorator) => Kind::Decorator { id },
+                        Some(Category::SubTree) => Kind::SubTree { id },
+                        None => match elements(node).count() {
+                            0 => Kind::Leaf {
+                                id,
+                                role: LeafRole::Unknown,
+                            },
+                            1 => Kind::Decorator { id },
+                            _ => Kind::Control { id },
+                        },
+                    }
                 }
-            }
+            },
         };
         Ok(kind)
     }

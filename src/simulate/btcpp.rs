@@ -28,6 +28,8 @@ use crate::ltl::lasso::{evaluate, evaluate_all};
 use crate::ltl::{F, Lasso, Store, parse};
 use crate::read::xml::parse_document;
 use crate::testing::{self, Rng};
+use crate::tree::catalogue::Builtin::{self, Control as Ctl, Decorator as Dec};
+use crate::tree::catalogue::{Control, Decorator};
 use crate::tree::{Forest, NodeId, Tree};
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -150,24 +152,39 @@ impl<'a> Sim<'a> {
     /// variables before this instant's tick.
     fn mark_state(&mut self, id: NodeId) {
         let kids = self.kids(id);
-        match self.tag(id).as_str() {
+        let c = match self.tree.node(id).kind.builtin() {
+            Some(Ctl(c)) => c,
+            Some(Dec(Decorator::RunOnce)) => {
+                let p = self.path(id);
+                let once = self.state[id].once;
+                self.mark(format!("{p}@once"), once.is_some());
+                self.mark(format!("{p}@once.s"), once == Some(St::Success));
+                return;
+            }
+            _ => panic!("no state propositions known for {}", self.tag(id)),
+        };
+        match c {
             // (Every node with a child index: a test may lower one in
             // another's place.)
-            "Sequence" | "Fallback" | "SequenceWithMemory" | "AsyncSequence" | "AsyncFallback" => {
+            Control::Sequence
+            | Control::Fallback
+            | Control::SequenceWithMemory
+            | Control::AsyncSequence
+            | Control::AsyncFallback => {
                 let k = self.state[id].idx;
                 for (j, &c) in kids.iter().enumerate().take(kids.len().saturating_sub(1)) {
                     let p = self.path(c);
                     self.mark(format!("{p}@done"), j < k);
                 }
             }
-            "PipelineSequence" => {
+            Control::PipelineSequence => {
                 let k = self.state[id].idx;
                 for (j, &c) in kids.iter().enumerate().take(kids.len().saturating_sub(1)) {
                     let p = self.path(c);
                     self.mark(format!("{p}@pipe"), j < k);
                 }
             }
-            "RecoveryNode" => {
+            Control::RecoveryNode => {
                 let p = self.path(id);
                 let retries = self.int_attr(id, "number_of_retries", 1).max(0) as usize;
                 let st = &self.state[id];
@@ -177,7 +194,7 @@ impl<'a> Sim<'a> {
                     self.mark(format!("{p}@retries>={k}"), count >= k);
                 }
             }
-            "RoundRobin" => {
+            Control::RoundRobin => {
                 let p = self.path(id);
                 let (idx, count) = (self.state[id].idx, self.state[id].count);
                 let active = self.status[id] == St::Running;
@@ -187,25 +204,50 @@ impl<'a> Sim<'a> {
                 }
                 self.mark(format!("{p}@active"), active);
             }
-            other => panic!("no state propositions known for {other}"),
+            Control::IfThenElse => {
+                let c = self.path(kids[0]);
+                let k = self.state[id].idx;
+                self.mark(format!("{c}@done"), k > 0);
+                self.mark(format!("{c}@done.s"), k == 1);
+            }
+            Control::ReactiveSequence
+            | Control::ReactiveFallback
+            | Control::Parallel
+            | Control::ParallelAll
+            | Control::WhileDoElse
+            | Control::Switch
+            | Control::ManualSelector => panic!("no state propositions known for {c:?}"),
         }
     }
 
     /// `TreeNode::haltNode` on a RUNNING node: the node's own `halt()`.
     fn halt_node(&mut self, id: NodeId) {
-        let tag = self.tag(id);
+        let builtin = self.tree.node(id).kind.builtin();
         let keep = std::mem::take(&mut self.state[id]);
-        match tag.as_str() {
+        // What survives a halt; every other member is reset.
+        match builtin {
             // BT.CPP keeps these across a halt; so does Nav2's
             // PipelineSequence, whose `halt()` only calls
             // `ControlNode::halt()` (`pipeline_sequence.cpp`).
-            "SequenceWithMemory" | "PipelineSequence" => self.state[id].idx = keep.idx,
-            "RunOnce" => self.state[id].once = keep.once,
-            "Precondition" => self.state[id].started = keep.started,
+            Some(Ctl(Control::SequenceWithMemory | Control::PipelineSequence)) => {
+                self.state[id].idx = keep.idx;
+            }
+            Some(Dec(Decorator::RunOnce)) => self.state[id].once = keep.once,
+            Some(Dec(Decorator::Precondition)) => self.state[id].started = keep.started,
             _ => {}
         }
+        // `EntryUpdatedDecorator::halt()` only clears its flag: its child is
+        // not halted (`updated_decorator.cpp`).
+        let keeps_child = matches!(
+            builtin,
+            Some(Dec(
+                Decorator::SkipUnlessUpdated | Decorator::WaitValueUpdate
+            ))
+        );
         for c in self.kids(id) {
-            self.halt_child(c);
+            if !keeps_child {
+                self.halt_child(c);
+            }
         }
         self.status[id] = St::Idle;
     }
@@ -244,10 +286,14 @@ impl<'a> Sim<'a> {
         self.clear_returned(id);
         let path = self.path(id);
         // This tick's hidden state replaces an earlier tick's (same instant).
+        // (An exact node's own marks are its state before the instant, set
+        // by `mark_state`: an exact RunOnce's `@once`.)
         for own in [
-            "skip", "wait", "hold", "timeout", "else", "once", "last", "fail",
+            "skip", "wait", "hold", "timeout", "else", "once", "last", "fail", "empty", "stale",
         ] {
-            self.mark(format!("{path}@{own}"), false);
+            if !(self.exact[id] && own == "once") {
+                self.mark(format!("{path}@{own}"), false);
+            }
         }
         let st = match self.pre_condition(id) {
             Some(st) => {
@@ -301,21 +347,28 @@ impl<'a> Sim<'a> {
         self.ticked[id] = true;
         let kids = self.kids(id);
         let n = kids.len();
-        let tag = self.tag(id);
         let path = self.path(id);
-        match tag.as_str() {
-            "Inverter" | "ForceSuccess" | "ForceFailure" | "GoalUpdater" => {
+        let builtin = self.tree.node(id).kind.builtin();
+        match builtin {
+            Some(Dec(
+                d @ (Decorator::Inverter
+                | Decorator::ForceSuccess
+                | Decorator::ForceFailure
+                | Decorator::GoalUpdater),
+            )) => {
                 let st = self.execute_tick(kids[0]);
                 if st.completed() {
                     self.halt_child(kids[0]);
                 }
-                match (tag.as_str(), st) {
-                    (_, St::Running | St::Skipped) | ("GoalUpdater", _) => st,
-                    ("Inverter", St::Success) | ("ForceFailure", _) => St::Failure,
+                match (d, st) {
+                    (_, St::Running | St::Skipped) | (Decorator::GoalUpdater, _) => st,
+                    (Decorator::Inverter, St::Success) | (Decorator::ForceFailure, _) => {
+                        St::Failure
+                    }
                     _ => St::Success,
                 }
             }
-            "KeepRunningUntilFailure" => match self.execute_tick(kids[0]) {
+            Some(Dec(Decorator::KeepRunningUntilFailure)) => match self.execute_tick(kids[0]) {
                 St::Failure => {
                     self.halt_child(kids[0]);
                     St::Failure
@@ -331,8 +384,8 @@ impl<'a> Sim<'a> {
                 }
                 st => st,
             },
-            "ReactiveSequence" | "ReactiveFallback" => {
-                let seq = tag == "ReactiveSequence";
+            Some(Ctl(c @ (Control::ReactiveSequence | Control::ReactiveFallback))) => {
+                let seq = c == Control::ReactiveSequence;
                 let go = if seq { St::Success } else { St::Failure };
                 let mut all_skipped = true;
                 for (j, &c) in kids.iter().enumerate() {
@@ -361,10 +414,14 @@ impl<'a> Sim<'a> {
                 self.reset_children(id);
                 if all_skipped { St::Skipped } else { go }
             }
-            "Sequence" | "SequenceWithMemory" | "AsyncSequence" | "Fallback" | "AsyncFallback" => {
-                self.memory(id, &tag, &path, &kids)
-            }
-            "PipelineSequence" => {
+            Some(Ctl(
+                c @ (Control::Sequence
+                | Control::SequenceWithMemory
+                | Control::AsyncSequence
+                | Control::Fallback
+                | Control::AsyncFallback),
+            )) => self.memory(id, c, &path, &kids),
+            Some(Ctl(Control::PipelineSequence)) => {
                 let last = self.state[id].idx;
                 for (j, &c) in kids.iter().enumerate().take(n - 1) {
                     let p = self.path(c);
@@ -394,7 +451,7 @@ impl<'a> Sim<'a> {
                 self.state[id].idx = 0;
                 St::Success
             }
-            "RoundRobin" => {
+            Some(Ctl(Control::RoundRobin)) => {
                 let mut last = None;
                 let mut result = St::Failure;
                 while self.state[id].count < n {
@@ -434,8 +491,8 @@ impl<'a> Sim<'a> {
                 }
                 result
             }
-            "RecoveryNode" => self.recovery(id, &path, &kids),
-            "IfThenElse" => {
+            Some(Ctl(Control::RecoveryNode)) => self.recovery(id, &path, &kids),
+            Some(Ctl(Control::IfThenElse)) => {
                 let c = self.path(kids[0]);
                 let k = self.state[id].idx;
                 self.mark(format!("{c}@done"), k > 0);
@@ -460,7 +517,7 @@ impl<'a> Sim<'a> {
                 self.state[id].idx = 0;
                 st
             }
-            "WhileDoElse" => {
+            Some(Ctl(Control::WhileDoElse)) => {
                 let st = match self.execute_tick(kids[0]) {
                     St::Running => return St::Running,
                     St::Success => {
@@ -484,9 +541,12 @@ impl<'a> Sim<'a> {
                 }
                 st
             }
-            "Parallel" => self.parallel(id, &path, &kids),
-            "RetryUntilSuccessful" | "Repeat" => {
-                let retry = tag == "RetryUntilSuccessful";
+            Some(Ctl(Control::Parallel)) => self.parallel(id, &path, &kids),
+            Some(Ctl(Control::ParallelAll)) => self.parallel_all(id, &kids),
+            Some(Ctl(Control::Switch)) => self.switch(id, &path, &kids),
+            Some(Ctl(Control::ManualSelector)) => panic!("ManualSelector is not simulated"),
+            Some(Dec(d @ (Decorator::RetryUntilSuccessful | Decorator::Repeat))) => {
+                let retry = d == Decorator::RetryUntilSuccessful;
                 let (name, goal) = if retry {
                     ("num_attempts", St::Failure)
                 } else {
@@ -525,7 +585,7 @@ impl<'a> Sim<'a> {
                 self.state[id].count = 0;
                 goal
             }
-            "Timeout" => {
+            Some(Dec(Decorator::Timeout)) => {
                 // The timer fires between ticks, only on a RUNNING child.
                 if self.state[id].started
                     && self.status[kids[0]] == St::Running
@@ -548,7 +608,7 @@ impl<'a> Sim<'a> {
                 }
                 st
             }
-            "Delay" => {
+            Some(Dec(Decorator::Delay)) => {
                 if !self.state[id].started {
                     self.state[id].started = true;
                     self.state[id].wait = self.rng.below(3);
@@ -566,7 +626,7 @@ impl<'a> Sim<'a> {
                 }
                 st
             }
-            "RunOnce" => {
+            Some(Dec(Decorator::RunOnce)) => {
                 let skip = self.attr(id, "then_skip").as_deref() != Some("false");
                 if let Some(st) = self.state[id].once {
                     self.mark(format!("{path}@once"), true);
@@ -580,7 +640,7 @@ impl<'a> Sim<'a> {
                 }
                 st
             }
-            "Precondition" => {
+            Some(Dec(Decorator::Precondition)) => {
                 // BT.CPP 4.6+ (`script_precondition.h`): the script is
                 // evaluated only until the child starts running; a running
                 // child is ticked until it completes (`_children_running`,
@@ -607,7 +667,7 @@ impl<'a> Sim<'a> {
                     _ => St::Failure,
                 }
             }
-            "RateController" => {
+            Some(Dec(Decorator::RateController)) => {
                 // Nav2: the child is ticked the first time, while it runs,
                 // and when the period (the oracle) has elapsed; otherwise
                 // `return status()`, which is RUNNING.
@@ -636,8 +696,22 @@ impl<'a> Sim<'a> {
                     St::Running
                 }
             }
-            leaf => {
-                let [s, f, g] = &self.leaves[leaf];
+            Some(Dec(Decorator::Loop)) => self.loop_node(id, &path, kids[0]),
+            Some(Dec(d @ (Decorator::SkipUnlessUpdated | Decorator::WaitValueUpdate))) => {
+                self.entry_updated(id, d, &path, kids[0])
+            }
+            Some(Dec(
+                d @ (Decorator::ConsumeQueue
+                | Decorator::BlackboardCheck
+                | Decorator::DistanceController
+                | Decorator::SpeedController
+                | Decorator::GoalUpdatedController
+                | Decorator::SingleTrigger
+                | Decorator::PathLongerOnApproach),
+            )) => panic!("{d:?} is not simulated"),
+            Some(Builtin::Leaf(_)) | None => {
+                let leaf = self.tag(id);
+                let [s, f, g] = &self.leaves[&leaf];
                 if s[self.pos] {
                     St::Success
                 } else if f[self.pos] {
@@ -652,17 +726,20 @@ impl<'a> Sim<'a> {
 
     /// `Sequence`, `SequenceWithMemory`, `AsyncSequence`, `Fallback`,
     /// `AsyncFallback`.
-    fn memory(&mut self, id: NodeId, tag: &str, path: &str, kids: &[NodeId]) -> St {
+    fn memory(&mut self, id: NodeId, c: Control, path: &str, kids: &[NodeId]) -> St {
         let n = kids.len();
-        let seq = !tag.contains("Fallback");
+        let seq = matches!(
+            c,
+            Control::Sequence | Control::SequenceWithMemory | Control::AsyncSequence
+        );
         let (go, stop) = if seq {
             (St::Success, St::Failure)
         } else {
             (St::Failure, St::Success)
         };
-        let with_memory = tag == "SequenceWithMemory";
+        let with_memory = c == Control::SequenceWithMemory;
         // Every tree node requires wake-up in a real tree (Tree::initialize).
-        let wakes = with_memory || tag.starts_with("Async");
+        let wakes = c.wakes();
         if self.status[id] == St::Idle {
             self.state[id].skipped = 0;
         }
@@ -734,6 +811,14 @@ impl<'a> Sim<'a> {
             } else {
                 recovery_ticks == 1
             };
+            if !first {
+                // The last pass is described by what it marks alone: a
+                // node it does not tick must not keep an earlier pass's
+                // marks (its defined propositions are false then).
+                for k in self.marks_under(kids[j]).into_keys() {
+                    self.witness.remove(&k);
+                }
+            }
             let st = self.execute_tick(kids[j]);
             if first {
                 first_marks[j] = Some(self.marks_under(kids[j]));
@@ -832,6 +917,122 @@ impl<'a> Sim<'a> {
             .collect()
     }
 
+    /// `ParallelAllNode::tick` (`parallel_all_node.cpp`).
+    fn parallel_all(&mut self, id: NodeId, kids: &[NodeId]) -> St {
+        let n = kids.len() as i64;
+        let t = self.int_attr(id, "max_failures", 1);
+        let k = if t < 0 { (n + t + 1).max(0) } else { t } as usize;
+        let mut skipped = 0;
+        for (i, &c) in kids.iter().enumerate() {
+            let p = self.path(c);
+            if let Some(&s) = self.state[id].done.get(&i) {
+                self.mark(format!("{p}@done"), true);
+                self.mark(format!("{p}@done.s"), s);
+                continue;
+            }
+            self.mark(format!("{p}@done"), false);
+            self.mark(format!("{p}@skipped"), false);
+            match self.execute_tick(c) {
+                St::Skipped => {
+                    skipped += 1;
+                    self.mark(format!("{p}@skipped"), true);
+                }
+                St::Success => {
+                    self.state[id].done.insert(i, true);
+                }
+                St::Failure => {
+                    self.state[id].done.insert(i, false);
+                    self.state[id].failures += 1;
+                }
+                _ => {}
+            }
+        }
+        if skipped == kids.len() {
+            return St::Skipped;
+        }
+        if skipped + self.state[id].done.len() >= kids.len() {
+            self.reset_children(id);
+            let st = if self.state[id].failures >= k {
+                St::Failure
+            } else {
+                St::Success
+            };
+            self.state[id].done.clear();
+            self.state[id].failures = 0;
+            return st;
+        }
+        St::Running
+    }
+
+    /// `SwitchNode::tick` (`switch_node.h`), the matching case from the
+    /// oracle.
+    fn switch(&mut self, id: NodeId, path: &str, kids: &[NodeId]) -> St {
+        let n = kids.len();
+        let picked = self.rng.below(n);
+        for k in 0..n - 1 {
+            self.mark(format!("{path}@case{}", k + 1), k == picked);
+        }
+        // The running child of another case is halted first.
+        for (j, &c) in kids.iter().enumerate() {
+            if j != picked && self.status[c] == St::Running {
+                self.halt_child(c);
+            }
+        }
+        match self.execute_tick(kids[picked]) {
+            St::Skipped => St::Skipped,
+            St::Running => St::Running,
+            st => {
+                self.reset_children(id);
+                st
+            }
+        }
+    }
+
+    /// `LoopNode::tick` (`loop_node.h`), the queue's emptiness from the
+    /// oracle.
+    fn loop_node(&mut self, id: NodeId, path: &str, child: NodeId) -> St {
+        let child_running = self.status[id] != St::Idle && self.status[child] == St::Running;
+        let empty = !child_running && self.rng.chance(1, 3);
+        self.mark(format!("{path}@empty"), empty);
+        if empty {
+            return match self.attr(id, "if_empty").as_deref() {
+                Some("FAILURE") => St::Failure,
+                Some("SKIPPED") => St::Skipped,
+                _ => St::Success,
+            };
+        }
+        let st = self.execute_tick(child);
+        if st.completed() {
+            self.halt_child(child);
+        }
+        match st {
+            St::Failure => St::Failure,
+            St::Skipped => {
+                // Taken as the loop's continue: RUNNING.
+                self.skipped(child, true);
+                St::Running
+            }
+            _ => St::Running,
+        }
+    }
+
+    /// `EntryUpdatedDecorator::tick` (`updated_decorator.cpp`), whether
+    /// the entry was updated from the oracle.
+    fn entry_updated(&mut self, id: NodeId, d: Decorator, path: &str, child: NodeId) -> St {
+        let go = self.state[id].flag || self.rng.chance(1, 2);
+        self.mark(format!("{path}@stale"), !go);
+        if !go {
+            return if d == Decorator::SkipUnlessUpdated {
+                St::Skipped
+            } else {
+                St::Running
+            };
+        }
+        let st = self.execute_tick(child);
+        self.state[id].flag = st == St::Running;
+        st
+    }
+
     /// `ParallelNode::tick`.
     fn parallel(&mut self, id: NodeId, path: &str, kids: &[NodeId]) -> St {
         let n = kids.len() as i64;
@@ -899,6 +1100,7 @@ impl<'a> Sim<'a> {
 }
 
 const CONTROLS: &[&str] = &[
+    "ParallelAll",
     "Sequence",
     "SequenceWithMemory",
     "AsyncSequence",
@@ -923,6 +1125,9 @@ const DECORATORS: &[&str] = &[
     "RunOnce",
     "Precondition",
     "RateController",
+    "LoopInt",
+    "SkipUnlessUpdated",
+    "WaitValueUpdate",
 ];
 
 /// Attributes of a random node: its parameters, and now and then a v4
@@ -943,6 +1148,23 @@ fn attributes(rng: &mut Rng, tag: &str, children: usize) -> String {
         }
         "RecoveryNode" => push("number_of_retries", (rng.below(3)).to_string()),
         "RateController" => push("hz", "1.0".into()),
+        "LoopInt" => {
+            push("queue", "1;2".into());
+            if rng.chance(2, 3) {
+                let e = ["SUCCESS", "FAILURE", "SKIPPED"][rng.below(3)];
+                push("if_empty", e.into());
+            }
+        }
+        "SkipUnlessUpdated" | "WaitValueUpdate" => push("entry", "{x}".into()),
+        "Switch2" | "Switch3" => push("variable", "{x}".into()),
+        "ParallelAll" => {
+            let f = if rng.chance(1, 4) {
+                -1
+            } else {
+                rng.below(children + 1) as i64
+            };
+            push("max_failures", f.to_string());
+        }
         "Parallel" => {
             let s = if rng.chance(1, 3) {
                 -1
@@ -976,10 +1198,12 @@ fn random_xml(rng: &mut Rng, depth: usize, out: &mut String) {
     let (tag, children) = if rng.chance(1, 3) {
         (DECORATORS[rng.below(DECORATORS.len())], 1)
     } else if rng.chance(1, 5) {
-        match rng.below(3) {
+        match rng.below(5) {
             0 => ("RecoveryNode", 2),
             1 => ("IfThenElse", 2 + rng.below(2)),
-            _ => ("WhileDoElse", 2 + rng.below(2)),
+            2 => ("WhileDoElse", 2 + rng.below(2)),
+            3 => ("Switch2", 3),
+            _ => ("Switch3", 4),
         }
     } else {
         (CONTROLS[rng.below(CONTROLS.len())], 2 + rng.below(2))
@@ -992,37 +1216,54 @@ fn random_xml(rng: &mut Rng, depth: usize, out: &mut String) {
     out.push_str(&format!("</{tag}>"));
 }
 
-/// A random tree of the nodes that ticks are exact under (their children's
-/// tick propositions are physical ticks), so that exactly lowered nodes are
+/// The nodes that ticks are exact under (their children's tick
+/// propositions are physical ticks), with their numbers of children.
+const EXACT_TAGS: &[(&str, usize)] = &[
+    ("Sequence", 2),
+    ("Fallback", 2),
+    ("Sequence", 3),
+    ("Fallback", 3),
+    ("ReactiveSequence", 2),
+    ("ReactiveFallback", 2),
+    ("PipelineSequence", 2),
+    ("RoundRobin", 2),
+    ("RoundRobin", 3),
+    ("Inverter", 1),
+    ("KeepRunningUntilFailure", 1),
+    ("RateController", 1),
+    ("Timeout", 1),
+    ("Precondition", 1),
+];
+
+/// More nodes that ticks are exact under, read from the catalogue later:
+/// kept apart so that the mutant tests keep the draws they were tuned on.
+const MORE_EXACT_TAGS: &[(&str, usize)] = &[
+    ("Switch2", 3),
+    ("ParallelAll", 2),
+    ("LoopInt", 1),
+    ("IfThenElse", 2),
+    ("IfThenElse", 3),
+    ("RunOnce", 1),
+];
+
+/// A random tree of [`EXACT_TAGS`], so that exactly lowered nodes are
 /// halted and resumed often.
 fn random_exact_xml(rng: &mut Rng, depth: usize, out: &mut String) {
-    const TAGS: &[(&str, usize)] = &[
-        ("Sequence", 2),
-        ("Fallback", 2),
-        ("Sequence", 3),
-        ("Fallback", 3),
-        ("ReactiveSequence", 2),
-        ("ReactiveFallback", 2),
-        ("PipelineSequence", 2),
-        ("RoundRobin", 2),
-        ("RoundRobin", 3),
-        ("Inverter", 1),
-        ("KeepRunningUntilFailure", 1),
-        ("RateController", 1),
-        ("Timeout", 1),
-        ("Precondition", 1),
-    ];
+    random_exact_of(rng, depth, EXACT_TAGS, out);
+}
+
+fn random_exact_of(rng: &mut Rng, depth: usize, tags: &[(&str, usize)], out: &mut String) {
     if depth == 0 || rng.chance(1, 4) {
         let leaf = ["A", "B", "C"][rng.below(3)];
         let attrs = attributes(rng, leaf, 0);
         out.push_str(&format!("<{leaf}{attrs}/>"));
         return;
     }
-    let (tag, children) = TAGS[rng.below(TAGS.len())];
+    let (tag, children) = tags[rng.below(tags.len())];
     let attrs = attributes(rng, tag, children);
     out.push_str(&format!("<{tag}{attrs}>"));
     for _ in 0..children {
-        random_exact_xml(rng, depth - 1, out);
+        random_exact_of(rng, depth - 1, tags, out);
     }
     out.push_str(&format!("</{tag}>"));
 }
@@ -1780,6 +2021,57 @@ fn exact_state_holds_on_whole_runs() {
     assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
 }
 
+/// `Switch2`, `ParallelAll` and `Loop*` (their children's ticks are
+/// exact) among the exact nodes: whole runs are logical runs, with every
+/// exact node's state and tick as the simulator's; `SkipUnlessUpdated` and
+/// `WaitValueUpdate` are in the general generator.
+#[test]
+fn catalogue_nodes_hold_on_whole_runs() {
+    let tags: Vec<(&str, usize)> = EXACT_TAGS.iter().chain(MORE_EXACT_TAGS).copied().collect();
+    let fig = check_trees(800, 29, &[], |rng, out| random_exact_of(rng, 4, &tags, out));
+    eprintln!(
+        "exact nodes with Switch, ParallelAll, Loop: {} runs, {} lassos, {} not logical, {} \
+         mismatched, {} breaking the state constraint, {} of {} ticks wrong; ticked: {:?}; \
+         hidden state used: {:?}",
+        fig.checked,
+        fig.lassos,
+        fig.not_logical,
+        fig.mismatched,
+        fig.state_broken,
+        fig.ticks_wrong,
+        fig.ticks_checked,
+        fig.ticked,
+        fig.hidden
+    );
+    assert!(fig.lassos > 2000, "only {} lassos", fig.lassos);
+    for (id, floor) in [
+        ("Switch2", 1000),
+        ("ParallelAll", 1000),
+        ("LoopInt", 500),
+        ("IfThenElse", 1000),
+        ("RunOnce", 500),
+    ] {
+        let n = fig.ticked.get(id).copied().unwrap_or(0);
+        assert!(n > floor, "{id} ticked {n} times");
+    }
+    for (kind, floor) in [
+        ("case1", 300),
+        ("case2", 300),
+        ("empty", 200),
+        ("done", 1000),
+    ] {
+        assert!(
+            fig.hidden.get(kind).copied().unwrap_or(0) > floor,
+            "{kind}: {:?}",
+            fig.hidden
+        );
+    }
+    assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
+    assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
+    assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
+    assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
+}
+
 /// The `RoundRobin` mutants are caught on whole runs: one that stays on
 /// the child that succeeded (older Nav2's rule), and one that keeps its
 /// index and count when halted.
@@ -1863,6 +2155,56 @@ fn reactive_reading_of_memory_nodes_is_caught() {
         "the wrong lowering went unnoticed over {} runs",
         fig.checked
     );
+}
+
+/// The exact `IfThenElse` and `RunOnce` mutants are caught on whole runs:
+/// an `IfThenElse` that keeps its branch when halted, a `RunOnce` that
+/// forgets it ran when it is not ticked.
+#[test]
+fn if_then_else_and_run_once_mutants_are_caught() {
+    use crate::lower::state::{Mutant, set_mutant};
+    let tags: Vec<(&str, usize)> = EXACT_TAGS.iter().chain(MORE_EXACT_TAGS).copied().collect();
+    for m in [
+        Mutant::IfThenElseKeepsBranchOnHalt,
+        Mutant::RunOnceForgetsUnticked,
+    ] {
+        set_mutant(Some(m));
+        let fig = check_trees(400, 31, &[], |rng, out| random_exact_of(rng, 4, &tags, out));
+        set_mutant(None);
+        eprintln!(
+            "{m:?}: {} lassos, {} breaking the state constraint",
+            fig.lassos, fig.state_broken
+        );
+        assert!(
+            fig.state_broken > 0,
+            "{m:?} unnoticed over {} lassos",
+            fig.lassos
+        );
+    }
+}
+
+/// The test can fail on the catalogue's newer rows: a `Loop*` lowered as
+/// `KeepRunningUntilFailure` (no empty queue), a `ParallelAll` as a
+/// `Parallel` (early failure) and a `WaitValueUpdate` as a
+/// `SkipUnlessUpdated` (SKIPPED for RUNNING) are each caught.
+#[test]
+fn catalogue_nodes_lowered_as_others_are_caught() {
+    for rename in [
+        ("LoopInt", "KeepRunningUntilFailure"),
+        ("ParallelAll", "Parallel"),
+        ("WaitValueUpdate", "SkipUnlessUpdated"),
+    ] {
+        let fig = check(600, 7, &[rename]);
+        eprintln!(
+            "{} lowered as {}: {} runs, {} not logical, {} mismatched",
+            rename.0, rename.1, fig.checked, fig.not_logical, fig.mismatched
+        );
+        assert!(
+            fig.not_logical + fig.mismatched > 0,
+            "{rename:?} went unnoticed over {} runs",
+            fig.checked
+        );
+    }
 }
 
 /// The bug this simulator found: BehaviorTree.CPP 4's `SequenceWithMemory`

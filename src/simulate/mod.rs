@@ -236,6 +236,17 @@ impl Tick<'_> {
                     Status::Running
                 }
             }
+            Operator::ParallelAll { max_failures } => {
+                let results: Vec<Status> = children.iter().map(|&c| self.tick(c)).collect();
+                let failures = results.iter().filter(|&&r| r == Status::Failure).count();
+                if results.contains(&Status::Running) {
+                    Status::Running
+                } else if failures >= max_failures {
+                    Status::Failure
+                } else {
+                    Status::Success
+                }
+            }
             Operator::Choose { .. } => {
                 let g = self.guards[id].as_ref().expect("a choice")[self.i];
                 self.tick(if g { children[0] } else { children[1] })

@@ -787,6 +787,7 @@ impl Forest {
     }
 }
 
+pub mod catalogue;
 pub mod selector;
 
 #[cfg(test)]
