@@ -9,7 +9,7 @@
 //!
 //! `cargo bench --bench stateful` prints the medians against the floors
 //! (never asserted: timing is reported, not tested), then criterion's
-//! measurements.
+//! measurements. `BTLTL_BENCH_KEEP=1` keeps the generated project.
 
 use criterion::Criterion;
 use std::path::{Path, PathBuf};
@@ -161,5 +161,10 @@ fn main() {
         g.finish();
     }
     c.final_summary();
-    let _ = std::fs::remove_dir_all(&dir);
+    // (`BTLTL_BENCH_KEEP=1` keeps the generated project, to look at it.)
+    if std::env::var_os("BTLTL_BENCH_KEEP").is_some() {
+        println!("generated project kept in {}", dir.display());
+    } else {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

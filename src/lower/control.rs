@@ -598,6 +598,7 @@ impl Lowerer<'_> {
                 fresh.push(name);
             }
         }
+        let unwrapped = kids.parts.clone();
         self.remember(
             tree,
             node,
@@ -616,6 +617,10 @@ impl Lowerer<'_> {
             .composition
             .apply(self.store, op, kids.parts)
             .expect("at least one child");
+        if self.exact_here() && !kids.skips.iter().any(|&x| x) {
+            self.exact_parallel_all(tree, node, path.to_string(), p, &unwrapped, &kids.paths);
+            return Ok(Made::plain(p, false));
+        }
         let origin = Origin::Abstracted {
             how: "parallel all",
         };
@@ -827,6 +832,70 @@ impl Lowerer<'_> {
                  on completion and on halt"
             ),
             propositions: done,
+            constraint,
+            part: p,
+            transitions,
+        });
+    }
+
+    /// BehaviorTree.CPP 4's `ParallelAll`, exactly, over the composition
+    /// `p` of the children `Ci` (`unwrapped`) each wrapped in `done_i ?
+    /// (done_i.s ? SUCCESS : FAILURE) : Ci`.
+    ///
+    /// `completed_list_` is `{i | done_i}`, and a finished child's result is
+    /// `done_i.s` (the failure count is the number of finished children
+    /// that failed). The code (`parallel_all_node.cpp`): a tick ticks every
+    /// unfinished child and adds the ones that completed; when all have,
+    /// the list and count are cleared and the node completes; `halt()`
+    /// clears them too. So `X done_i <-> tick & running & kept & (done_i |
+    /// Cs_i | Cf_i)` and `X done_i.s <-> tick & running & kept & (done_i ?
+    /// done_i.s : Cs_i)`. (No child may answer SKIPPED: that one is not
+    /// remembered, and is ticked though the composition says it is not.)
+    fn exact_parallel_all(
+        &mut self,
+        tree: &Tree,
+        node: NodeId,
+        path: String,
+        p: PartId,
+        unwrapped: &[PartId],
+        kid_paths: &[String],
+    ) {
+        let origin = Origin::Exact {
+            how: "parallel all",
+        };
+        self.record(tree, node, path.clone(), origin, p);
+        let tick = self.store.ap(&tick_name(&path));
+        let kept = self.store.ap(&kept_name(&path));
+        let running = self.composition.part(p).behavior.running(self.store);
+        let on = self.store.and([tick, running, kept]);
+        let mut transitions = Vec::new();
+        let mut propositions = Vec::new();
+        for (&c, kp) in unwrapped.iter().zip(kid_paths) {
+            let names = [format!("{kp}@done"), format!("{kp}@done.s")];
+            let done = self.store.ap(&names[0]);
+            let success = self.store.ap(&names[1]);
+            let b = self.composition.part(c).behavior;
+            let finished = self.store.or([done, b.success, b.failure]);
+            let mut done_next = self.store.and2(on, finished);
+            if state::mutant(state::Mutant::ParallelAllKeepsOnHalt) {
+                let not_ticked = self.store.not(tick);
+                let kept_done = self.store.and2(not_ticked, done);
+                done_next = self.store.or2(done_next, kept_done);
+            }
+            let result = state::ite(self.store, done, success, b.success);
+            let success_next = self.store.and2(on, result);
+            transitions.extend([(done, done_next), (success, success_next)]);
+            propositions.extend(names);
+        }
+        let constraint = state::machine(self.store, &transitions);
+        self.composition.constrain(self.store, p, constraint);
+        self.exact.push(ExactNode {
+            path,
+            id: "ParallelAll".to_string(),
+            how: "finished children and their results (child@done, child@done.s); cleared on \
+                  completion and on halt"
+                .to_string(),
+            propositions,
             constraint,
             part: p,
             transitions,

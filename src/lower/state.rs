@@ -96,6 +96,8 @@ pub enum Mutant {
     IfThenElseKeepsBranchOnHalt,
     /// `RunOnce` forgets that it ran at an instant it is not ticked.
     RunOnceForgetsUnticked,
+    /// `ParallelAll` keeps its finished children when halted.
+    ParallelAllKeepsOnHalt,
 }
 
 #[cfg(test)]

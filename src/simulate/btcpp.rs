@@ -210,10 +210,17 @@ impl<'a> Sim<'a> {
                 self.mark(format!("{c}@done"), k > 0);
                 self.mark(format!("{c}@done.s"), k == 1);
             }
+            Control::ParallelAll => {
+                for (i, &c) in kids.iter().enumerate() {
+                    let p = self.path(c);
+                    let done = self.state[id].done.get(&i).copied();
+                    self.mark(format!("{p}@done"), done.is_some());
+                    self.mark(format!("{p}@done.s"), done == Some(true));
+                }
+            }
             Control::ReactiveSequence
             | Control::ReactiveFallback
             | Control::Parallel
-            | Control::ParallelAll
             | Control::WhileDoElse
             | Control::Switch
             | Control::ManualSelector => panic!("no state propositions known for {c:?}"),
@@ -2157,16 +2164,18 @@ fn reactive_reading_of_memory_nodes_is_caught() {
     );
 }
 
-/// The exact `IfThenElse` and `RunOnce` mutants are caught on whole runs:
-/// an `IfThenElse` that keeps its branch when halted, a `RunOnce` that
-/// forgets it ran when it is not ticked.
+/// The exact `IfThenElse`, `RunOnce` and `ParallelAll` mutants are caught
+/// on whole runs: an `IfThenElse` that keeps its branch when halted, a
+/// `RunOnce` that forgets it ran when it is not ticked, a `ParallelAll`
+/// that keeps its finished children when halted.
 #[test]
-fn if_then_else_and_run_once_mutants_are_caught() {
+fn exact_branch_once_and_parallel_all_mutants_are_caught() {
     use crate::lower::state::{Mutant, set_mutant};
     let tags: Vec<(&str, usize)> = EXACT_TAGS.iter().chain(MORE_EXACT_TAGS).copied().collect();
     for m in [
         Mutant::IfThenElseKeepsBranchOnHalt,
         Mutant::RunOnceForgetsUnticked,
+        Mutant::ParallelAllKeepsOnHalt,
     ] {
         set_mutant(Some(m));
         let fig = check_trees(400, 31, &[], |rng, out| random_exact_of(rng, 4, &tags, out));
