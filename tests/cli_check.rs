@@ -306,3 +306,49 @@ formula = "G (ready | !ready) | redy"
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!err.contains("warning"), "{err}");
 }
+
+/// A tree's abstractions and defaulted leaves are summarised once per tree
+/// in text output, listed per obligation with `--verbose`, and always all in
+/// the JSON notes.
+#[test]
+fn tree_notes_are_summarised_once_per_tree() {
+    let manifest = r#"[project]
+trees = ["tree.xml"]
+
+[[specs]]
+name = "one"
+tree = "Main"
+formula = "G true"
+
+[[specs]]
+name = "two"
+tree = "Main"
+formula = "F true"
+"#;
+    let dir = project("tree-notes", manifest);
+    // Both leaves lack a contract: the same two notes for either spec.
+    let text = String::from_utf8(btltl(&["check", "--no-cache"], &dir).stdout).unwrap();
+    assert_eq!(
+        text.matches("tree Main: 2 leaves without a contract")
+            .count(),
+        1,
+        "{text}"
+    );
+    assert!(!text.contains("has no contract"), "{text}");
+    let verbose =
+        String::from_utf8(btltl(&["check", "--no-cache", "--verbose"], &dir).stdout).unwrap();
+    assert_eq!(
+        verbose
+            .matches("leaf Main/ReactiveSequence/IsReady has no contract")
+            .count(),
+        2
+    );
+    assert!(!verbose.contains("tree Main:"), "{verbose}");
+    let json = btltl(&["check", "--no-cache", "--format", "json"], &dir).stdout;
+    let v: serde_json::Value = serde_json::from_slice(&json).unwrap();
+    for ob in v["obligations"].as_array().unwrap() {
+        let notes = ob["notes"].to_string();
+        assert!(notes.contains("Work has no contract"), "{notes}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -181,3 +181,36 @@ fn round_robin_specs_hold_and_fail_as_stated() {
         "{fails}"
     );
 }
+
+/// BehaviorTree.CPP 4's `SequenceWithMemory` as state under
+/// `tick = "exactly-once"` (`fixtures/memory`): the index survives a
+/// failure, and a child that completes without having been RUNNING wakes
+/// the caller instead of ticking the next child; a child that was RUNNING
+/// lets the next one run in the same instant, which the failing spec shows
+/// with a physical counterexample.
+#[test]
+fn sequence_with_memory_specs_hold_and_fail_as_stated() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/memory");
+    let (code, json) = common::check_json(&dir);
+    assert_eq!(code, 1, "{json}");
+    let st = common::statuses(&json);
+    for id in [
+        "spec:failure-keeps-the-index",
+        "spec:wake-up-after-a-condition",
+    ] {
+        assert_eq!(st[id], "holds", "{id}: {json}");
+    }
+    let id = "spec:patrol-never-follows-in-one-instant";
+    assert_eq!(st[id], "fails", "{json}");
+    let fails = json["obligations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["id"] == id)
+        .unwrap();
+    let message = fails["message"].as_str().unwrap();
+    assert!(
+        message.contains("no node is over-approximated"),
+        "{message}"
+    );
+}

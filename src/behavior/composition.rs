@@ -31,6 +31,12 @@ pub enum Operator {
     /// BehaviorTree.CPP's `ParallelAll`: done when every child is, FAILURE
     /// at `max_failures` failures; at least one child.
     ParallelAll { max_failures: usize },
+    /// BehaviorTree.CPP 4's wake-up in a memory sequence (`on_success`) or
+    /// fallback: the child's SUCCESS (FAILURE) is the parent's "go on" only
+    /// when `was_running` holds (the child was RUNNING before this tick);
+    /// otherwise the parent returns RUNNING there (`emitWakeUpSignal()`),
+    /// with the child's outcome as its guarantee; one child.
+    Wake { was_running: F, on_success: bool },
     /// ForceSuccess; one child.
     ForceSuccess,
     /// ForceFailure; one child.
@@ -102,6 +108,10 @@ impl Operator {
             Operator::ParallelAll { max_failures } => {
                 super::parallel_all(store, children, max_failures)
             }
+            Operator::Wake {
+                was_running,
+                on_success,
+            } => one().map(|b| super::wake(store, b, was_running, on_success)),
             Operator::Choose { guard } => match children {
                 [a, b] => Some(choose(store, guard, *a, *b)),
                 _ => None,
@@ -127,6 +137,7 @@ impl Operator {
             Operator::ParallelFallback => "parallel fallback",
             Operator::ParallelMOfN { .. } => "parallel M-of-N",
             Operator::ParallelAll { .. } => "parallel all",
+            Operator::Wake { .. } => "wake-up",
             Operator::ForceSuccess => "force success",
             Operator::ForceFailure => "force failure",
             Operator::KeepRunningUntilFailure => "keep running until failure",

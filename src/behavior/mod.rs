@@ -283,6 +283,35 @@ pub fn parallel_all(
     ))
 }
 
+/// BehaviorTree.CPP 4's wake-up (`sequence_node.cpp` with `asynch_`,
+/// `sequence_with_memory_node.cpp`, `fallback_node.cpp`): in a sequence
+/// (`on_success`), a child that succeeded lets the parent go on only if it
+/// was RUNNING before (`was_running`); one that was IDLE makes the parent
+/// return RUNNING (its guarantee: the child's success). So
+/// `(Cs & w, Cf, Cg | Cs & !w)`, and dually `(Cs, Cf & w, Cg | Cf & !w)`.
+pub fn wake(store: &mut Store, c: Behavior, was_running: F, on_success: bool) -> Behavior {
+    let not_w = store.not(was_running);
+    let (go, stop) = if on_success {
+        (c.success, c.failure)
+    } else {
+        (c.failure, c.success)
+    };
+    let go_on = store.and2(go, was_running);
+    let woken = store.and2(go, not_w);
+    let guarantee = store.or2(c.guarantee, woken);
+    let (success, failure) = if on_success {
+        (go_on, stop)
+    } else {
+        (stop, go_on)
+    };
+    Behavior {
+        success,
+        failure,
+        guarantee,
+        state: c.state,
+    }
+}
+
 /// "At least `k` of `xs` hold", as a formula of size `O(k * xs.len())`
 /// (`at[j]` after `i` elements: at least `j` of the first `i`).
 pub fn at_least(store: &mut Store, k: usize, xs: &[F]) -> F {

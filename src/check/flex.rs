@@ -79,6 +79,13 @@ fn operator_hash(store: &Store, kind: &PartKind) -> [u8; 32] {
                 Operator::ParallelAll { max_failures } => {
                     h.update(&(max_failures as u64).to_le_bytes());
                 }
+                Operator::Wake {
+                    was_running,
+                    on_success,
+                } => {
+                    formula(&mut h, was_running);
+                    h.update(&[u8::from(on_success)]);
+                }
                 Operator::Choose { guard } => formula(&mut h, guard),
                 Operator::Recall { guard, recall } => {
                     formula(&mut h, guard);
@@ -340,6 +347,7 @@ pub fn carry_obligation(
         tree: spec.tree.clone(),
         shown: vec![new.success, new.failure, new.guarantee],
         notes: Vec::new(),
+        tree_notes: Default::default(),
         planning_error: None,
         spec: None,
     }

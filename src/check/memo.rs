@@ -32,6 +32,7 @@ pub struct LiteObligation {
     /// The checks' descriptions, in order.
     pub whats: Vec<String>,
     pub notes: Vec<String>,
+    pub tree_notes: crate::obligation::TreeNotes,
     /// The `interface:` obligations its proof relies on.
     pub interfaces: Vec<String>,
     pub has_runs: bool,
@@ -210,6 +211,7 @@ pub fn record(
                 key: *key,
                 whats: ob.checks.iter().map(|c| c.what.clone()).collect(),
                 notes: ob.notes.clone(),
+                tree_notes: ob.tree_notes.clone(),
                 interfaces: interfaces.clone(),
                 has_runs: ob.runs.is_some(),
             })
@@ -245,5 +247,6 @@ pub fn stand_in(
         })
         .collect();
     ob.notes = lite.notes.clone();
+    ob.tree_notes = lite.tree_notes.clone();
     ob
 }

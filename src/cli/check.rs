@@ -60,7 +60,10 @@ fn print_results(
         (Format::Json | Format::Sarif, _) => {
             super::write_json_line(&report::check::report(store, results));
         }
-        (Format::Text, _) => out!("{}", report::check::text(store, results, global.quiet)),
+        (Format::Text, _) => out!(
+            "{}",
+            report::check::text(store, results, global.quiet, global.verbose)
+        ),
     }
 }
 

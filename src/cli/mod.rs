@@ -104,6 +104,10 @@ pub struct Global {
     /// Print only what matters (verdicts and errors).
     #[arg(long, short, global = true)]
     pub quiet: bool,
+    /// List every note on every obligation (a tree's abstractions and
+    /// leaves without a contract are otherwise summarised once per tree).
+    #[arg(long, short, global = true)]
+    pub verbose: bool,
     #[arg(long, global = true, value_enum, default_value_t = Color::Auto)]
     pub color: Color,
     /// Wall-clock limit per obligation, in seconds; hitting it is exit 3 for

@@ -238,7 +238,12 @@ fn errors_json(run: usize, e: &InputErrors) -> Value {
 
 /// The text of one result as `check` prints it, without the summary line.
 fn result_text(run: &CheckRun, i: usize) -> String {
-    let all = report::check::text(&run.store, std::slice::from_ref(&run.results[i]), false);
+    let all = report::check::text(
+        &run.store,
+        std::slice::from_ref(&run.results[i]),
+        false,
+        true,
+    );
     let mut lines: Vec<&str> = all.lines().collect();
     lines.pop(); // "1 obligations: ..."
     lines.join("\n")
@@ -297,7 +302,7 @@ fn print_changes(
         Format::Text if before.is_none() => {
             super::out!(
                 "{}",
-                report::check::text(&run.store, &run.results, global.quiet)
+                report::check::text(&run.store, &run.results, global.quiet, global.verbose)
             );
         }
         Format::Text => {

@@ -17,11 +17,22 @@ use crate::source::{InputError, InputErrors};
 use crate::tree::catalogue::Control;
 use crate::tree::{NodeId, Tree};
 
+/// A memory node's children for [`Lowerer::exact_wake`]: as lowered, as
+/// wrapped (wake-up, then memory), and their paths.
+struct WakeParts<'a> {
+    raw: &'a [PartId],
+    wrapped: &'a [PartId],
+    paths: &'a [String],
+}
+
 /// How an exact `RecoveryNode` or `RoundRobin` was planned (decided before
 /// the children are lowered, since it changes how they are).
 pub(super) struct Plans {
     pub recovery: Option<super::recovery::RecoveryPlan>,
     pub round_robin: bool,
+    /// A `SequenceWithMemory`/`Async*` whose wake-up is lowered exactly:
+    /// its ticks are exact, and no child may answer SKIPPED.
+    pub wake: bool,
 }
 
 impl Lowerer<'_> {
@@ -49,7 +60,7 @@ impl Lowerer<'_> {
             | Control::Fallback
             | Control::SequenceWithMemory
             | Control::AsyncSequence
-            | Control::AsyncFallback => self.memory(tree, node, path, c, kids, fresh),
+            | Control::AsyncFallback => self.memory(tree, node, path, c, kids, plans.wake, fresh),
             Control::PipelineSequence => self.pipeline(tree, node, path, kids, fresh),
             Control::RoundRobin => {
                 self.round_robin(tree, node, path, kids, plans.round_robin, fresh)
@@ -94,6 +105,7 @@ impl Lowerer<'_> {
     /// `sequence_with_memory_node.cpp`): resume at the remembered child.
     /// Exact (`exact_memory`) for `Sequence`/`Fallback` where ticks are
     /// exact; elsewhere the index is a hidden choice (`child@done`).
+    #[allow(clippy::too_many_arguments)]
     fn memory(
         &mut self,
         tree: &Tree,
@@ -101,6 +113,7 @@ impl Lowerer<'_> {
         path: &str,
         c: Control,
         mut kids: Children,
+        exact_wake: bool,
         fresh: &mut Vec<String>,
     ) -> Result<Made, InputErrors> {
         let count = kids.len();
@@ -117,6 +130,24 @@ impl Lowerer<'_> {
         } else {
             (Operator::Fallback, Recall::Failure, "FAILURE")
         };
+        // The wake-up, exactly (planned with the children: `Plans::wake`).
+        let raw = kids.parts.clone();
+        if exact_wake {
+            for j in 0..count - 1 {
+                let was_running = self.store.ap(&format!("{}@was-running", kids.paths[j]));
+                let op = Operator::Wake {
+                    was_running,
+                    on_success: seq,
+                };
+                let w = self
+                    .composition
+                    .apply(self.store, op, vec![kids.parts[j]])
+                    .expect("one child");
+                let at = format!("{}@wake", kids.paths[j]);
+                self.record(tree, tree.node(node).children[j], at, Origin::Synthetic, w);
+                kids.parts[j] = w;
+            }
+        }
         self.remember(
             tree,
             node,
@@ -139,6 +170,15 @@ impl Lowerer<'_> {
                 .collect();
             self.exact_memory(tree, node, path.to_string(), p, &wrapped, done, seq);
             return Ok(Made::plain(p, all_skip));
+        }
+        if exact_wake {
+            let parts = WakeParts {
+                raw: &raw,
+                wrapped: &wrapped,
+                paths: &kids.paths,
+            };
+            self.exact_wake(tree, node, path.to_string(), p, c, parts);
+            return Ok(Made::plain(p, false));
         }
         let memory = if c == Control::SequenceWithMemory {
             "memory of the current child, kept across failures"
@@ -832,6 +872,101 @@ impl Lowerer<'_> {
                  on completion and on halt"
             ),
             propositions: done,
+            constraint,
+            part: p,
+            transitions,
+        });
+    }
+
+    /// `SequenceWithMemory`, `AsyncSequence` and `AsyncFallback`, exactly,
+    /// over the composition `p` of `wrapped` (child `i` but the last:
+    /// `d_i ? SUCCESS : Wake[w_i](Ci)`, FAILURE for the fallback).
+    ///
+    /// The index is kept as `d_i = i < k` as for `Sequence`; `w_i` (`child@
+    /// was-running`) is whether child `i` was RUNNING before this tick. The
+    /// code (`sequence_with_memory_node.cpp`, `sequence_node.cpp` and
+    /// `fallback_node.cpp` with `asynch_`): from child `k`, a child's
+    /// SUCCESS (FAILURE) moves the index on, and returns RUNNING at once
+    /// (the wake-up) if that child was IDLE and more children remain;
+    /// RUNNING returns RUNNING; the other result returns it, and resets the
+    /// index except in `SequenceWithMemory`, which keeps it across failures
+    /// and in `halt()` (`AsyncSequence`/`AsyncFallback` reset in `halt()`);
+    /// completion resets it. A child is RUNNING before a tick exactly when
+    /// its last tick returned RUNNING and it was not halted since, and one
+    /// its parent stops ticking is halted. So, with `adv_i = d_i | Ci go`
+    /// (the index moves past `i`) and `cont_i` the wrapped child's go (the
+    /// tick goes on past `i`): `passed_i = cont_0 & ... & cont_(i-1) &
+    /// adv_i`; `X d_i <-> (tick ? !success & passed_i : d_i)` for
+    /// `SequenceWithMemory` (`!failure` for none: it has no fallback form),
+    /// `X d_i <-> tick & running & kept & passed_i` for the others; and
+    /// `X w_i <-> tick & kept & pre_i & Ci running`.
+    fn exact_wake(
+        &mut self,
+        tree: &Tree,
+        node: NodeId,
+        path: String,
+        p: PartId,
+        c: Control,
+        parts: WakeParts,
+    ) {
+        let seq = c != Control::AsyncFallback;
+        let origin = Origin::Exact { how: "memory" };
+        self.record(tree, node, path.clone(), origin, p);
+        let tick = self.store.ap(&tick_name(&path));
+        let kept = self.store.ap(&kept_name(&path));
+        let b = self.composition.part(p).behavior;
+        let running = b.running(self.store);
+        let go = |x: crate::behavior::Behavior| if seq { x.success } else { x.failure };
+        let n = parts.wrapped.len();
+        let mut transitions = Vec::new();
+        let mut propositions = Vec::new();
+        let mut cont = crate::ltl::TRUE;
+        for i in 0..n - 1 {
+            let kp = &parts.paths[i];
+            let done_name = format!("{kp}@done");
+            let done = self.store.ap(&done_name);
+            let raw = self.composition.part(parts.raw[i]).behavior;
+            let adv = self.store.or2(done, go(raw));
+            let passed = self.store.and2(cont, adv);
+            let keeps = !state::mutant(state::Mutant::SequenceWithMemoryResetsOnFailure);
+            let next = if c == Control::SequenceWithMemory && keeps {
+                let not_success = self.store.not(b.success);
+                let ticked = self.store.and2(not_success, passed);
+                state::ite(self.store, tick, ticked, done)
+            } else {
+                self.store.and([tick, running, kept, passed])
+            };
+            transitions.push((done, next));
+            propositions.push(done_name);
+            let wrapped = self.composition.part(parts.wrapped[i]).behavior;
+            cont = self.store.and2(cont, go(wrapped));
+        }
+        for i in 0..n - 1 {
+            let kp = &parts.paths[i];
+            let name = format!("{kp}@was-running");
+            let w = self.store.ap(&name);
+            let pre = crate::behavior::pre::pre(self.store, &self.composition, parts.raw[i]);
+            let child_running = self.composition.part(parts.raw[i]).behavior;
+            let child_running = child_running.running(self.store);
+            let next = self.store.and([tick, kept, pre, child_running]);
+            transitions.push((w, next));
+            propositions.push(name);
+        }
+        let constraint = state::machine(self.store, &transitions);
+        self.composition.constrain(self.store, p, constraint);
+        let memory = if c == Control::SequenceWithMemory {
+            "kept across failures and halts"
+        } else {
+            "reset on completion and on halt"
+        };
+        self.exact.push(ExactNode {
+            path,
+            id: tree.node(node).kind.id().to_string(),
+            how: format!(
+                "current child index (child@done), {memory}; the wake-up RUNNING after a \
+                 child that was not running (child@was-running) completed"
+            ),
+            propositions,
             constraint,
             part: p,
             transitions,

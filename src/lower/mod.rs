@@ -798,10 +798,18 @@ impl Lowerer<'_> {
             },
             round_robin: inner == Inner::Control(Control::RoundRobin)
                 && self.round_robin_exact(tree, node),
+            wake: matches!(
+                inner,
+                Inner::Control(
+                    Control::SequenceWithMemory | Control::AsyncSequence | Control::AsyncFallback
+                )
+            ) && self.exact_here()
+                && !n.children.iter().any(|&c| self.may_skip(tree, c)),
         };
         // (An IfThenElse lowered exactly states when it ticks its children.)
         let exact_branch = inner == Inner::Control(Control::IfThenElse) && self.exact_here();
-        let exact_plan = plans.recovery.is_some() || plans.round_robin || exact_branch;
+        let exact_plan =
+            plans.recovery.is_some() || plans.round_robin || plans.wake || exact_branch;
         // A ParallelAll ticks a child that answers SKIPPED, which the
         // composition reads as not ticked.
         let skipping_parallel = inner == Inner::Control(Control::ParallelAll)

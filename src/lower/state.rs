@@ -98,6 +98,9 @@ pub enum Mutant {
     RunOnceForgetsUnticked,
     /// `ParallelAll` keeps its finished children when halted.
     ParallelAllKeepsOnHalt,
+    /// `SequenceWithMemory` resets its index on failure and halt (as the
+    /// plain `Sequence` does).
+    SequenceWithMemoryResetsOnFailure,
 }
 
 #[cfg(test)]

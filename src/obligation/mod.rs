@@ -83,8 +83,13 @@ pub struct Obligation {
     pub tree: Option<Arc<Lowered>>,
     /// Formulas whose propositions a counterexample shows (spec, behaviors).
     pub shown: Vec<F>,
-    /// Notes for the report: abstractions used, defaulted leaves.
+    /// Notes for the report about this obligation (environment, status
+    /// atoms, interfaces).
     pub notes: Vec<String>,
+    /// Notes about its tree, the same for every obligation on it: the
+    /// abstractions and the leaves without a contract. Text output
+    /// summarises them once per tree (`TreeNotes::summary`).
+    pub tree_notes: TreeNotes,
     /// Set when planning already found the obligation ill-formed: reported as
     /// an error without running anything.
     pub planning_error: Option<String>,
@@ -111,8 +116,21 @@ impl Obligation {
             tree: None,
             shown: Vec::new(),
             notes: Vec::new(),
+            tree_notes: TreeNotes::default(),
             planning_error: None,
             spec: None,
         }
     }
+}
+
+/// What an obligation's tree rests on, in one place for the report.
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct TreeNotes {
+    /// The tree's name (empty when the obligation has no tree).
+    pub tree: String,
+    /// One line per abstraction and per leaf without a contract.
+    pub lines: Vec<String>,
+    /// One line for all of them: `57 abstractions (Sequence 30, ...), 3
+    /// leaves without a contract`.
+    pub summary: String,
 }

@@ -90,8 +90,9 @@ fn spec_obligation(
     if let Some(name) = env_name {
         ob.notes.push(format!("environment: {name}"));
     }
+    let mut lines = Vec::new();
     for leaf in &lowered.defaulted {
-        ob.notes.push(format!(
+        lines.push(format!(
             "leaf {} has no contract: default behavior over fresh propositions {} ({})",
             leaf.path,
             leaf.propositions.join(", "),
@@ -99,7 +100,7 @@ fn spec_obligation(
         ));
     }
     for a in &lowered.abstractions {
-        ob.notes.push(format!(
+        lines.push(format!(
             "abstraction: {} {} ({}): {}; fresh propositions {}",
             a.id,
             a.path,
@@ -108,6 +109,11 @@ fn spec_obligation(
             a.propositions.join(", ")
         ));
     }
+    ob.tree_notes = super::TreeNotes {
+        tree: lowered.tree.clone(),
+        summary: tree_summary(&lowered),
+        lines,
+    };
     for node in &lowered.nodes {
         if let Origin::Interface { tree } = &node.origin {
             let kind = interfaces
@@ -129,6 +135,30 @@ fn spec_obligation(
     }
     ob.tree = Some(lowered);
     ob
+}
+
+/// One line for what a tree rests on: its abstractions counted by node
+/// type (most first), and its leaves without a contract.
+fn tree_summary(lowered: &Lowered) -> String {
+    let mut by_type: BTreeMap<&str, usize> = BTreeMap::new();
+    for a in &lowered.abstractions {
+        *by_type.entry(a.id.as_str()).or_default() += 1;
+    }
+    let mut counts: Vec<(&str, usize)> = by_type.into_iter().collect();
+    counts.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(b.0)));
+    let mut parts = Vec::new();
+    let n = lowered.abstractions.len();
+    if n > 0 {
+        let list: Vec<String> = counts.iter().map(|(id, k)| format!("{id} {k}")).collect();
+        let s = if n == 1 { "" } else { "s" };
+        parts.push(format!("{n} abstraction{s} ({})", list.join(", ")));
+    }
+    let d = lowered.defaulted.len();
+    if d > 0 {
+        let leaves = if d == 1 { "leaf" } else { "leaves" };
+        parts.push(format!("{d} {leaves} without a contract"));
+    }
+    parts.join(", ")
 }
 
 /// `F G pre(K)` on the logical runs: what Theorem 5.7 needs for a weak

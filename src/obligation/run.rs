@@ -89,6 +89,7 @@ pub struct Result {
     pub millis: f64,
     pub message: String,
     pub notes: Vec<String>,
+    pub tree_notes: super::TreeNotes,
     pub counterexample: Option<Counterexample>,
     /// Decided now, from the cache, or carried by refinement.
     pub source: Source,
@@ -295,6 +296,7 @@ pub fn explain(store: &Store, ob: &Obligation, outcome: &Outcome, millis: f64) -
         millis,
         message: String::new(),
         notes: ob.notes.clone(),
+        tree_notes: ob.tree_notes.clone(),
         counterexample: None,
         source: Source::Decided,
         key: None,

@@ -41,8 +41,9 @@ struct Entry<'a> {
     key: Option<&'a str>,
     #[serde(skip_serializing_if = "Option::is_none")]
     carried_by: Option<&'a str>,
-    #[serde(skip_serializing_if = "<[String]>::is_empty")]
-    notes: &'a [String],
+    /// The obligation's notes, then its tree's (INTERFACE.md: one list).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    notes: Vec<&'a String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     counterexample: Option<Value>,
 }
@@ -96,7 +97,7 @@ pub fn report<'a>(store: &Store, results: &'a [ObligationResult]) -> Report<'a> 
                 Source::Refinement(by) => Some(by),
                 _ => None,
             },
-            notes: &r.notes,
+            notes: r.notes.iter().chain(&r.tree_notes.lines).collect(),
             counterexample: r.counterexample.as_ref().map(|c| {
                 let mut cx = lasso_json(store, &c.shown, &c.lasso);
                 cx["running"] = json!(c.running);
@@ -217,7 +218,11 @@ fn counterexample_table(store: &Store, r: &ObligationResult) -> String {
     out
 }
 
-pub fn text(store: &Store, results: &[ObligationResult], quiet: bool) -> String {
+/// The text report. A tree's notes (its abstractions and leaves without a
+/// contract) are the same for every obligation on it: they are listed per
+/// obligation with `verbose`, and otherwise summarised once per tree at the
+/// end; `quiet` prints failures and the summary line only.
+pub fn text(store: &Store, results: &[ObligationResult], quiet: bool, verbose: bool) -> String {
     let mut out = String::new();
     for r in results {
         let status = match r.status {
@@ -250,10 +255,29 @@ pub fn text(store: &Store, results: &[ObligationResult], quiet: bool) -> String 
             for n in &r.notes {
                 out.push_str(&format!("         note: {n}\n"));
             }
+            if verbose {
+                for n in &r.tree_notes.lines {
+                    out.push_str(&format!("         note: {n}\n"));
+                }
+            }
         }
         if r.counterexample.is_some() {
             out.push_str("         counterexample (a logical run of the composed behaviors):\n");
             out.push_str(&counterexample_table(store, r));
+        }
+    }
+    if !quiet && !verbose {
+        // Once per tree, in the order the trees first appear.
+        let mut seen = std::collections::BTreeSet::new();
+        for r in results {
+            let t = &r.tree_notes;
+            if t.summary.is_empty() || !seen.insert(t.tree.as_str()) {
+                continue;
+            }
+            out.push_str(&format!(
+                "tree {}: {} (listed by --verbose, or by `btltl behavior`)\n",
+                t.tree, t.summary
+            ));
         }
     }
     let count = |s: Status| results.iter().filter(|r| r.status == s).count();

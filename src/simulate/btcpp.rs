@@ -175,6 +175,10 @@ impl<'a> Sim<'a> {
                 for (j, &c) in kids.iter().enumerate().take(kids.len().saturating_sub(1)) {
                     let p = self.path(c);
                     self.mark(format!("{p}@done"), j < k);
+                    // (Read by the exact wake-up: a child RUNNING before
+                    // the tick does not wake its parent when it completes.)
+                    let was_running = self.status[c] == St::Running;
+                    self.mark(format!("{p}@was-running"), was_running);
                 }
             }
             Control::PipelineSequence => {
@@ -1251,6 +1255,10 @@ const MORE_EXACT_TAGS: &[(&str, usize)] = &[
     ("IfThenElse", 2),
     ("IfThenElse", 3),
     ("RunOnce", 1),
+    ("SequenceWithMemory", 2),
+    ("SequenceWithMemory", 3),
+    ("AsyncSequence", 2),
+    ("AsyncFallback", 2),
 ];
 
 /// A random tree of [`EXACT_TAGS`], so that exactly lowered nodes are
@@ -2057,6 +2065,9 @@ fn catalogue_nodes_hold_on_whole_runs() {
         ("LoopInt", 500),
         ("IfThenElse", 1000),
         ("RunOnce", 500),
+        ("SequenceWithMemory", 1000),
+        ("AsyncSequence", 500),
+        ("AsyncFallback", 500),
     ] {
         let n = fig.ticked.get(id).copied().unwrap_or(0);
         assert!(n > floor, "{id} ticked {n} times");
@@ -2171,7 +2182,14 @@ fn reactive_reading_of_memory_nodes_is_caught() {
 #[test]
 fn exact_branch_once_and_parallel_all_mutants_are_caught() {
     use crate::lower::state::{Mutant, set_mutant};
-    let tags: Vec<(&str, usize)> = EXACT_TAGS.iter().chain(MORE_EXACT_TAGS).copied().collect();
+    // (Without the wake-up emitters, whose trees have no exact node under
+    // `tickOnce`: more exact nodes per run.)
+    let tags: Vec<(&str, usize)> = EXACT_TAGS
+        .iter()
+        .chain(MORE_EXACT_TAGS)
+        .copied()
+        .filter(|(t, _)| !matches!(*t, "SequenceWithMemory" | "AsyncSequence" | "AsyncFallback"))
+        .collect();
     for m in [
         Mutant::IfThenElseKeepsBranchOnHalt,
         Mutant::RunOnceForgetsUnticked,
@@ -2190,6 +2208,29 @@ fn exact_branch_once_and_parallel_all_mutants_are_caught() {
             fig.lassos
         );
     }
+}
+
+/// The exact `SequenceWithMemory` mutant is caught on whole runs: one that
+/// resets its index on failure and halt, as the plain `Sequence` does.
+#[test]
+fn sequence_with_memory_resetting_on_failure_is_caught() {
+    use crate::lower::state::{Mutant, set_mutant};
+    const TAGS: &[(&str, usize)] = &[
+        ("SequenceWithMemory", 2),
+        ("SequenceWithMemory", 3),
+        ("ReactiveSequence", 2),
+        ("ReactiveFallback", 2),
+        ("Fallback", 2),
+        ("Inverter", 1),
+    ];
+    set_mutant(Some(Mutant::SequenceWithMemoryResetsOnFailure));
+    let fig = check_trees(400, 37, &[], |rng, out| random_exact_of(rng, 3, TAGS, out));
+    set_mutant(None);
+    eprintln!(
+        "SequenceWithMemory resetting on failure: {} lassos, {} breaking the state constraint",
+        fig.lassos, fig.state_broken
+    );
+    assert!(fig.state_broken > 0, "unnoticed over {} lassos", fig.lassos);
 }
 
 /// The test can fail on the catalogue's newer rows: a `Loop*` lowered as

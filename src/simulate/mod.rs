@@ -75,6 +75,9 @@ pub fn simulate(store: &Store, comp: &Composition, word: &Lasso) -> Trace {
             }
             PartKind::Op(Operator::Choose { guard }) => guards[id] = Some(eval(guard)),
             PartKind::Op(Operator::Recall { guard, .. }) => guards[id] = Some(eval(guard)),
+            PartKind::Op(Operator::Wake { was_running, .. }) => {
+                guards[id] = Some(eval(was_running))
+            }
             PartKind::Op(_) => {}
         }
         // What an operator answers without a child (a recalled outcome, or
@@ -247,6 +250,18 @@ impl Tick<'_> {
                     Status::Success
                 }
             }
+            Operator::Wake { on_success, .. } => {
+                let was_running = self.guards[id].as_ref().expect("a wake-up")[self.i];
+                let go = if on_success {
+                    Status::Success
+                } else {
+                    Status::Failure
+                };
+                match self.tick(children[0]) {
+                    st if st == go && !was_running => Status::Running,
+                    st => st,
+                }
+            }
             Operator::Choose { .. } => {
                 let g = self.guards[id].as_ref().expect("a choice")[self.i];
                 self.tick(if g { children[0] } else { children[1] })
@@ -309,6 +324,9 @@ pub fn alphabet(store: &Store, comp: &Composition) -> Vec<u32> {
                 }
             }
             PartKind::Op(Operator::Choose { guard }) => aps.extend(store.aps_of(guard)),
+            PartKind::Op(Operator::Wake { was_running, .. }) => {
+                aps.extend(store.aps_of(was_running))
+            }
             PartKind::Op(Operator::Recall { guard, recall }) => {
                 aps.extend(store.aps_of(guard));
                 match recall {
