@@ -128,6 +128,13 @@ fn median(mut xs: Vec<(Duration, Option<i32>)>) -> (Duration, Option<i32>) {
 fn main() {
     let dir = std::env::temp_dir().join(format!("btltl-bench-stateful-{}", std::process::id()));
     let nodes = stateful_project(&dir);
+    // `cargo test --all-targets` runs this binary without `--bench`: the
+    // generated project is checked to exist and the timing is left out.
+    if !std::env::args().any(|a| a == "--bench") {
+        println!("stateful bench: {nodes} nodes generated; run `cargo bench --bench stateful`");
+        let _ = std::fs::remove_dir_all(&dir);
+        return;
+    }
     let cases: [(&str, PathBuf, f64); 3] = [
         ("nav2_navigator, cold", fixture("nav2_navigator"), 1.0),
         ("2,000-node stateful tree, cold", dir.clone(), 5.0),

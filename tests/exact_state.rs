@@ -214,3 +214,77 @@ fn sequence_with_memory_specs_hold_and_fail_as_stated() {
         "{message}"
     );
 }
+
+/// A `WaitValueUpdate` never resets its child, so a `Sequence` under it that
+/// has one skippable child can answer SKIPPED after enough runs, which a
+/// `ReactiveSequence` takes as SUCCESS: `B` is then ticked although `W` did
+/// not succeed. A node skipped by its `_skipIf` did not succeed either.
+/// (Found in review; both used to "hold": a status atom read the
+/// pre-condition wrap's outcome, in which SKIPPED counts as SUCCESS.)
+#[test]
+fn a_skipped_answer_of_a_never_reset_child_is_not_ruled_out() {
+    let dir = std::env::temp_dir().join(format!("btltl-unreset-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("tree.xml"),
+        r#"<root BTCPP_format="4">
+  <BehaviorTree ID="T">
+    <ReactiveSequence>
+      <WaitValueUpdate name="W" entry="{goal}">
+        <Sequence>
+          <RunOnce><Init/></RunOnce>
+          <Check/>
+        </Sequence>
+      </WaitValueUpdate>
+      <Act name="B"/>
+    </ReactiveSequence>
+  </BehaviorTree>
+  <BehaviorTree ID="P">
+    <ReactiveSequence>
+      <Probe name="C" _skipIf="busy"/>
+      <Act name="D"/>
+    </ReactiveSequence>
+  </BehaviorTree>
+</root>
+"#,
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("btltl.toml"),
+        r#"[project]
+trees = ["tree.xml"]
+
+[contracts.Init]
+condition = "init"
+
+[contracts.Check]
+condition = "ok"
+
+[contracts.Act]
+success = "acted"
+failure = "!acted"
+
+[contracts.Probe]
+condition = "seen"
+
+[[specs]]
+name = "b-only-after-w"
+tree = "T"
+formula = "G (\"B:ticked\" -> \"W:success\")"
+
+# A node skipped by its pre-condition returned SKIPPED, not SUCCESS.
+[[specs]]
+name = "d-only-after-c"
+tree = "P"
+formula = "G (\"D:ticked\" -> \"C:success\")"
+"#,
+    )
+    .unwrap();
+    let (code, json) = common::check_json(&dir);
+    let st = common::statuses(&json);
+    assert_eq!(st["spec:b-only-after-w"], "fails", "{json}");
+    assert_eq!(st["spec:d-only-after-c"], "fails", "{json}");
+    assert_eq!(code, 1, "{json}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -357,6 +357,7 @@ fn lower_with(
         copy_of: Vec::new(),
         multi_pass: !exact_allowed,
         loose_node: false,
+        unreset_child: false,
         exact: Vec::new(),
         views: Vec::new(),
         retick_child: Vec::new(),
@@ -428,7 +429,8 @@ struct Lowerer<'a> {
     /// [`lower`]: not under `tickOnce()` with a wake-up emitter).
     exact_allowed: bool,
     /// How many ancestors of the node being lowered do not state exactly
-    /// when it is ticked (loose ticks ([`Control::loose_ticks`], [`Decorator::loose_ticks`])).
+    /// when it is ticked ([`Control::loose_ticks`],
+    /// [`Decorator::loose_ticks`]).
     loose_ticks: usize,
     /// Whether a node that may emit the wake-up signal was lowered.
     saw_wake: bool,
@@ -445,9 +447,17 @@ struct Lowerer<'a> {
     /// (`tickOnce()` with a wake-up emitter): no tick proposition is then
     /// exact below the root.
     multi_pass: bool,
-    /// Whether the parts being recorded belong to a node of
-    /// loose ticks ([`Control::loose_ticks`], [`Decorator::loose_ticks`]) (its own part and the wrappers around its children).
+    /// Whether the parts being recorded belong to a node with loose ticks
+    /// ([`Control::loose_ticks`], [`Decorator::loose_ticks`]): its own part
+    /// and the wrappers around its children.
     loose_node: bool,
+    /// Whether the node about to be lowered is a child that its parent
+    /// never resets (`SkipUnlessUpdated`, `WaitValueUpdate`:
+    /// `updated_decorator.cpp` has no `resetChild`; `ManualSelector`): its
+    /// status stays SUCCESS or FAILURE between runs, so a node that counts
+    /// skipped children from its IDLE start (`skipped_count_` in
+    /// `sequence_node.cpp`) may answer SKIPPED when any child was.
+    unreset_child: bool,
     exact: Vec<ExactNode>,
     views: Vec<Option<Behavior>>,
     retick_child: Vec<Option<PartId>>,
@@ -609,6 +619,7 @@ impl Lowerer<'_> {
         depth: usize,
     ) -> Result<(PartId, bool), InputErrors> {
         let n = tree.node(node);
+        let unreset = std::mem::take(&mut self.unreset_child);
         // Ten SubTree references per tree, ten trees deep, would inline 10^10
         // nodes from a file of a few hundred bytes: the count is bounded too.
         if self.nodes.len() >= MAX_NODES {
@@ -645,6 +656,9 @@ impl Lowerer<'_> {
             .copied()
             .filter(|a| n.attribute(a).is_some())
             .collect();
+        if unreset && !skips {
+            skips = n.children.iter().any(|&c| self.may_skip(tree, c));
+        }
         // SKIPPED that the node itself returns comes from a tick; the wrap
         // below then does not say exactly when the node is ticked.
         let skips_when_ticked = skips;
@@ -825,6 +839,11 @@ impl Lowerer<'_> {
                 .recovery
                 .is_some_and(|plan| j == 1 && !plan.recovery_exact);
             self.loose_ticks += usize::from(loose_child);
+            self.unreset_child = matches!(
+                inner,
+                Inner::Decorator(Decorator::SkipUnlessUpdated | Decorator::WaitValueUpdate)
+                    | Inner::Control(Control::ManualSelector)
+            );
             let lowered = self.node(tree, c, child_path.clone(), depth + 1);
             self.loose_ticks -= usize::from(loose_child);
             let (p, sk) = match lowered {
@@ -929,6 +948,8 @@ impl Lowerer<'_> {
         if let Some(b) = always {
             return self.leaf(tree, node, path, b, Origin::Builtin);
         }
+        // `sleep_node.cpp`: its timer emits the wake-up signal.
+        self.saw_wake |= builtin == Some(Leaf::Sleep);
         match self.leaf_contract(tree.node(node), id) {
             Ok(Some((key, b))) => {
                 let origin = Origin::Contract { key };

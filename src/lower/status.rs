@@ -11,8 +11,9 @@
 //! failure or running formula and `K@tick` its tick proposition, defined
 //! along the route from the root by each parent (`Lowered::tick_defs`).
 //! Under a node whose lowering does not state when it ticks its children
-//! (`Control::loose_ticks`, `Decorator::loose_ticks`), the child's tick is only bounded by its parent's
-//! (`G(child@tick -> parent@tick)`): a sound over-approximation, reported.
+//! (`Control::loose_ticks`, `Decorator::loose_ticks`), the child's tick is
+//! only bounded by its parent's (`G(child@tick -> parent@tick)`): a sound
+//! over-approximation, reported.
 //! The outcome formulas are what the lowering claims the node returns at
 //! its last tick of the instant, which the simulator checks.
 
@@ -114,6 +115,22 @@ impl Lowered {
             .expect("the node itself is lowered")
     }
 
+    /// Below the pre-condition wrap `k` (path `...@skip`), the part whose
+    /// outcome is the node's own answer; `k` itself for any other part. A
+    /// node the wrap answers for may have returned SKIPPED, which is no
+    /// status of the node's (`"NODE:success"` is false then), or a
+    /// pre-condition's SUCCESS or FAILURE: the wrap's outcome cannot tell
+    /// which.
+    fn answered(&self, k: PartId) -> PartId {
+        match self.nodes[k].path.strip_suffix("@skip") {
+            Some(path) => ["@wait", "@fail", ""]
+                .iter()
+                .find_map(|suffix| self.node(&format!("{path}{suffix}")))
+                .map_or(k, |n| n.part),
+            None => k,
+        }
+    }
+
     /// The definitions of the status atoms among the propositions of
     /// `formulas` (see the module docs).
     pub fn status_definitions(
@@ -152,15 +169,32 @@ impl Lowered {
                     routes.extend(self.composition.route(c));
                     continue;
                 }
-                let b = self.composition.part(k).behavior;
-                let outcome = match status {
-                    Status::Success => b.success,
-                    Status::Failure => b.failure,
-                    Status::Running => b.running(store),
-                    Status::Ticked => crate::ltl::TRUE,
+                // The atom holds when the node's own part answered so, and
+                // may hold when its pre-condition wrap did (see
+                // `answered`); "ticked" is the wrap's tick.
+                let outcome_of = |store: &mut Store, part: PartId| {
+                    let b = self.composition.part(part).behavior;
+                    let outcome = match status {
+                        Status::Success => b.success,
+                        Status::Failure => b.failure,
+                        Status::Running => b.running(store),
+                        Status::Ticked => crate::ltl::TRUE,
+                    };
+                    let tick = store.ap(&tick_name(&self.nodes[part].path));
+                    store.and2(tick, outcome)
                 };
-                let tick = store.ap(&tick_name(&self.nodes[k].path));
-                cases.push(store.and2(tick, outcome));
+                let own = if *status == Status::Ticked {
+                    k
+                } else {
+                    self.answered(k)
+                };
+                let certain = outcome_of(store, own);
+                cases.push(certain);
+                if own != k {
+                    let wrapped = outcome_of(store, k);
+                    loose.push(wrapped);
+                    routes.extend(self.composition.route(own));
+                }
                 let route = self.composition.route(k);
                 if route.iter().any(|&p| !self.tick_exact[p]) {
                     notes.push(format!(

@@ -152,13 +152,14 @@ fn resting_on(store: &Store, ob: &Obligation, lasso: &Lasso) -> String {
     } else if used.is_empty() {
         format!(
             "; the counterexample sets none of the abstractions' fresh propositions, but may \
-             rest on their being false ({}; see the notes): {contracts} is the likely way out",
+             rest on their being false ({}; listed with --verbose): {contracts} is the likely way \
+             out",
             all.join(", ")
         )
     } else {
         format!(
-            "; the counterexample is a logical run that rests on the abstraction of {} (see its \
-             notes): it may be spurious there; otherwise {contracts} is the way out",
+            "; the counterexample is a logical run that rests on the abstraction of {} (listed \
+             with --verbose): it may be spurious there; otherwise {contracts} is the way out",
             used.join(", ")
         )
     }

@@ -1944,7 +1944,7 @@ fn physical_runs_of_stateful_nodes_are_logical_runs() {
 fn sequence_keeping_its_index_on_halt_is_caught() {
     use crate::lower::state::{Mutant, set_mutant};
     set_mutant(Some(Mutant::SequenceKeepsIndexOnHalt));
-    let fig = check_trees(400, 13, &[], |rng, out| random_exact_xml(rng, 4, out));
+    let fig = check_trees(800, 13, &[], |rng, out| random_exact_xml(rng, 4, out));
     set_mutant(None);
     eprintln!(
         "Sequence keeping its index on halt: {} lassos, {} breaking the state constraint",
@@ -2231,6 +2231,34 @@ fn sequence_with_memory_resetting_on_failure_is_caught() {
         fig.lassos, fig.state_broken
     );
     assert!(fig.state_broken > 0, "unnoticed over {} lassos", fig.lassos);
+}
+
+/// A child that `WaitValueUpdate`/`SkipUnlessUpdated` never resets keeps
+/// its SUCCESS or FAILURE status between runs, so a `Sequence` under it
+/// counts skipped children across runs and may answer SKIPPED although only
+/// one of its children can be skipped (found in review: 100 of 2,152 runs
+/// broke a node claim before the lowering allowed it).
+#[test]
+fn a_child_never_reset_may_answer_skipped() {
+    for body in [
+        "<Fallback><WaitValueUpdate entry=\"{x}\"><Sequence><RunOnce><C/></RunOnce><A/>\
+         </Sequence></WaitValueUpdate><B/></Fallback>",
+        "<ReactiveFallback><WaitValueUpdate entry=\"{x}\"><Sequence><RunOnce><C/></RunOnce>\
+         <A/></Sequence></WaitValueUpdate><B/></ReactiveFallback>",
+        "<ReactiveSequence><SkipUnlessUpdated entry=\"{x}\"><Sequence><RunOnce><C/></RunOnce>\
+         <A/></Sequence></SkipUnlessUpdated><B/></ReactiveSequence>",
+    ] {
+        let fig = check_trees(400, 41, &[], |_, out| out.push_str(body));
+        eprintln!(
+            "{body}: {} runs, {} lassos, {} SKIPPED answers",
+            fig.checked, fig.lassos, fig.skipped
+        );
+        assert!(fig.checked > 1000, "only {} runs", fig.checked);
+        assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
+        assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
+        assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
+        assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
+    }
 }
 
 /// The test can fail on the catalogue's newer rows: a `Loop*` lowered as

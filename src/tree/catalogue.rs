@@ -202,15 +202,16 @@ impl Control {
     /// `@fail`, an `IfThenElse`'s recalled condition and a `WhileDoElse`
     /// without an else branch answer without the composition ticking the
     /// children they did tick; a `ManualSelector` leaves a RUNNING child
-    /// unticked without halting it. `RecoveryNode` and `RoundRobin` are
-    /// loose only where they are not lowered exactly (`lower` decides).
+    /// unticked without halting it. `RecoveryNode`, `RoundRobin`,
+    /// `IfThenElse`, `SequenceWithMemory` and the `Async*` are loose only
+    /// where they are not lowered exactly, and a `ParallelAll` only where a
+    /// child may answer SKIPPED (`lower` decides).
     pub fn loose_ticks(self) -> bool {
         match self {
             Control::SequenceWithMemory
             | Control::AsyncSequence
             | Control::AsyncFallback
             | Control::Parallel
-            | Control::ParallelAll
             | Control::IfThenElse
             | Control::WhileDoElse
             | Control::ManualSelector
@@ -221,6 +222,7 @@ impl Control {
             | Control::Sequence
             | Control::Fallback
             | Control::Switch
+            | Control::ParallelAll
             | Control::PipelineSequence => false,
         }
     }
@@ -344,16 +346,19 @@ impl Decorator {
 
     /// Whether it emits the wake-up signal (`retry_node.cpp`,
     /// `repeat_node.cpp`: after a child that was IDLE completed and the
-    /// loop goes on).
+    /// loop goes on; `Timeout`, `Delay`: when their timer fires).
     pub fn wakes(self) -> bool {
         match self {
-            Decorator::RetryUntilSuccessful | Decorator::Repeat => true,
+            // (The timers of Timeout and Delay emit it when they fire,
+            // `timeout_node.h`, `delay_node.cpp`.)
+            Decorator::RetryUntilSuccessful
+            | Decorator::Repeat
+            | Decorator::Timeout
+            | Decorator::Delay => true,
             Decorator::Inverter
             | Decorator::ForceSuccess
             | Decorator::ForceFailure
             | Decorator::KeepRunningUntilFailure
-            | Decorator::Timeout
-            | Decorator::Delay
             | Decorator::RunOnce
             | Decorator::Precondition
             | Decorator::Loop
@@ -517,6 +522,8 @@ impl Builtin {
         match self {
             Builtin::Control(c) => c.wakes(),
             Builtin::Decorator(d) => d.wakes(),
+            // `sleep_node.cpp`: its timer emits it.
+            Builtin::Leaf(Leaf::Sleep) => true,
             Builtin::Leaf(_) => false,
         }
     }
