@@ -8,8 +8,8 @@
 //! ([`Control::source`]).
 
 use super::{
-    Children, ExactNode, Lowerer, MAX_PARALLEL_SUBSETS, Made, Origin, binomial, kept_name,
-    names_value, state, tick_name,
+    Children, Lowerer, MAX_PARALLEL_SUBSETS, Made, Origin, binomial, kept_name, names_value, state,
+    tick_name,
 };
 use crate::behavior::composition::{Operator, PartId, Recall};
 use crate::ltl::F;
@@ -860,22 +860,19 @@ impl Lowerer<'_> {
             state::index_transitions(self.store, &done, &passed, tick, running, |m| {
                 if keeps { m } else { crate::ltl::FALSE }
             });
-        let constraint = state::machine(self.store, &transitions);
-        self.composition.constrain(self.store, p, constraint);
         let word = if seq { "SUCCESS" } else { "FAILURE" };
-        self.exact.push(ExactNode {
+        self.exact_node(
             path,
-            id: id.to_string(),
-            how: format!(
+            id,
+            format!(
                 "current child index: the children before it are skipped as {word} \
                  (child@done = the child completed earlier in this run of the node); reset \
                  on completion and on halt"
             ),
-            propositions: done,
-            constraint,
-            part: p,
+            done,
+            p,
             transitions,
-        });
+        );
     }
 
     /// `SequenceWithMemory`, `AsyncSequence` and `AsyncFallback`, exactly,
@@ -952,25 +949,22 @@ impl Lowerer<'_> {
             transitions.push((w, next));
             propositions.push(name);
         }
-        let constraint = state::machine(self.store, &transitions);
-        self.composition.constrain(self.store, p, constraint);
         let memory = if c == Control::SequenceWithMemory {
             "kept across failures and halts"
         } else {
             "reset on completion and on halt"
         };
-        self.exact.push(ExactNode {
+        self.exact_node(
             path,
-            id: tree.node(node).kind.id().to_string(),
-            how: format!(
+            tree.node(node).kind.id(),
+            format!(
                 "current child index (child@done), {memory}; the wake-up RUNNING after a \
                  child that was not running (child@was-running) completed"
             ),
             propositions,
-            constraint,
-            part: p,
+            p,
             transitions,
-        });
+        );
     }
 
     /// BehaviorTree.CPP 4's `ParallelAll`, exactly, over the composition
@@ -1022,19 +1016,16 @@ impl Lowerer<'_> {
             transitions.extend([(done, done_next), (success, success_next)]);
             propositions.extend(names);
         }
-        let constraint = state::machine(self.store, &transitions);
-        self.composition.constrain(self.store, p, constraint);
-        self.exact.push(ExactNode {
+        self.exact_node(
             path,
-            id: "ParallelAll".to_string(),
-            how: "finished children and their results (child@done, child@done.s); cleared on \
+            "ParallelAll",
+            "finished children and their results (child@done, child@done.s); cleared on \
                   completion and on halt"
                 .to_string(),
             propositions,
-            constraint,
-            part: p,
+            p,
             transitions,
-        });
+        );
     }
 
     /// BehaviorTree.CPP 4's `IfThenElse`, exactly, over the composition `p`
@@ -1083,19 +1074,16 @@ impl Lowerer<'_> {
             success_next = self.store.or2(success_next, kept_success);
         }
         let transitions = vec![(done, done_next), (success, success_next)];
-        let constraint = state::machine(self.store, &transitions);
-        self.composition.constrain(self.store, p, constraint);
-        self.exact.push(ExactNode {
+        self.exact_node(
             path,
-            id: "IfThenElse".to_string(),
-            how: "branch taken: the condition's result is remembered while a branch runs \
+            "IfThenElse",
+            "branch taken: the condition's result is remembered while a branch runs \
                   (cond@done, cond@done.s); reset on completion and on halt"
                 .to_string(),
-            propositions: names.to_vec(),
-            constraint,
-            part: p,
+            names.to_vec(),
+            p,
             transitions,
-        });
+        );
     }
 
     /// Nav2's `PipelineSequence`, exactly, over the composition `p` of
@@ -1143,18 +1131,15 @@ impl Lowerer<'_> {
             state::index_transitions(self.store, &pipe, &passed, tick, running, |m| {
                 if resets { crate::ltl::FALSE } else { m }
             });
-        let constraint = state::machine(self.store, &transitions);
-        self.composition.constrain(self.store, p, constraint);
-        self.exact.push(ExactNode {
+        self.exact_node(
             path,
-            id: "PipelineSequence".to_string(),
-            how: "last child ticked: the children before it count their RUNNING as SUCCESS \
+            "PipelineSequence",
+            "last child ticked: the children before it count their RUNNING as SUCCESS \
                   (child@pipe); reset on completion, kept across a halt"
                 .to_string(),
-            propositions: pipe,
-            constraint,
-            part: p,
+            pipe,
+            p,
             transitions,
-        });
+        );
     }
 }

@@ -5,7 +5,7 @@
 //! its child (a timer, a period, a script, the blackboard). Each cites the
 //! source file it follows ([`Decorator::source`]).
 
-use super::{Children, ExactNode, Lowerer, Made, Origin, pipelined, state, tick_name};
+use super::{Children, Lowerer, Made, Origin, pipelined, state, tick_name};
 use crate::behavior::composition::{Operator, PartId, Recall};
 use crate::source::InputErrors;
 use crate::tree::catalogue::Decorator;
@@ -336,19 +336,16 @@ impl Lowerer<'_> {
         let succeeded = self.store.and2(tick, c.success);
         let success_next = state::ite(self.store, once, success, succeeded);
         let transitions = vec![(once, once_next), (success, success_next)];
-        let constraint = state::machine(self.store, &transitions);
-        self.composition.constrain(self.store, p, constraint);
-        self.exact.push(ExactNode {
-            path: path.clone(),
-            id: "RunOnce".to_string(),
-            how: "whether the child completed once, and its result (@once, @once.s); never \
+        self.exact_node(
+            path.clone(),
+            "RunOnce",
+            "whether the child completed once, and its result (@once, @once.s); never \
                   reset"
                 .to_string(),
-            propositions: vec![format!("{path}@once"), format!("{path}@once.s")],
-            constraint,
-            part: p,
+            vec![format!("{path}@once"), format!("{path}@once.s")],
+            p,
             transitions,
-        });
+        );
     }
 
     /// The `Recall` for `answer`, with its fresh outcome propositions

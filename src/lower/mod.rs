@@ -730,6 +730,31 @@ impl Lowerer<'_> {
         });
     }
 
+    /// Make the part `p` of the node at `path` exact: conjoin the state
+    /// machine of `transitions` (initially false, `G (X m <-> next)`) to its
+    /// state and list the node in [`Lowered::exact`].
+    fn exact_node(
+        &mut self,
+        path: String,
+        id: &str,
+        how: String,
+        propositions: Vec<String>,
+        p: PartId,
+        transitions: Vec<(F, F)>,
+    ) {
+        let constraint = state::machine(self.store, &transitions);
+        self.composition.constrain(self.store, p, constraint);
+        self.exact.push(ExactNode {
+            path,
+            id: id.to_string(),
+            how,
+            propositions,
+            constraint,
+            part: p,
+            transitions,
+        });
+    }
+
     /// Whether the node being lowered may get exact transitions: allowed for
     /// the tree, and its tick proposition is its physical tick.
     fn exact_here(&self) -> bool {
