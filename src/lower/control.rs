@@ -49,6 +49,24 @@ impl Lowerer<'_> {
         fresh: &mut Vec<String>,
     ) -> Result<Made, InputErrors> {
         let all_skip = kids.all_skip();
+        // The families that take any number of children but none (the
+        // reactive ones get this error from the composition; the others
+        // check their own counts).
+        let any_number = matches!(
+            c,
+            Control::Sequence
+                | Control::Fallback
+                | Control::SequenceWithMemory
+                | Control::AsyncSequence
+                | Control::AsyncFallback
+                | Control::PipelineSequence
+                | Control::RoundRobin
+                | Control::Parallel
+                | Control::ParallelAll
+        );
+        if any_number && kids.len() == 0 {
+            return Err(self.arity(tree, node, path, "at least one child", 0));
+        }
         match c {
             Control::ReactiveSequence => {
                 self.combinational(tree, node, path, Operator::Sequence, kids, all_skip)
@@ -117,9 +135,6 @@ impl Lowerer<'_> {
         fresh: &mut Vec<String>,
     ) -> Result<Made, InputErrors> {
         let count = kids.len();
-        if count == 0 {
-            return Err(self.arity(tree, node, path, "at least one child", 0));
-        }
         let all_skip = kids.all_skip();
         let seq = matches!(
             c,
@@ -222,9 +237,6 @@ impl Lowerer<'_> {
         fresh: &mut Vec<String>,
     ) -> Result<Made, InputErrors> {
         let count = kids.len();
-        if count == 0 {
-            return Err(self.arity(tree, node, path, "at least one child", 0));
-        }
         let all_skip = kids.all_skip();
         let recall = Recall::RunningAsSuccess;
         self.remember(
@@ -275,9 +287,6 @@ impl Lowerer<'_> {
         fresh: &mut Vec<String>,
     ) -> Result<Made, InputErrors> {
         let count = kids.len();
-        if count == 0 {
-            return Err(self.arity(tree, node, path, "at least one child", 0));
-        }
         if exact {
             debug_assert!(!kids.any_skip(), "may_skip covers the children's SKIPPED");
             let p = self.exact_round_robin(tree, node, path.to_string(), kids.parts);
@@ -496,11 +505,6 @@ impl Lowerer<'_> {
         let n = tree.node(node);
         let count = kids.len() as i64;
         let err = |msg: String| -> InputErrors { InputError::at(n.pos.clone(), msg).into() };
-        if count == 0 {
-            return Err(err(format!(
-                "Parallel needs at least one child, and {path} has 0"
-            )));
-        }
         let threshold = |names: &[&str], default: i64| -> Result<i64, InputErrors> {
             let t = match names.iter().find_map(|a| n.attribute(a).map(|v| (a, v))) {
                 None => default,
@@ -602,9 +606,6 @@ impl Lowerer<'_> {
         fresh: &mut Vec<String>,
     ) -> Result<Made, InputErrors> {
         let count = kids.len();
-        if count == 0 {
-            return Err(self.arity(tree, node, path, "at least one child", 0));
-        }
         let n = tree.node(node);
         let err = |msg: String| -> InputErrors { InputError::at(n.pos.clone(), msg).into() };
         let max_failures = match n.attribute("max_failures") {
