@@ -2,6 +2,7 @@
 //! formulas: the same verdict every time, and every symbolic witness satisfies
 //! the formula (checked by `satisfiable_with`, and once more here).
 
+use btltl::decide::symbolic::{Config, SymbolicWith};
 use btltl::decide::{Explicit, Limits, Symbolic, Verdict, lasso_text, satisfiable_with};
 use btltl::ltl::{F, Store, evaluate};
 
@@ -110,6 +111,26 @@ fn compare(s: &mut Store, f: F, what: &str) -> bool {
         symbolic.verdict.is_sat(),
         "{what}: verdicts differ on {text}"
     );
+    // The fair states sought among all states (the forward search abandoned
+    // at once), as on large tree obligations.
+    let unreached = SymbolicWith(Config {
+        reach_nodes: 0,
+        ..Config::default()
+    });
+    let everywhere = satisfiable_with(&unreached, s, f, &limits)
+        .unwrap_or_else(|e| panic!("{what}: symbolic from every state failed on {text}: {e}"));
+    assert_eq!(
+        explicit.verdict.is_sat(),
+        everywhere.verdict.is_sat(),
+        "{what}: verdicts differ on {text} with the fixpoint from every state"
+    );
+    if let Verdict::Sat(lasso) = &everywhere.verdict {
+        assert!(
+            evaluate(s, f, lasso),
+            "{what}: witness {} (from every state) does not satisfy {text}",
+            lasso_text(s, lasso)
+        );
+    }
     if let Verdict::Sat(lasso) = &symbolic.verdict {
         assert!(!lasso.cycle.is_empty(), "{what}: empty cycle");
         assert!(

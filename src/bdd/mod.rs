@@ -189,6 +189,17 @@ impl Manager {
         Ok(())
     }
 
+    /// The most nodes this manager may hold.
+    pub fn limit(&self) -> usize {
+        self.limit
+    }
+
+    /// Change the node ceiling: a phase of work can be given a smaller
+    /// budget of its own and the old ceiling put back after it.
+    pub fn set_limit(&mut self, limit: usize) {
+        self.limit = limit.max(2);
+    }
+
     /// Number of nodes allocated (including the two terminals).
     pub fn node_count(&self) -> usize {
         self.nodes.len()

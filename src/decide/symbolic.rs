@@ -44,7 +44,16 @@
 //! # Deciding
 //!
 //! 1. Reachable states: breadth-first images from the initial states, each
-//!    image of the new states only.
+//!    image of the new states only, while the search stays within
+//!    [`Config::reach_nodes`] new BDD nodes; past that it is abandoned and
+//!    step 2 starts from every state (the same answer: whether a state has a
+//!    fair path does not depend on its being reachable). On tree
+//!    obligations an image conjoins the frontier with the whole composed
+//!    behavior and quantifies every letter: Nav2's navigator
+//!    (`fixtures/nav2_navigator`, spec `reaches-goal-once-failures-stop`)
+//!    allocated 3.4 million nodes in six images and took 3.2 s; abandoned
+//!    after 250,000 nodes the decision takes 0.67 s, its preimages staying
+//!    small. The families and the labelled corpus stay within the budget.
 //! 2. Fair states: the Emerson–Lei greatest fixpoint
 //!    `νZ. ⋀_i EX E[Z U (Z ∧ J_i)]`, from the reachable states. For each
 //!    fairness set in turn, `Z` becomes its states with a path of one edge or
@@ -161,7 +170,7 @@ use rustc_hash::{FxHashMap, FxHashSet};
 
 /// The symbolic engine with its default configuration. Its [`Stats`]:
 /// `states` counts reachable tableau states (saturating; summed over
-/// disjuncts), `edges` counts images and preimages, `bdd_nodes` is the
+/// disjuncts; those found before an abandoned forward search), `edges` counts images and preimages, `bdd_nodes` is the
 /// largest node count of a manager.
 pub struct Symbolic;
 
@@ -241,6 +250,10 @@ pub struct Config {
     /// relation while it stays under this many nodes; the others stay
     /// conjuncts of their own.
     pub invariant_nodes: usize,
+    /// The forward search for reachable states may allocate this many BDD
+    /// nodes; past that it is abandoned and the fair states are sought
+    /// among all states.
+    pub reach_nodes: usize,
 }
 
 impl Default for Config {
@@ -252,6 +265,7 @@ impl Default for Config {
             cluster_nodes: 5000,
             split_disjunctions: true,
             invariant_nodes: 100_000,
+            reach_nodes: 250_000,
         }
     }
 }
@@ -352,6 +366,11 @@ struct Model<'a> {
     fair: Vec<Bdd>,
     reachable_states: usize,
     steps: usize,
+    /// See [`Config::reach_nodes`].
+    reach_nodes: usize,
+    /// The forward search went over its budget: the fixpoint ran on every
+    /// state.
+    reach_abandoned: bool,
 }
 
 impl<'a> Model<'a> {
@@ -507,6 +526,8 @@ impl<'a> Model<'a> {
             fair: Vec::new(),
             reachable_states: 0,
             steps: 0,
+            reach_nodes: config.reach_nodes,
+            reach_abandoned: false,
         };
         let mut state_formulas = Vec::new();
         for item in items {
@@ -828,13 +849,38 @@ impl<'a> Model<'a> {
     }
 
     fn decide(&mut self) -> Result<Option<Lasso>, DecideError> {
-        let reach = self.reachable()?;
+        let reach = self.reachable_within_budget()?;
         let fair = self.fair_states(reach)?;
         let start = self.mgr.and(fair, self.init_x)?;
         if start.is_false() {
             return Ok(None);
         }
         self.witness(fair).map(Some)
+    }
+
+    /// The reachable states, or every state when the forward search would
+    /// cost more than [`Config::reach_nodes`] new nodes: the fair states are
+    /// then sought among all states, which is the same answer (a state with
+    /// a fair path is fair whether or not it is reachable) reached without
+    /// images. On tree obligations an image conjoins the frontier with the
+    /// whole composed behavior and quantifies every letter, while preimages
+    /// of the small fair-state sets stay cheap.
+    fn reachable_within_budget(&mut self) -> Result<Bdd, DecideError> {
+        let ceiling = self.mgr.limit();
+        let phase = self.mgr.node_count().saturating_add(self.reach_nodes);
+        if phase >= ceiling {
+            return self.reachable();
+        }
+        self.mgr.set_limit(phase);
+        let reach = self.reachable();
+        self.mgr.set_limit(ceiling);
+        match reach {
+            Err(DecideError::NodeLimit) if !self.mgr.interrupted() => {
+                self.reach_abandoned = true;
+                Ok(Bdd::TRUE)
+            }
+            other => other,
+        }
     }
 
     /// Forward breadth-first search from the initial states.
@@ -1202,6 +1248,9 @@ mod tests {
                             split_disjunctions: cluster_nodes == 1,
                             // Every invariant conjunct apart, or merged.
                             invariant_nodes: if cluster_nodes == 1 { 0 } else { 100_000 },
+                            // The fixpoint from the reachable states, or
+                            // from every state.
+                            reach_nodes: if invariants { 0 } else { usize::MAX },
                         });
                         for &(src, sat) in CASES {
                             assert_eq!(decide(&engine, src).is_sat(), sat, "{src}");
