@@ -8,6 +8,7 @@
 //! that fails the check is an internal error, never a verdict.
 
 pub mod automaton;
+pub mod cores;
 pub mod definitions;
 pub mod emptiness;
 pub mod limits;
@@ -159,6 +160,9 @@ pub fn satisfiable_with(
     limits: &Limits,
 ) -> Result<Outcome, DecideError> {
     let start = Instant::now();
+    // The decision holds a core while it runs (a race's helpers only get
+    // the free ones).
+    let _core = cores::enter();
     let budget = Budget::start(limits);
     let mut stats = Stats {
         engine: engine.name(),

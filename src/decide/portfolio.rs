@@ -1,13 +1,18 @@
 //! Running several sound engines on one formula and taking the first answer.
 //!
 //! Small formulas dominate real workloads and the explicit engine answers them in
-//! microseconds, so the portfolio first gives each engine in turn a short head
-//! start on the calling thread (explicit, then symbolic); only a formula that
-//! outlives both is raced on threads of their own, each engine on a private copy
-//! of the formula. The loser is cancelled and left to clean up on its own thread,
-//! so the answer is not held up by it. All engines are sound, so two answers
-//! that disagree are an internal error, never a verdict.
+//! microseconds, so the portfolio first gives it a head start of 5 ms on the
+//! calling thread. A formula that outlives it is raced: the last engine (symbolic, the one that wins on
+//! large tree obligations) goes on deciding on the calling thread, and each
+//! other engine gets a helper thread with a private copy of the formula, but
+//! only while a core is free ([`super::cores`]): the engines of all
+//! obligations together stay within `--jobs`. A helper is cancelled when the
+//! calling thread answers or a new decision needs its core, and is left to
+//! clean up on its own thread, so the answer is not held up by it. All engines
+//! are sound, so two answers that disagree are an internal error, never a
+//! verdict.
 
+use super::cores;
 use super::limits::Budget;
 use super::{DecideError, Engine, Stats};
 use crate::ltl::{F, Lasso, Store};
@@ -16,8 +21,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-/// The head start of each engine, in order, on the calling thread.
-const HEAD_STARTS: [Duration; 2] = [Duration::from_millis(5), Duration::from_millis(100)];
+/// The head start of each engine but the last, in order, on the calling
+/// thread (the last decides on the calling thread in the race anyway).
+const HEAD_STARTS: [Duration; 1] = [Duration::from_millis(5)];
 
 pub struct Portfolio {
     pub engines: Vec<Arc<dyn Engine + Send>>,
@@ -59,8 +65,10 @@ impl Engine for Portfolio {
         if self.engines.is_empty() {
             return Err(DecideError::Internal("a portfolio without engines".into()));
         }
-        // Head starts: each engine alone, briefly, on this thread.
-        for (engine, head) in self.engines.iter().zip(HEAD_STARTS) {
+        // Head starts: each engine but the last alone, briefly, on this
+        // thread.
+        let (_, others) = self.engines.split_last().expect("checked non-empty");
+        for (engine, head) in others.iter().zip(HEAD_STARTS) {
             *stats = Stats {
                 engine: engine.name(),
                 ..Stats::default()
@@ -71,14 +79,29 @@ impl Engine for Portfolio {
                 Err(_) => budget.check_time()?,
             }
         }
-        // The race: every engine on a thread of its own, on a private store.
-        let cancel = Arc::new(AtomicBool::new(false));
-        let race = Budget {
-            cancel: cancel.clone(),
-            ..budget.clone()
-        };
+        self.race(store, f, budget, stats)
+    }
+}
+
+impl Portfolio {
+    /// The race after the head starts: the last engine here, the others on
+    /// helper threads where a core is free.
+    fn race(
+        &self,
+        store: &mut Store,
+        f: F,
+        budget: &Budget,
+        stats: &mut Stats,
+    ) -> Result<Option<Lasso>, DecideError> {
+        let (primary, others) = self.engines.split_last().expect("checked non-empty");
+        let primary_cancel = Arc::new(AtomicBool::new(false));
         let (tx, rx) = mpsc::channel::<(Answer, Store)>();
-        for engine in &self.engines {
+        let mut helpers: Vec<Arc<AtomicBool>> = Vec::new();
+        for engine in others {
+            let cancel = Arc::new(AtomicBool::new(false));
+            let Some(core) = cores::try_help(&cancel) else {
+                continue;
+            };
             let mut local = Store::new();
             // The same proposition order as the caller's (the symbolic
             // engine's variable order follows it).
@@ -88,48 +111,98 @@ impl Engine for Portfolio {
                 local.ap(store.ap_name(ap));
             }
             let g = local.import(store, f);
-            let (engine, race, tx) = (engine.clone(), race.clone(), tx.clone());
+            let helper_budget = Budget {
+                cancel: cancel.clone(),
+                ..budget.clone()
+            };
+            let (engine, tx, primary_cancel) = (engine.clone(), tx.clone(), primary_cancel.clone());
             std::thread::spawn(move || {
+                let _core = core;
                 let mut stats = Stats {
                     engine: engine.name(),
                     ..Stats::default()
                 };
-                let result = engine.run(&mut local, g, &race, &mut stats);
+                let result = engine.run(&mut local, g, &helper_budget, &mut stats);
+                let answered = result.is_ok();
+                // The answer is sent before the calling thread is stopped, so
+                // it finds the answer once its engine returns.
                 let _ = tx.send(((result, stats), local));
+                if answered {
+                    primary_cancel.store(true, Ordering::Relaxed);
+                }
             });
+            helpers.push(cancel);
         }
         drop(tx);
+        let stop_helpers = || {
+            for h in &helpers {
+                h.store(true, Ordering::Relaxed);
+            }
+        };
+        *stats = Stats {
+            engine: primary.name(),
+            ..Stats::default()
+        };
+        let own = Budget {
+            cancel: primary_cancel,
+            ..budget.clone()
+        };
         let mut failures: Vec<DecideError> = Vec::new();
+        match primary.run(store, f, &own, stats) {
+            Ok(answer) => {
+                stop_helpers();
+                // Do not wait for a helper, but one that has answered too
+                // must agree.
+                while let Ok(((Ok(other), other_stats), _)) = rx.try_recv() {
+                    disagreement(stats.engine, &answer, other_stats.engine, &other)?;
+                }
+                return Ok(answer);
+            }
+            Err(e) if is_fatal(&e) => {
+                stop_helpers();
+                return Err(e);
+            }
+            Err(e) => failures.push(e),
+        }
+        // The calling thread's engine gave up or was stopped by a helper's
+        // answer: wait for the helpers.
         while let Ok(((result, s), local)) = rx.recv() {
             match result {
                 Ok(answer) => {
-                    cancel.store(true, Ordering::Relaxed);
-                    let answer = answer.map(|l| l.translate(&local, store));
-                    // Do not wait for the loser, but if it has already answered
-                    // too, the two answers must agree.
-                    while let Ok(((Ok(other), other_stats), _)) = rx.try_recv() {
-                        if other.is_some() != answer.is_some() {
-                            let word = |w: bool| if w { "sat" } else { "unsat" };
-                            return Err(DecideError::Internal(format!(
-                                "engines disagree: {} says {}, {} says {}",
-                                s.engine,
-                                word(answer.is_some()),
-                                other_stats.engine,
-                                word(other.is_some())
-                            )));
-                        }
-                    }
+                    stop_helpers();
                     *stats = s;
-                    return Ok(answer);
+                    return Ok(answer.map(|l| l.translate(&local, store)));
                 }
-                Err(e) if is_fatal(&e) => return Err(e),
+                Err(e) if is_fatal(&e) => {
+                    stop_helpers();
+                    return Err(e);
+                }
                 Err(e) => failures.push(e),
             }
         }
+        budget.check_time()?;
         Err(failures
             .iter()
             .find(|e| **e != DecideError::Cancelled)
             .cloned()
             .unwrap_or(DecideError::Cancelled))
     }
+}
+
+/// Two sound engines that disagree are a bug.
+fn disagreement(
+    one: &str,
+    answer: &Option<Lasso>,
+    other: &str,
+    other_answer: &Option<Lasso>,
+) -> Result<(), DecideError> {
+    if answer.is_some() == other_answer.is_some() {
+        return Ok(());
+    }
+    let word = |w: bool| if w { "sat" } else { "unsat" };
+    Err(DecideError::Internal(format!(
+        "engines disagree: {one} says {}, {other} says {}",
+        word(answer.is_some()),
+        word(other_answer.is_some())
+    )))
 }

@@ -566,8 +566,16 @@ impl<'a> Model<'a> {
         // The invariants' conjunction prunes every image early, so it is
         // kept whole while it stays small; beyond that, in pieces.
         let mut inv = Bdd::TRUE;
+        // Smallest first: on Nav2's navigator the merge is a third cheaper
+        // than in formula order (0.49 s against 0.66 s for the decision
+        // of `reaches-goal-once-failures-stop`; the families and the
+        // corpus are the same either way).
+        let mut sats = Vec::with_capacity(invariants.len());
         for &a in &invariants {
-            let s = model.sat(a)?;
+            sats.push(model.sat(a)?);
+        }
+        sats.sort_by_key(|&b| (model.mgr.size(b), b));
+        for s in sats {
             let merged = model.mgr.and(inv, s)?;
             if model.mgr.size(merged) <= config.invariant_nodes {
                 inv = merged;
