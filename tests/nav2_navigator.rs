@@ -49,3 +49,87 @@ fn nav2_navigator_is_proved_where_the_real_tree_is_right() {
         "{fails}"
     );
 }
+
+fn check_text(dir: &Path, extra: &[&str]) -> String {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_btltl"))
+        .args([
+            "check",
+            "--no-cache",
+            "--color",
+            "never",
+            "--timeout",
+            "900",
+        ])
+        .args(extra)
+        .arg(dir)
+        .output()
+        .expect("btltl runs");
+    assert_eq!(out.status.code(), Some(1), "{out:?}");
+    String::from_utf8(out.stdout).expect("UTF-8")
+}
+
+/// What a person reads: the failing spec's counterexample shows the root's
+/// status, the RUNNING leaf and the user's propositions, not btltl's own
+/// (those only with --verbose); the report is short; `--quiet` prints the
+/// failure and the summary only; and the same input gives the same bytes.
+#[test]
+fn nav2_navigator_report_is_readable_and_the_same_every_time() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/nav2_navigator");
+    let text = check_text(&dir, &[]);
+    let table: Vec<&str> = text
+        .lines()
+        .skip_while(|l| !l.contains("counterexample (a logical run"))
+        .skip(1)
+        .take_while(|l| !l.contains("the cycle starts here"))
+        .collect();
+    let header = table.first().expect("a counterexample table");
+    assert!(header.trim_start().starts_with("step  root"), "{header}");
+    assert!(
+        header.contains("running") && header.contains("reached"),
+        "{header}"
+    );
+    assert!(!header.contains('@'), "hidden propositions shown: {header}");
+    // One line per step and a header; every row's columns fit the header.
+    assert!(table.len() <= 12, "{}", table.join("\n"));
+    let failing: Vec<&str> = text
+        .lines()
+        .skip_while(|l| !l.starts_with("FAILS"))
+        .take_while(|l| !l.starts_with("holds"))
+        .collect();
+    assert!(failing.len() <= 20, "{}", failing.join("\n"));
+    assert!(text.len() < 12_000, "{} bytes:\n{text}", text.len());
+    // --verbose adds btltl's own propositions and the times.
+    let verbose = check_text(&dir, &["--verbose"]);
+    assert!(verbose.contains("@retries>="), "{verbose}");
+    assert!(verbose.contains(" ms)"), "{verbose}");
+    // --quiet: the failure and the summary line.
+    let quiet = check_text(&dir, &["--quiet"]);
+    assert!(!quiet.contains("holds "), "{quiet}");
+    assert!(quiet.starts_with("FAILS    spec:reaches-goal\n"), "{quiet}");
+    assert!(quiet.trim_end().ends_with("0 from the cache)"), "{quiet}");
+    // The same bytes every time.
+    for _ in 0..4 {
+        assert_eq!(check_text(&dir, &[]), text);
+    }
+    // JSON: the root's status per step, btltl's propositions apart.
+    let (_, json) = common::check_json_with(&dir, &["--timeout", "900"]);
+    let cex = json["obligations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["id"] == "spec:reaches-goal")
+        .map(|o| &o["counterexample"])
+        .expect("the failing spec");
+    let steps = cex["prefix"].as_array().unwrap().len() + cex["cycle"].as_array().unwrap().len();
+    assert_eq!(cex["root"].as_array().map(Vec::len), Some(steps), "{cex}");
+    let user = cex["cycle"][0].as_object().unwrap();
+    assert!(
+        user.contains_key("reached") && !user.keys().any(|k| k.contains('@')),
+        "{cex}"
+    );
+    let hidden = cex["hidden"]["cycle"][0].as_object().unwrap();
+    assert!(
+        !hidden.is_empty() && hidden.keys().all(|k| k.contains('@')),
+        "{cex}"
+    );
+}

@@ -64,8 +64,13 @@ impl Source {
 pub struct Counterexample {
     /// Over the project store's propositions.
     pub lasso: Lasso,
-    /// The propositions worth showing, sorted by name.
+    /// The propositions of the spec, the contracts and the environment,
+    /// sorted by name.
     pub shown: Vec<u32>,
+    /// btltl's own propositions in the same formulas (`PATH@...`: the state
+    /// and free choices of the lowering), sorted by name: listed with
+    /// `--verbose` and apart in JSON.
+    pub hidden: Vec<u32>,
     /// Per step (prefix then cycle): the leaves reached that return RUNNING.
     pub running: Vec<Vec<String>>,
     /// What the root returns at each step (when there is a tree).
@@ -165,10 +170,19 @@ fn resting_on(store: &Store, ob: &Obligation, lasso: &Lasso) -> String {
     }
 }
 
+/// A proposition the lowering made (`PATH@what`), not one a user wrote:
+/// user propositions are words or quoted status atoms `NODE:status`.
+pub fn is_hidden(name: &str) -> bool {
+    name.contains('@')
+}
+
 fn counterexample(store: &Store, ob: &Obligation, lasso: Lasso) -> Counterexample {
     let mut shown: Vec<u32> = ob.shown.iter().flat_map(|&f| store.aps_of(f)).collect();
     shown.sort_by(|a, b| store.ap_name(*a).cmp(store.ap_name(*b)));
     shown.dedup();
+    let (hidden, shown): (Vec<u32>, Vec<u32>) = shown
+        .into_iter()
+        .partition(|&p| is_hidden(store.ap_name(p)));
     let (trace, running, root, ticked) = match &ob.tree {
         Some(t) => {
             let trace = simulate(store, &t.composition, &lasso);
@@ -195,6 +209,7 @@ fn counterexample(store: &Store, ob: &Obligation, lasso: Lasso) -> Counterexampl
     Counterexample {
         lasso,
         shown,
+        hidden,
         running,
         root,
         ticked,

@@ -100,6 +100,15 @@ pub fn report<'a>(store: &Store, results: &'a [ObligationResult]) -> Report<'a> 
             notes: r.notes.iter().chain(&r.tree_notes.lines).collect(),
             counterexample: r.counterexample.as_ref().map(|c| {
                 let mut cx = lasso_json(store, &c.shown, &c.lasso);
+                if !c.hidden.is_empty() {
+                    cx["hidden"] = lasso_json(store, &c.hidden, &c.lasso);
+                }
+                if c.trace.is_some() {
+                    let root: Vec<&str> = (0..c.lasso.len())
+                        .map(|i| tick_name(c.root.get(i).copied().flatten()))
+                        .collect();
+                    cx["root"] = json!(root);
+                }
                 cx["running"] = json!(c.running);
                 let ticked: Vec<Value> = c
                     .ticked
@@ -155,66 +164,130 @@ fn tick_name(t: Option<Tick>) -> &'static str {
     }
 }
 
-/// The counterexample of `r` as a table: propositions, the root's status and
-/// the leaves that return RUNNING at each step.
-fn counterexample_table(store: &Store, r: &ObligationResult) -> String {
+/// The counterexample of `r` as a table, one row per step: the root's
+/// status and the leaves that return RUNNING first, then the spec's, the
+/// contracts' and the environment's propositions (with `verbose`, btltl's
+/// own after them), then the leaves the tick went through.
+fn counterexample_table(store: &Store, r: &ObligationResult, verbose: bool) -> String {
     let Some(c) = &r.counterexample else {
         return String::new();
     };
-    let names: Vec<&str> = c.shown.iter().map(|&p| store.ap_name(p)).collect();
-    let widths: Vec<usize> = names.iter().map(|n| n.chars().count()).collect();
-    let mut out = String::new();
-    out.push_str("      step ");
-    for n in &names {
-        out.push_str(&format!(" {n}"));
-    }
-    if c.trace.is_some() {
-        out.push_str("  root     running");
-    }
-    out.push('\n');
     let len = c.lasso.len();
-    for i in 0..len {
-        let mark = if i == c.lasso.prefix.len() { "*" } else { " " };
-        out.push_str(&format!("      {i:>3}{mark} "));
-        let letter = c.lasso.letter(i);
-        for (&p, &w) in c.shown.iter().zip(&widths) {
-            let v = if letter.binary_search(&p).is_ok() {
-                "1"
-            } else {
-                "."
-            };
-            out.push(' ');
-            out.push_str(&super::right(v, w));
-        }
-        if c.trace.is_some() {
-            let root = c.root.get(i).copied().flatten();
-            out.push_str(&format!("  {:<8}", tick_name(root)));
-            let running = c.running.get(i).map(|r| r.join(", ")).unwrap_or_default();
-            out.push_str(&format!(" {running}"));
-            // The leaves ticked on the way, with what they returned: why the
-            // tick went where it went.
-            let via: Vec<String> = c
-                .ticked
-                .get(i)
-                .map(|step| {
-                    step.iter()
-                        .filter(|(p, st)| {
-                            *st != Tick::Running && c.leaf_paths.iter().any(|l| l == p)
-                        })
-                        .map(|(p, st)| {
-                            let name = p.rsplit('/').next().unwrap_or(p);
-                            format!("{name}={}", tick_name(Some(*st)))
-                        })
-                        .collect()
-                })
-                .unwrap_or_default();
-            if !via.is_empty() {
-                out.push_str(&format!("  (via {})", via.join(", ")));
-            }
-        }
-        out.push('\n');
+    // Columns of text, each a header and a cell per step; `left` aligns
+    // names, propositions' 1 and . go under the end of their name.
+    struct Column {
+        header: String,
+        cells: Vec<String>,
+        left: bool,
     }
-    out.push_str("      (* the cycle starts here and repeats forever; 1 = true, . = false)\n");
+    let mut columns = vec![Column {
+        header: "step".into(),
+        cells: (0..len)
+            .map(|i| {
+                let mark = if i == c.lasso.prefix.len() { "*" } else { "" };
+                format!("{i}{mark}")
+            })
+            .collect(),
+        left: false,
+    }];
+    if c.trace.is_some() {
+        columns.push(Column {
+            header: "root".into(),
+            cells: (0..len)
+                .map(|i| tick_name(c.root.get(i).copied().flatten()).to_string())
+                .collect(),
+            left: true,
+        });
+        columns.push(Column {
+            header: "running".into(),
+            cells: (0..len)
+                .map(|i| match c.running.get(i) {
+                    Some(r) if !r.is_empty() => r.join(", "),
+                    _ => "-".into(),
+                })
+                .collect(),
+            left: true,
+        });
+    }
+    let props = c
+        .shown
+        .iter()
+        .chain(if verbose { &c.hidden[..] } else { &[] });
+    for &p in props {
+        columns.push(Column {
+            header: store.ap_name(p).to_string(),
+            cells: (0..len)
+                .map(|i| {
+                    let on = c.lasso.letter(i).binary_search(&p).is_ok();
+                    (if on { "1" } else { "." }).to_string()
+                })
+                .collect(),
+            left: false,
+        });
+    }
+    let widths: Vec<usize> = columns
+        .iter()
+        .map(|col| {
+            col.cells
+                .iter()
+                .chain([&col.header])
+                .map(|x| x.chars().count())
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let cell = |out: &mut String, text: &str, width: usize, left: bool| {
+        out.push_str("  ");
+        if left {
+            out.push_str(text);
+            out.push_str(&" ".repeat(width.saturating_sub(text.chars().count())));
+        } else {
+            out.push_str(&super::right(text, width));
+        }
+    };
+    let mut out = String::from("    ");
+    for (col, &w) in columns.iter().zip(&widths) {
+        cell(&mut out, &col.header, w, col.left);
+    }
+    let mut lines = vec![out.trim_end().to_string()];
+    for i in 0..len {
+        let mut out = String::from("    ");
+        for (col, &w) in columns.iter().zip(&widths) {
+            cell(&mut out, &col.cells[i], w, col.left);
+        }
+        // The leaves ticked on the way, with what they returned: why the
+        // tick went where it went.
+        let via: Vec<String> = c
+            .ticked
+            .get(i)
+            .map(|step| {
+                step.iter()
+                    .filter(|(p, st)| *st != Tick::Running && c.leaf_paths.iter().any(|l| l == p))
+                    .map(|(p, st)| {
+                        let name = p.rsplit('/').next().unwrap_or(p);
+                        format!("{name}={}", tick_name(Some(*st)))
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        if !via.is_empty() {
+            out.push_str(&format!("  (via {})", via.join(", ")));
+        }
+        lines.push(out.trim_end().to_string());
+    }
+    let mut out = lines.join("\n");
+    out.push('\n');
+    let hidden = if !verbose && !c.hidden.is_empty() {
+        format!(
+            "; {} propositions of btltl's own (node state, free choices) with --verbose",
+            c.hidden.len()
+        )
+    } else {
+        String::new()
+    };
+    out.push_str(&format!(
+        "    (* the cycle starts here and repeats forever; 1 = true, . = false{hidden})\n"
+    ));
     out
 }
 
@@ -232,15 +305,18 @@ pub fn text(store: &Store, results: &[ObligationResult], quiet: bool, verbose: b
             Status::Error => "ERROR",
             Status::Timeout => "TIMEOUT",
         };
+        // Times only with `verbose`: the same input then gives the same
+        // bytes, and two runs' logs can be diffed.
         let how = match &r.source {
-            Source::Decided => format!("{:.1} ms", r.millis),
-            Source::Cache => "cached".to_string(),
-            Source::Refinement(by) => format!("carried by {by}"),
+            Source::Decided if verbose => format!("  ({:.1} ms)", r.millis),
+            Source::Decided => String::new(),
+            Source::Cache => "  (cached)".to_string(),
+            Source::Refinement(by) => format!("  (carried by {by})"),
         };
-        out.push_str(&format!("{status:<8} {}  ({how})\n", r.id));
         if quiet && r.status == Status::Holds {
             continue;
         }
+        out.push_str(&format!("{status:<8} {}{how}\n", r.id));
         if r.status != Status::Holds || !quiet {
             if let Some(pos) = &r.pos
                 && r.status != Status::Holds
@@ -263,7 +339,7 @@ pub fn text(store: &Store, results: &[ObligationResult], quiet: bool, verbose: b
         }
         if r.counterexample.is_some() {
             out.push_str("         counterexample (a logical run of the composed behaviors):\n");
-            out.push_str(&counterexample_table(store, r));
+            out.push_str(&counterexample_table(store, r, verbose));
         }
     }
     if !quiet && !verbose {
