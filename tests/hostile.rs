@@ -531,18 +531,42 @@ fn include_of_a_missing_file() {
 
 // ------------------------------------------------------------- output ----
 
-#[test]
-fn behavior_too_large_to_print() {
-    // Within every input limit, but its behavior, a shared graph of formulas,
-    // prints to about a gigabyte of text: `behavior` stops (a resource limit,
-    // exit 3) instead of printing it.
-    let n = 400;
-    let body: String = (0..n)
+fn nested_sequences(n: usize) -> String {
+    (0..n)
         .map(|i| format!("<Sequence><L{i}/>"))
         .collect::<String>()
         + "<A/>"
-        + &"</Sequence>".repeat(n);
-    let dir = project("print", &[("trees/main.xml", tree("", &body).as_bytes())]);
+        + &"</Sequence>".repeat(n)
+}
+
+#[test]
+fn behavior_prints_shared_formulas_once_and_stops_past_its_limit() {
+    // A shared graph of formulas that prints to about a gigabyte as a tree of
+    // text: `behavior` names each shared sub-formula once (`$k := ...`).
+    let dir = project(
+        "print",
+        &[(
+            "trees/main.xml",
+            tree("", &nested_sequences(100)).as_bytes(),
+        )],
+    );
+    let (code, text) = btltl(&["behavior", &shown(&dir, "trees/main.xml")]);
+    assert_eq!(code, Some(0), "{}", &text[..text.len().min(2000)]);
+    assert!(
+        text.contains("\n$1 := "),
+        "{}",
+        &text[..text.len().min(2000)]
+    );
+    assert!(text.len() < 2 << 20, "printed {} bytes", text.len());
+    // Past 16 MiB even so (the paths grow with the depth): a resource limit,
+    // exit 3, and nothing printed.
+    let dir = project(
+        "print-huge",
+        &[(
+            "trees/main.xml",
+            tree("", &nested_sequences(490)).as_bytes(),
+        )],
+    );
     let (code, text) = btltl(&["behavior", &shown(&dir, "trees/main.xml")]);
     assert_eq!(code, Some(3), "{}", &text[..text.len().min(2000)]);
     assert!(text.contains("too large to print"), "{text}");

@@ -5,6 +5,7 @@ use crate::behavior::Behavior;
 use crate::check::{CheckOptions, check_project};
 use crate::decide::Limits;
 use crate::lower::{self, Options};
+use crate::ltl::print::SharedText;
 use crate::ltl::{Store, parse};
 use crate::obligation::run::run_all_with_progress;
 use crate::obligation::{ObligationResult, plan_verify};
@@ -217,8 +218,12 @@ fn verify(global: &Global, limits: &Limits, args: &VerifyArgs<'_>) -> Result<i32
     Ok(report::check::exit_code(&results))
 }
 
-/// The longest formula `behavior` prints (bytes of text, about).
+/// The longest text `behavior` prints (bytes).
 const MAX_PRINTED_BYTES: u64 = 16 << 20;
+
+/// Up to this size (bytes of text, about) a behavior prints as plain
+/// formulas; past it, with its shared sub-formulas named once.
+const PLAIN_PRINTED_BYTES: u64 = 64 << 10;
 
 /// About how long the text of `f` is (an upper bound, saturating): computed on
 /// the shared graph, children before parents.
@@ -273,22 +278,36 @@ pub fn run_behavior(
     let b = lowered.behavior();
     // Printed simplified: lowering leaves `p | !p` and the like behind.
     let simple = [b.success, b.failure, b.guarantee, b.state].map(|x| store.simplify(x));
-    // Formulas are shared graphs and text is a tree: a deep tree of sequences
-    // prints to gigabytes. Past the limit, nothing is printed.
-    if let Some(len) = simple
+    // Formulas are shared graphs and text is a tree: a deep tree of
+    // sequences prints to gigabytes. Small behaviors print plain; larger
+    // ones with their shared sub-formulas named once (`$k := ...`).
+    let plain: u64 = simple
         .iter()
-        .map(|&x| text_length(&store, x))
-        .find(|&len| len > MAX_PRINTED_BYTES)
-    {
+        .fold(0u64, |acc, &x| acc.saturating_add(text_length(&store, x)));
+    let shared = if plain <= PLAIN_PRINTED_BYTES {
+        SharedText {
+            definitions: Vec::new(),
+            roots: simple.iter().map(|&x| store.to_text(x)).collect(),
+        }
+    } else {
+        store.to_text_shared(&simple)
+    };
+    let printed: usize = shared
+        .definitions
+        .iter()
+        .map(|(n, d)| n.len() + d.len() + 4)
+        .chain(shared.roots.iter().map(String::len))
+        .sum();
+    if printed as u64 > MAX_PRINTED_BYTES {
         eprintln!(
-            "error: the behavior of {tree} is too large to print: a formula of about {} MiB \
-             as text (limit {} MiB)",
-            len >> 20,
+            "error: the behavior of {tree} is too large to print: {} MiB as text with its \
+             shared sub-formulas named once (limit {} MiB)",
+            printed >> 20,
             MAX_PRINTED_BYTES >> 20
         );
         return exit::NO_VERDICT;
     }
-    let [s, f, g, st] = simple.map(|x| store.to_text(x));
+    let [s, f, g, st] = [0, 1, 2, 3].map(|i| shared.roots[i].clone());
     let defaulted: Vec<&str> = lowered.defaulted.iter().map(|d| d.path.as_str()).collect();
     let abstractions: Vec<serde_json::Value> = lowered
         .abstractions
@@ -298,13 +317,24 @@ pub fn run_behavior(
         )
         .collect();
     match global.format {
-        Format::Json | Format::Sarif => outln!(
-            "{}",
-            json!({"tree": tree, "success": s, "failure": f, "guarantee": g, "state": st,
-                   "defaulted_leaves": defaulted, "abstractions": abstractions})
-        ),
+        Format::Json | Format::Sarif => {
+            let mut out = json!({"tree": tree, "success": s, "failure": f, "guarantee": g,
+                   "state": st, "defaulted_leaves": defaulted, "abstractions": abstractions});
+            if !shared.definitions.is_empty() {
+                let defs: Vec<serde_json::Value> = shared
+                    .definitions
+                    .iter()
+                    .map(|(name, text)| json!({"name": name, "formula": text}))
+                    .collect();
+                out["definitions"] = json!(defs);
+            }
+            outln!("{out}")
+        }
         Format::Text => {
             outln!("tree:      {tree}");
+            for (name, text) in &shared.definitions {
+                outln!("{name} := {text}");
+            }
             outln!("success:   {s}");
             outln!("failure:   {f}");
             outln!("guarantee: {g}");
