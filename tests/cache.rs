@@ -278,3 +278,58 @@ fn bad_input_writes_nothing() {
     assert_eq!(out.status.code(), Some(2));
     assert!(!p.cache().exists(), "a bad-input run created the cache");
 }
+
+/// The bytes of every file under `dir`.
+fn folder_size(dir: &Path) -> u64 {
+    let mut total = 0;
+    for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        let meta = entry.metadata().expect("metadata");
+        total += if meta.is_dir() {
+            folder_size(&entry.path())
+        } else {
+            meta.len()
+        };
+    }
+    total
+}
+
+/// A proof record keeps its parts' behaviors as one shared formula graph:
+/// a 70-deep nested Sequence (whose behaviors, printed as text, are
+/// exponential in the depth; the records of the text cache took 7.6 MB at
+/// depth 70 and 21 MB at depth 100, against 0.46 and 0.84 MB now) leaves a
+/// cache folder under 2 MB, answers warm from it, and with the same verdict
+/// as `--no-cache`. (Depth 100 is not decided here: its vacuity check
+/// reaches the BDD node limit with this contract, an engine issue.)
+#[test]
+fn a_deep_tree_leaves_a_small_cache() {
+    let root = std::env::temp_dir().join(format!("btltl-cache-deep-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(&root).unwrap();
+    let depth = 70;
+    let body: String = (0..depth)
+        .map(|i| format!("<Sequence><L{i}/>"))
+        .collect::<String>()
+        + "<A/>"
+        + &"</Sequence>".repeat(depth);
+    std::fs::write(
+        root.join("tree.xml"),
+        format!("<root BTCPP_format=\"4\"><BehaviorTree ID=\"Deep\">{body}</BehaviorTree></root>"),
+    )
+    .unwrap();
+    std::fs::write(
+        root.join("btltl.toml"),
+        "[project]\ntrees = [\"tree.xml\"]\n\n[contracts.A]\nsuccess = \"p\"\nfailure = \"!p\"\n\n\
+         [[specs]]\nname = \"s\"\ntree = \"Deep\"\nformula = \"G (p | !p)\"\n",
+    )
+    .unwrap();
+    let project = Project { root };
+    let (fresh, _) = project.check("me", false);
+    let (cold, err) = project.check("me", true);
+    assert_eq!(statuses(&cold), statuses(&fresh), "{err}");
+    assert_eq!(statuses(&cold)["spec:s"], "holds", "{cold}");
+    let size = folder_size(&project.cache());
+    assert!(size < 2 << 20, "cache folder of {size} bytes");
+    let (warm, err) = project.check("me", true);
+    assert_eq!(statuses(&warm), statuses(&fresh), "{err}");
+    assert_eq!(cached(&warm), total(&warm), "{warm}");
+}

@@ -5,7 +5,9 @@
 //! When a spec held on a tree `T`, the store keeps a *proof record*: the shape
 //! of `T`'s composition (per part: path, operator, behavior hash) under a key
 //! naming the spec's question without the tree (spec name, formula,
-//! environment), and every part's behavior by its hash. When the spec's
+//! environment), and every part's behavior, all in one shared formula graph
+//! (linear in the tree's formulas; printed text, as before, was exponential
+//! in the tree's depth). When the spec's
 //! question changes because the tree did, the old and new shapes are compared:
 //! if every difference lies inside one subtree `P`, and every ancestor of `P`
 //! is an operator of the paper (sequence, fallback, both parallels, negation,
@@ -19,7 +21,8 @@
 use crate::behavior::Behavior;
 use crate::behavior::composition::{Operator, PartKind, Recall};
 use crate::lower::Lowered;
-use crate::ltl::{F, Store, parse};
+use crate::ltl::portable::{Exporter, Portable};
+use crate::ltl::{F, Store};
 use crate::obligation::{Check, Expect, Kind, Obligation, Severity, SpecQuestion};
 use serde::{Deserialize, Serialize};
 
@@ -32,20 +35,16 @@ pub struct ShapePart {
     pub children: u32,
 }
 
-/// The shape of a proved tree.
+/// The shape of a proved tree, with its parts' behaviors when it is a
+/// record to keep.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Eq)]
 pub struct ProofRecord {
     pub parts: Vec<ShapePart>,
-}
-
-/// A behavior as text, to be read back into any store.
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Eq)]
-pub struct StoredBehavior {
-    pub success: String,
-    pub failure: String,
-    pub guarantee: String,
-    /// The state constraint (`true` for a stateless behavior).
-    pub state: String,
+    /// The formulas of every part's behavior, one shared graph.
+    pub formulas: Portable,
+    /// Per part: the positions in `formulas` of its success, failure,
+    /// guarantee and state constraint (empty in a shape made to compare).
+    pub behaviors: Vec<[u32; 4]>,
 }
 
 /// The name of a behavior: the content hashes of its three formulas.
@@ -161,7 +160,8 @@ fn positions(tree: &Lowered) -> Vec<String> {
     pos
 }
 
-/// The shape of a lowered tree, in part order (children before parents).
+/// The shape of a lowered tree, in part order (children before parents),
+/// without the behaviors: what a new tree is compared by.
 pub fn shape(store: &Store, tree: &Lowered) -> ProofRecord {
     let parts = tree
         .composition
@@ -175,27 +175,44 @@ pub fn shape(store: &Store, tree: &Lowered) -> ProofRecord {
             children: p.children.len() as u32,
         })
         .collect();
-    ProofRecord { parts }
+    ProofRecord {
+        parts,
+        formulas: Portable::default(),
+        behaviors: Vec::new(),
+    }
 }
 
-/// Every part's behavior, by hash, to be stored beside a proof record.
-pub fn behaviors(store: &Store, tree: &Lowered) -> Vec<([u8; 32], StoredBehavior)> {
-    tree.composition
+/// The proof record of a tree: its shape and every part's behavior.
+pub fn record(store: &Store, tree: &Lowered) -> ProofRecord {
+    let mut record = shape(store, tree);
+    let mut out = Exporter::new(store);
+    record.behaviors = tree
+        .composition
         .parts()
         .iter()
         .map(|p| {
             let b = p.behavior;
-            (
-                behavior_hash(store, &b),
-                StoredBehavior {
-                    success: store.to_text(b.success),
-                    failure: store.to_text(b.failure),
-                    guarantee: store.to_text(b.guarantee),
-                    state: store.to_text(b.state),
-                },
-            )
+            [b.success, b.failure, b.guarantee, b.state].map(|f| out.export(f))
         })
-        .collect()
+        .collect();
+    record.formulas = out.finish();
+    record
+}
+
+/// The behavior of part `part` of a stored record, read into `store`, if the
+/// record holds it and it is the behavior the shape names (a record that
+/// does not decode to what it claims is no record).
+pub fn read_behavior(store: &mut Store, record: &ProofRecord, part: usize) -> Option<Behavior> {
+    let at = record.behaviors.get(part)?;
+    let made = record.formulas.import(store)?;
+    let [s, f, g, st] = at.map(|i| made.get(i as usize).copied());
+    let b = Behavior {
+        success: s?,
+        failure: f?,
+        guarantee: g?,
+        state: st?,
+    };
+    (behavior_hash(store, &b) == record.parts.get(part)?.behavior).then_some(b)
 }
 
 fn is_within(path: &str, ancestor: &str) -> bool {
@@ -207,14 +224,14 @@ fn is_within(path: &str, ancestor: &str) -> bool {
 
 /// Where the new tree differs from the proved one, if that is inside one
 /// subtree that the theorem lets us swap: `(part index in the new tree,
-/// behavior hash of the old subtree at that path)`. `None` when the trees are
+/// part index of the old subtree at that path in the record)`. `None` when the trees are
 /// equal, differ in more places, or the change is not under monotone
 /// operators only.
 pub fn changed_subtree(
     old: &ProofRecord,
     new: &Lowered,
     new_shape: &ProofRecord,
-) -> Option<(usize, [u8; 32])> {
+) -> Option<(usize, usize)> {
     use std::collections::BTreeMap;
     let old_by_path: BTreeMap<&str, &ShapePart> =
         old.parts.iter().map(|p| (p.path.as_str(), p)).collect();
@@ -282,18 +299,9 @@ pub fn changed_subtree(
             return None;
         }
     }
-    let old_p = old_by_path.get(new_shape.parts[p].path.as_str())?;
-    Some((p, old_p.behavior))
-}
-
-/// Read a stored behavior back into `store`.
-pub fn read_behavior(store: &mut Store, b: &StoredBehavior) -> Option<Behavior> {
-    Some(Behavior {
-        success: parse(store, &b.success).ok()?,
-        failure: parse(store, &b.failure).ok()?,
-        guarantee: parse(store, &b.guarantee).ok()?,
-        state: parse(store, &b.state).ok()?,
-    })
+    let path = new_shape.parts[p].path.as_str();
+    let old_p = old.parts.iter().position(|o| o.path == path)?;
+    Some((p, old_p))
 }
 
 /// The obligation "the new subtree at `path` strongly refines the one the

@@ -547,8 +547,7 @@ fn plan_carries(
     }
     let keys: Vec<[u8; 32]> = candidates.iter().map(|&(_, k)| k).collect();
     let records = cache.get_raw(Table::Proofs, &keys, warnings);
-    // (obligation, new part, old behavior hash)
-    let mut swaps: Vec<(usize, usize, [u8; 32])> = Vec::new();
+    let mut carries = Vec::new();
     for (&(i, _), record) in candidates.iter().zip(records) {
         let Some(record) = record.and_then(|r| postcard::from_bytes::<flex::ProofRecord>(&r).ok())
         else {
@@ -556,29 +555,12 @@ fn plan_carries(
         };
         let tree = obligations[i].tree.as_ref().expect("filtered above");
         let shape = flex::shape(store, tree);
-
-        if let Some((part, old)) = flex::changed_subtree(&record, tree, &shape) {
-            swaps.push((i, part, old));
-        }
-    }
-    if swaps.is_empty() {
-        return Vec::new();
-    }
-    let old_keys: Vec<[u8; 32]> = swaps.iter().map(|s| s.2).collect();
-    let olds = cache.get_raw(Table::Behaviors, &old_keys, warnings);
-    let mut carries = Vec::new();
-    for (&(i, part, old_hash), old) in swaps.iter().zip(olds) {
-        let Some(old) = old.and_then(|b| postcard::from_bytes::<flex::StoredBehavior>(&b).ok())
-        else {
+        let Some((part, old_part)) = flex::changed_subtree(&record, tree, &shape) else {
             continue;
         };
-        let Some(old) = flex::read_behavior(store, &old) else {
+        let Some(old) = flex::read_behavior(store, &record, old_part) else {
             continue;
         };
-        // The text must name the behavior it was stored under.
-        if flex::behavior_hash(store, &old) != old_hash {
-            continue;
-        }
         let ob = &obligations[i];
         let tree = ob.tree.as_ref().expect("filtered above");
         let new = tree.composition.part(part).behavior;
@@ -601,7 +583,6 @@ fn proof_records(
     results: &[ObligationResult],
 ) -> Vec<Batch> {
     let mut proofs = Vec::new();
-    let mut behaviors: BTreeMap<[u8; 32], Vec<u8>> = BTreeMap::new();
     for (ob, r) in obligations.iter().zip(results) {
         let fresh_proof = matches!(r.source, Source::Decided | Source::Refinement(_));
         let (Some(q), Some(tree)) = (ob.spec, ob.tree.as_ref()) else {
@@ -610,21 +591,13 @@ fn proof_records(
         if r.status != Status::Holds || !fresh_proof {
             continue;
         }
-        let record = flex::shape(store, tree);
+        let record = flex::record(store, tree);
         proofs.push((
             flex::proof_key(store, ob, &q),
             postcard::to_stdvec(&record).expect("plain data encodes"),
         ));
-        for (h, b) in flex::behaviors(store, tree) {
-            behaviors
-                .entry(h)
-                .or_insert_with(|| postcard::to_stdvec(&b).expect("plain data encodes"));
-        }
     }
-    vec![
-        (Table::Proofs, proofs),
-        (Table::Behaviors, behaviors.into_iter().collect()),
-    ]
+    vec![(Table::Proofs, proofs)]
 }
 
 /// Can this cached outcome be the outcome of this obligation? A refuting

@@ -29,10 +29,8 @@ pub enum Table {
     /// Obligation key → [`Stored`] outcome.
     Verdicts,
     /// A spec's question without its tree → the shape of the tree it was
-    /// proved on (see `check::flex`).
+    /// proved on, with its parts' behaviors (see `check::flex`).
     Proofs,
-    /// Behavior hash → the behavior's formulas as text.
-    Behaviors,
     /// A spec (without its tree) → what its planning read and produced
     /// (see `check::memo`).
     Plans,
@@ -41,20 +39,17 @@ pub enum Table {
     Parsed,
 }
 
+/// Tables of earlier builds, deleted with the other builds' entries.
+/// (`behaviors`: parts' behaviors as text, now inside the proof records.)
+const LEGACY_TABLES: [&str; 1] = ["behaviors"];
+
 impl Table {
-    pub const ALL: [Table; 5] = [
-        Table::Verdicts,
-        Table::Proofs,
-        Table::Behaviors,
-        Table::Plans,
-        Table::Parsed,
-    ];
+    pub const ALL: [Table; 4] = [Table::Verdicts, Table::Proofs, Table::Plans, Table::Parsed];
 
     pub fn name(self) -> &'static str {
         match self {
             Table::Verdicts => "verdicts",
             Table::Proofs => "proofs",
-            Table::Behaviors => "behaviors",
             Table::Plans => "plans",
             Table::Parsed => "parsed",
         }
@@ -410,6 +405,9 @@ impl Cache {
         drop(meta);
         for t in Table::ALL {
             tx.delete_table(t.definition())?;
+        }
+        for name in LEGACY_TABLES {
+            tx.delete_table(TableDefinition::<&[u8], &[u8]>::new(name))?;
         }
         Ok(())
     }
