@@ -333,3 +333,76 @@ fn a_deep_tree_leaves_a_small_cache() {
     assert_eq!(statuses(&warm), statuses(&fresh), "{err}");
     assert_eq!(cached(&warm), total(&warm), "{warm}");
 }
+
+/// SplitMix64, for seeded corruption.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+}
+
+/// No byte of the cache file can crash btltl or change a verdict: hundreds
+/// of random corruptions (bytes flipped, runs zeroed, the file cut short),
+/// each followed by two checks that must exit 0–3, print no panic, and give
+/// the verdicts of `--no-cache`. (Before redb's panics were kept quiet and a
+/// file that made redb panic was set aside, about one trial in five printed
+/// a panic, and one in sixty exited 101.)
+#[test]
+fn random_corruption_never_crashes_nor_changes_a_verdict() {
+    let p = Project::new("corruption");
+    let (fresh, _) = p.check("carol", false);
+    let want = statuses(&fresh);
+    let db = p.cache().join(DB_FILE);
+    let mut rng = Rng(7);
+    let trials = 200;
+    for trial in 0..trials {
+        p.check("carol", true);
+        let Ok(mut bytes) = std::fs::read(&db) else {
+            panic!("trial {trial}: no cache file after a check");
+        };
+        let len = bytes.len();
+        match rng.below(5) {
+            0 => bytes.truncate(rng.below(len)),
+            1 => {
+                let at = rng.below(len);
+                let end = (at + 1 + rng.below(4096)).min(len);
+                bytes[at..end].fill(0);
+            }
+            _ => {
+                for _ in 0..1 + rng.below(8) {
+                    let at = rng.below(len);
+                    bytes[at] ^= 1 + rng.below(255) as u8;
+                }
+            }
+        }
+        std::fs::write(&db, &bytes).unwrap();
+        for run in 0..2 {
+            let out = Command::new(env!("CARGO_BIN_EXE_btltl"))
+                .args(["--format", "json", "check", "--cache"])
+                .arg(p.cache())
+                .arg(&p.root)
+                .env("BTLTL_SECRET_DIR", p.secret("carol"))
+                .output()
+                .expect("run btltl");
+            let err = String::from_utf8_lossy(&out.stderr);
+            let code = out.status.code();
+            assert!(
+                matches!(code, Some(0..=3)) && !err.contains("panicked"),
+                "trial {trial}, run {run}: exit {code:?}: {err}"
+            );
+            let json: Value = serde_json::from_slice(&out.stdout)
+                .unwrap_or_else(|e| panic!("trial {trial}, run {run}: not JSON ({e}): {err}"));
+            assert_eq!(statuses(&json), want, "trial {trial}, run {run}: {err}");
+        }
+    }
+}

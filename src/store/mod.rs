@@ -8,7 +8,9 @@
 //! The store is never a source of truth. A value that fails its MAC (written
 //! by someone else, moved between keys, flipped bytes) or fails to decode is
 //! dropped with a warning and the obligation is decided again; a file redb
-//! cannot open is replaced. A stored counterexample is re-evaluated on the
+//! cannot open, or that makes it panic, is moved aside and rebuilt (every
+//! redb call runs under [`guarded`], which also keeps the panic's message off
+//! the terminal). A stored counterexample is re-evaluated on the
 //! formula it refutes before it is believed.
 
 pub mod entry;
@@ -81,8 +83,36 @@ pub struct Cache {
 
 /// A read-only handle, or a writable one where the file needed repair.
 enum Reader {
-    ReadOnly(redb::ReadOnlyDatabase),
-    Writable(Database),
+    ReadOnly(Quiet<redb::ReadOnlyDatabase>),
+    Writable(Quiet<Database>),
+}
+
+/// A redb handle whose drop is guarded too: closing a database flushes and
+/// walks its allocator state, and redb panics there on a damaged file.
+struct Quiet<T>(Option<T>);
+
+impl<T> Quiet<T> {
+    fn new(x: T) -> Self {
+        Quiet(Some(x))
+    }
+}
+
+impl<T> std::ops::Deref for Quiet<T> {
+    type Target = T;
+    fn deref(&self) -> &T {
+        self.0.as_ref().expect("present until dropped")
+    }
+}
+
+impl<T> Drop for Quiet<T> {
+    fn drop(&mut self) {
+        if let Some(x) = self.0.take() {
+            let _ = guarded("closing the cache", || {
+                drop(x);
+                Ok(())
+            });
+        }
+    }
 }
 
 impl Reader {
@@ -95,12 +125,57 @@ impl Reader {
     }
 }
 
+/// Why a guarded redb call failed.
+#[derive(Debug)]
+enum Failure {
+    /// An error redb reported.
+    Error(String),
+    /// redb panicked: it does on a file altered behind its back (a B-tree
+    /// page that points nowhere). Nothing in such a file can be trusted.
+    Corrupt(String),
+}
+
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Failure::Error(e) | Failure::Corrupt(e) => f.write_str(e),
+        }
+    }
+}
+
+thread_local! {
+    /// Set while this thread runs a guarded call: its panics are expected
+    /// (a damaged file) and reported as a warning, not as a crash.
+    static GUARDED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Once per process: a panic hook that stays silent for guarded calls and
+/// hands every other panic (a bug of btltl) to the previous hook.
+fn quiet_guarded_panics() {
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !GUARDED.with(|g| g.get()) {
+                previous(info);
+            }
+        }));
+    });
+}
+
 /// A redb call that neither errors nor panics; a panic (redb may panic on a
-/// file altered behind its back) is turned into an error.
-fn guarded<T>(what: &str, f: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
-    match catch_unwind(AssertUnwindSafe(f)) {
-        Ok(r) => r.map_err(|e| format!("{what}: {e}")),
-        Err(_) => Err(format!("{what}: the cache file is corrupt")),
+/// file altered behind its back) is turned into [`Failure::Corrupt`],
+/// without a panic message.
+fn guarded<T>(what: &str, f: impl FnOnce() -> Result<T, String>) -> Result<T, Failure> {
+    quiet_guarded_panics();
+    let outer = GUARDED.with(|g| g.replace(true));
+    let r = catch_unwind(AssertUnwindSafe(f));
+    GUARDED.with(|g| g.set(outer));
+    match r {
+        Ok(r) => r.map_err(|e| Failure::Error(format!("{what}: {e}"))),
+        Err(_) => Err(Failure::Corrupt(format!(
+            "{what}: the cache file is corrupt"
+        ))),
     }
 }
 
@@ -178,27 +253,52 @@ impl Cache {
     /// Open for writing, creating the folder and the file; a file redb cannot
     /// open (garbage, truncated, another format) holds nothing we could
     /// trust, so it is replaced.
-    fn open_writable(&self, warnings: &mut Vec<String>) -> Result<Database, String> {
+    fn open_writable(&self, warnings: &mut Vec<String>) -> Result<Quiet<Database>, String> {
         std::fs::create_dir_all(&self.dir).map_err(|e| format!("{}: {e}", self.dir.display()))?;
         mark_cache_dir(&self.dir);
         let path = self.db_path();
         let open = || {
             guarded("opening the cache", || {
-                builder().create(&path).map_err(|e| e.to_string())
+                builder()
+                    .create(&path)
+                    .map(Quiet::new)
+                    .map_err(|e| e.to_string())
             })
         };
         match open() {
             Ok(db) => Ok(db),
             Err(e) if path.exists() => {
-                warnings.push(format!(
-                    "{}: {e}; the cache was deleted and is rebuilt",
-                    path.display()
-                ));
-                self.mark_damaged();
-                std::fs::remove_file(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-                open()
+                self.set_aside(&e.to_string(), warnings)?;
+                open().map_err(|e| e.to_string())
             }
-            Err(e) => Err(e),
+            Err(e) => Err(e.to_string()),
+        }
+    }
+
+    /// Move a file that cannot be trusted out of the way (to
+    /// `verdicts.redb.damaged`, replacing an older one: it is kept for a
+    /// bug report, never read), so that the next open builds a fresh one.
+    fn set_aside(&self, why: &str, warnings: &mut Vec<String>) -> Result<(), String> {
+        let path = self.db_path();
+        let aside = self.dir.join(format!("{DB_FILE}.damaged"));
+        self.mark_damaged();
+        match std::fs::rename(&path, &aside) {
+            Ok(()) => {
+                warnings.push(format!(
+                    "{}: {why}; moved aside to {} and rebuilt",
+                    path.display(),
+                    aside.display()
+                ));
+                Ok(())
+            }
+            Err(e) => {
+                let e = format!(
+                    "{}: {why}, and it cannot be moved aside ({e})",
+                    path.display()
+                );
+                warnings.push(format!("{e}; running without the cache"));
+                Err(e)
+            }
         }
     }
 
@@ -234,7 +334,10 @@ impl Cache {
         let mut reader = self.reader.lock().unwrap_or_else(|e| e.into_inner());
         if reader.is_none() {
             let read_only = guarded("reading the cache", || {
-                builder().open_read_only(&path).map_err(|e| e.to_string())
+                builder()
+                    .open_read_only(&path)
+                    .map(Quiet::new)
+                    .map_err(|e| e.to_string())
             });
             *reader = Some(match (read_only, repair) {
                 (Ok(db), _) => Reader::ReadOnly(db),
@@ -245,11 +348,18 @@ impl Cache {
         }
         let handle = reader.as_ref().expect("opened above");
         let r = guarded("reading the cache", || lookup(handle.begin_read()?));
-        if r.is_err() {
-            // Do not keep a handle that failed.
-            *reader = None;
+        match r {
+            Ok(read) => Ok(read),
+            Err(e) => {
+                // Do not keep a handle that failed, nor a file that made
+                // redb panic: the run's writes go to a fresh one.
+                *reader = None;
+                if matches!(e, Failure::Corrupt(_)) {
+                    let _ = self.set_aside(&e.to_string(), warnings);
+                }
+                Err(e.to_string())
+            }
         }
-        r
     }
 
     fn mark_damaged(&self) {
@@ -343,9 +453,11 @@ impl Cache {
             .collect();
         if rejected > 0 {
             warnings.push(format!(
-                "{}: {rejected} cache entr{} not made by this user on this machine, or damaged: ignored and decided again",
+                "{}: {rejected} cache entr{} ({}) {} not made by this user on this machine, or damaged: ignored and decided again",
                 self.dir.display(),
-                if rejected == 1 { "y was" } else { "ies were" }
+                if rejected == 1 { "y" } else { "ies" },
+                table.name(),
+                if rejected == 1 { "was" } else { "were" }
             ));
         }
         values
@@ -439,7 +551,30 @@ impl Cache {
                 return;
             }
         };
-        let r = guarded("writing the cache", || {
+        match self.write(&db, batches) {
+            Ok(()) => {}
+            Err(Failure::Corrupt(e)) => {
+                // A file that made redb panic: set it aside and write to a
+                // fresh one.
+                drop(db);
+                if self.set_aside(&e, warnings).is_err() {
+                    return;
+                }
+                let again = self
+                    .open_writable(warnings)
+                    .map_err(Failure::Error)
+                    .and_then(|db| self.write(&db, batches));
+                if let Err(e) = again {
+                    warnings.push(format!("{}: {e}; verdicts not kept", self.dir.display()));
+                }
+            }
+            Err(e) => warnings.push(format!("{}: {e}; verdicts not kept", self.dir.display())),
+        }
+    }
+
+    /// `batches` in one write transaction.
+    fn write(&self, db: &Database, batches: &[Batch]) -> Result<(), Failure> {
+        guarded("writing the cache", || {
             let tx = db.begin_write().map_err(|e| e.to_string())?;
             self.evict_other_builds(&tx).map_err(|e| e.to_string())?;
             for (which, entries) in batches {
@@ -463,10 +598,7 @@ impl Cache {
                 }
             }
             tx.commit().map_err(|e| e.to_string())
-        });
-        if let Err(e) = r {
-            warnings.push(format!("{}: {e}; verdicts not kept", self.dir.display()));
-        }
+        })
     }
 }
 
