@@ -406,3 +406,103 @@ fn random_corruption_never_crashes_nor_changes_a_verdict() {
         }
     }
 }
+
+/// `check` on `root` with the default cache, killed after 20 s: (exit code,
+/// stderr); `None` for the code when it had to be killed.
+fn check_default(root: &Path, envs: &[(&str, &std::ffi::OsStr)]) -> (Option<i32>, String) {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_btltl"));
+    cmd.args(["check", "--quiet"]).arg(root);
+    for (k, v) in envs {
+        cmd.env(k, v);
+    }
+    let mut child = cmd
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run btltl");
+    let start = std::time::Instant::now();
+    let code = loop {
+        if let Some(status) = child.try_wait().expect("wait") {
+            break status.code();
+        }
+        if start.elapsed() > std::time::Duration::from_secs(20) {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    let mut err = String::new();
+    if let Some(mut e) = child.stderr.take() {
+        let _ = std::io::Read::read_to_string(&mut e, &mut err);
+    }
+    (code, err)
+}
+
+/// The cache folder comes with the repository, so it is hostile on the write
+/// side too: a `.btltl` symlink is not followed (nothing is written where it
+/// points), a FIFO as the database does not block, a secret that is a
+/// symlink to `/dev/zero` is refused rather than read for ever, and a
+/// relative HOME does not put the secret into the current folder.
+#[cfg(unix)]
+#[test]
+fn a_hostile_cache_folder_is_not_followed() {
+    let p = Project::new("hostile-folder");
+    let secret = p.secret("dave");
+    let secret_env = [("BTLTL_SECRET_DIR", secret.as_os_str())];
+    let elsewhere = p.root.join("elsewhere");
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    std::os::unix::fs::symlink(&elsewhere, p.root.join(".btltl")).unwrap();
+    let (code, err) = check_default(&p.root, &secret_env);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("is a symbolic link"), "{err}");
+    assert_eq!(
+        std::fs::read_dir(&elsewhere).unwrap().count(),
+        0,
+        "written through the link"
+    );
+    std::fs::remove_file(p.root.join(".btltl")).unwrap();
+
+    let cache = p.root.join(".btltl/cache");
+    std::fs::create_dir_all(&cache).unwrap();
+    let fifo = cache.join(DB_FILE);
+    let made = Command::new("mkfifo").arg(&fifo).status().expect("mkfifo");
+    assert!(made.success());
+    let (code, err) = check_default(&p.root, &secret_env);
+    assert_eq!(code, Some(1), "blocked or failed: {err}");
+    assert!(err.contains("is not a regular file"), "{err}");
+    std::fs::remove_file(&fifo).unwrap();
+
+    let zero_dir = p.root.join("zero-secret");
+    std::fs::create_dir_all(&zero_dir).unwrap();
+    std::os::unix::fs::symlink("/dev/zero", zero_dir.join("cache-secret")).unwrap();
+    let (code, err) = check_default(&p.root, &[("BTLTL_SECRET_DIR", zero_dir.as_os_str())]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("not a regular file"), "{err}");
+
+    // A secret other users may write vouches for nothing.
+    use std::os::unix::fs::PermissionsExt;
+    let open_dir = p.root.join("open-secret");
+    std::fs::create_dir_all(&open_dir).unwrap();
+    std::fs::write(open_dir.join("cache-secret"), [7u8; 32]).unwrap();
+    std::fs::set_permissions(
+        open_dir.join("cache-secret"),
+        std::fs::Permissions::from_mode(0o666),
+    )
+    .unwrap();
+    let (code, err) = check_default(&p.root, &[("BTLTL_SECRET_DIR", open_dir.as_os_str())]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("other users may write it"), "{err}");
+
+    let (code, err) = check_default(
+        &p.root,
+        &[
+            ("BTLTL_SECRET_DIR", std::ffi::OsStr::new("")),
+            ("XDG_CONFIG_HOME", std::ffi::OsStr::new("")),
+            ("HOME", std::ffi::OsStr::new("relative-home")),
+        ],
+    );
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("no absolute HOME"), "{err}");
+    assert!(!Path::new("relative-home").exists() && !p.root.join("relative-home").exists());
+}

@@ -98,6 +98,17 @@ pub fn cache_dir(manifest: &Path, choice: &CacheChoice) -> Option<PathBuf> {
     }
 }
 
+/// The default cache lives in `.btltl` beside the manifest, which may come
+/// with the repository: it must not be a symlink either.
+fn default_folder_is_plain(manifest: &Path, choice: &CacheChoice) -> Result<(), String> {
+    match choice {
+        CacheChoice::Default => {
+            crate::store::refuse_links(&manifest.parent().unwrap_or(Path::new(".")).join(".btltl"))
+        }
+        _ => Ok(()),
+    }
+}
+
 /// Check the project whose manifest is `manifest`. Bad input is an `Err`, and
 /// then nothing has been written anywhere.
 pub fn check_project(manifest: &Path, options: &CheckOptions) -> Result<CheckRun, InputErrors> {
@@ -114,7 +125,9 @@ fn check_with(
     let mut store = Store::new();
     let mut warnings = Vec::new();
     let cache = match cache_dir(manifest, &options.cache) {
-        Some(dir) => match Cache::open(&dir) {
+        Some(dir) => match default_folder_is_plain(manifest, &options.cache)
+            .and_then(|()| Cache::open(&dir))
+        {
             Ok(c) => Some(c),
             Err(e) => {
                 warnings.push(format!("{}: {e}", dir.display()));

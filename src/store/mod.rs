@@ -204,6 +204,28 @@ fn mark_cache_dir(dir: &Path) {
     }
 }
 
+/// `Err` when `path` is a symlink, or exists and is neither a folder nor a
+/// regular file (a FIFO would block a read for ever).
+pub fn refuse_links(path: &Path) -> Result<(), String> {
+    let Ok(meta) = std::fs::symlink_metadata(path) else {
+        return Ok(());
+    };
+    let kind = meta.file_type();
+    if kind.is_symlink() {
+        Err(format!(
+            "{} is a symbolic link, which a cache does not follow; running without the cache",
+            path.display()
+        ))
+    } else if !kind.is_dir() && !kind.is_file() {
+        Err(format!(
+            "{} is not a regular file or folder; running without the cache",
+            path.display()
+        ))
+    } else {
+        Ok(())
+    }
+}
+
 /// Which build the entries of a file are for: `"build"` → its id.
 const META: TableDefinition<'static, &'static str, &'static [u8]> = TableDefinition::new("meta");
 
@@ -227,6 +249,10 @@ impl Cache {
     /// processes wait as little as possible. `Err` when no cache can be used
     /// (no secret to bind entries with).
     pub fn open(dir: &Path) -> Result<Cache, String> {
+        // The folder may come with the repository: a symlink in it would
+        // make the cache write wherever it points.
+        refuse_links(dir)?;
+        refuse_links(&dir.join(DB_FILE))?;
         let secret = Secret::load_or_create()
             .map_err(|e| format!("no cache secret ({e}); running without a cache"))?;
         Ok(Cache {
@@ -257,6 +283,20 @@ impl Cache {
         std::fs::create_dir_all(&self.dir).map_err(|e| format!("{}: {e}", self.dir.display()))?;
         mark_cache_dir(&self.dir);
         let path = self.db_path();
+        refuse_links(&path)?;
+        // A file this user may not write is not damaged: it is kept.
+        if path.exists()
+            && let Err(e) = std::fs::OpenOptions::new()
+                .read(true)
+                .write(true)
+                .open(&path)
+            && matches!(
+                e.kind(),
+                std::io::ErrorKind::PermissionDenied | std::io::ErrorKind::ReadOnlyFilesystem
+            )
+        {
+            return Err(format!("{}: {e} (a read-only cache)", path.display()));
+        }
         let open = || {
             guarded("opening the cache", || {
                 builder()

@@ -13,29 +13,61 @@ use std::path::PathBuf;
 pub struct Secret([u8; 32]);
 
 /// Where the secret lives: `$BTLTL_SECRET_DIR` (tests), else
-/// `$XDG_CONFIG_HOME/btltl`, else `$HOME/.config/btltl`.
+/// `$XDG_CONFIG_HOME/btltl`, else `$HOME/.config/btltl`. Empty and relative
+/// values are skipped: a relative folder would put the secret into the
+/// current folder, a repository root where it could be committed.
 pub fn secret_dir() -> Option<PathBuf> {
-    if let Some(d) = std::env::var_os("BTLTL_SECRET_DIR") {
-        return Some(PathBuf::from(d));
+    let absolute = |v: std::ffi::OsString| {
+        let p = PathBuf::from(v);
+        p.is_absolute().then_some(p)
+    };
+    if let Some(d) = std::env::var_os("BTLTL_SECRET_DIR").and_then(absolute) {
+        return Some(d);
     }
-    if let Some(d) = std::env::var_os("XDG_CONFIG_HOME").filter(|d| !d.is_empty()) {
-        return Some(PathBuf::from(d).join("btltl"));
+    if let Some(d) = std::env::var_os("XDG_CONFIG_HOME").and_then(absolute) {
+        return Some(d.join("btltl"));
     }
     std::env::var_os("HOME")
-        .filter(|d| !d.is_empty())
-        .map(|h| PathBuf::from(h).join(".config").join("btltl"))
+        .and_then(absolute)
+        .map(|h| h.join(".config").join("btltl"))
+}
+
+/// Read the secret at `path`: a regular file of exactly 32 bytes that only
+/// its owner may write (read with a bound: a symlink to `/dev/zero` is
+/// refused, not read for ever). `Err` from the OS when there is no file.
+fn read_secret(path: &std::path::Path) -> std::io::Result<Result<Secret, String>> {
+    use std::io::Read;
+    let file = std::fs::File::open(path)?;
+    let meta = file.metadata()?;
+    if !meta.is_file() {
+        return Ok(Err(format!("{}: not a regular file", path.display())));
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        if meta.permissions().mode() & 0o022 != 0 {
+            return Ok(Err(format!(
+                "{}: other users may write it, so it cannot vouch for anything (chmod 600 it)",
+                path.display()
+            )));
+        }
+    }
+    let mut bytes = Vec::with_capacity(33);
+    file.take(33).read_to_end(&mut bytes)?;
+    Ok(<[u8; 32]>::try_from(bytes.as_slice())
+        .map(Secret)
+        .map_err(|_| format!("{}: not a 32-byte secret", path.display())))
 }
 
 impl Secret {
     /// This user's secret, created on first use (32 bytes from the OS's
     /// random source, readable by the user only).
     pub fn load_or_create() -> Result<Secret, String> {
-        let dir = secret_dir().ok_or("no HOME or XDG_CONFIG_HOME to keep the cache secret in")?;
+        let dir = secret_dir()
+            .ok_or("no absolute HOME or XDG_CONFIG_HOME to keep the cache secret in")?;
         let path = dir.join("cache-secret");
-        if let Ok(bytes) = std::fs::read(&path) {
-            return <[u8; 32]>::try_from(bytes.as_slice())
-                .map(Secret)
-                .map_err(|_| format!("{}: not a 32-byte secret", path.display()));
+        if let Ok(secret) = read_secret(&path) {
+            return secret;
         }
         std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         let mut key = [0u8; 32];
@@ -61,10 +93,7 @@ impl Secret {
             std::fs::rename(&tmp, &path).map_err(|e| format!("{}: {e}", path.display()))?;
         }
         let _ = std::fs::remove_file(&tmp);
-        let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        <[u8; 32]>::try_from(bytes.as_slice())
-            .map(Secret)
-            .map_err(|_| format!("{}: not a 32-byte secret", path.display()))
+        read_secret(&path).map_err(|e| format!("{}: {e}", path.display()))?
     }
 
     #[cfg(test)]
