@@ -664,3 +664,95 @@ fn a_fifo_is_refused_not_waited_on() {
     assert!(!dir.join(".btltl").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A name of random characters: printable ASCII, every control character,
+/// invisible formatting characters (zero-width, bidirectional overrides),
+/// and other Unicode. Never `"` or `\` (they would end a quoted
+/// proposition).
+fn random_name(seed: u64) -> String {
+    let mut x = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+    let mut next = move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        x
+    };
+    let specials = [
+        '\u{1b}', '\r', '\n', '\t', '\u{0}', '\u{7}', '\u{8}', '\u{7f}', '\u{85}', '\u{9b}',
+        '\u{200b}', '\u{200e}', '\u{202e}', '\u{2066}', '\u{feff}', 'é', '漢', '🙂', 'a', 'Z', '[',
+        ']', '/', '%', ' ', '2', 'K',
+    ];
+    let len = 1 + next() % 24;
+    (0..len)
+        .map(|_| {
+            let r = next();
+            if r % 3 == 0 {
+                char::from_u32(0x20 + (r >> 8) as u32 % 0x5f)
+                    .filter(|c| *c != '"' && *c != '\\')
+                    .unwrap_or('x')
+            } else {
+                specials[(r >> 8) as usize % specials.len()]
+            }
+        })
+        .collect()
+}
+
+/// `s` as a TOML basic string's contents: everything but letters and digits
+/// as a `\u` escape.
+fn toml_escaped(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_string()
+            } else if (c as u32) < 0x10000 {
+                format!("\\u{:04X}", c as u32)
+            } else {
+                format!("\\U{:08X}", c as u32)
+            }
+        })
+        .collect()
+}
+
+/// For random names with arbitrary control and invisible characters — as a
+/// spec's name and as a proposition of its formula, so that they reach the
+/// verdict line, the message and the counterexample table — the text report
+/// has no raw character of those kinds but the newlines btltl writes, never
+/// panics, and exits 0–3 (the spec fails: its counterexample is printed).
+#[test]
+fn text_output_escapes_every_name() {
+    for seed in 0..80u64 {
+        let name = random_name(seed);
+        let prop = random_name(seed ^ 0xabcd);
+        let manifest = format!(
+            "[project]\ntrees = [\"trees/*.xml\"]\n\n[[specs]]\nname = \"{}\"\ntree = \"Main\"\n\
+             formula = \"G \\\"{}\\\"\"\n",
+            toml_escaped(&name),
+            toml_escaped(&prop)
+        );
+        let dir = project(
+            &format!("names-{seed}"),
+            &[("btltl.toml", manifest.as_bytes())],
+        );
+        let (code, text) = btltl(&["check", "--no-cache", "--color", "never", &shown(&dir, "")]);
+        assert!(
+            matches!(code, Some(0..=3)) && !text.contains("panicked"),
+            "seed {seed}: exit {code:?}: {text}"
+        );
+        let raw: Vec<char> = text
+            .chars()
+            .filter(|&c| {
+                (c.is_control() && c != '\n')
+                    || matches!(c, '\u{200b}'..='\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2060}'..='\u{2069}' | '\u{feff}')
+            })
+            .collect();
+        assert!(raw.is_empty(), "seed {seed}: raw {raw:?} in: {text:?}");
+        // A spec name cannot start a line of its own.
+        assert_eq!(
+            text.lines()
+                .filter(|l| l.starts_with("FAILS") || l.starts_with("holds"))
+                .count(),
+            1,
+            "seed {seed}: {text}"
+        );
+    }
+}

@@ -1,6 +1,6 @@
 //! `btltl check`, `btltl verify` and `btltl behavior`.
 
-use super::{Format, Global, out, outln};
+use super::{Format, Global, errln, out, outln};
 use crate::behavior::Behavior;
 use crate::check::{CheckOptions, check_project};
 use crate::decide::Limits;
@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 
 fn print_input_errors(e: &InputErrors) -> i32 {
     for err in &e.0 {
-        eprintln!("error: {err}");
+        errln!("error: {err}");
     }
     exit::BAD_INPUT
 }
@@ -72,7 +72,7 @@ pub fn run_check(global: &Global, path: Option<&Path>, options: &CheckOptions) -
     let manifest = match manifest_path(path) {
         Ok(p) => p,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return exit::BAD_INPUT;
         }
     };
@@ -90,7 +90,7 @@ pub fn run_check(global: &Global, path: Option<&Path>, options: &CheckOptions) -
         Err(e) => return bad_input(global, root, &e),
     };
     for w in &run.warnings {
-        eprintln!("warning: {w}");
+        errln!("warning: {w}");
     }
     if global.format == Format::Sarif {
         // The results name counterexample nodes by path; the positions are in
@@ -258,7 +258,7 @@ pub fn run_behavior(
     let tree = match pick_tree(&forest, tree) {
         Ok(t) => t,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return exit::BAD_INPUT;
         }
     };
@@ -299,7 +299,7 @@ pub fn run_behavior(
         .chain(shared.roots.iter().map(String::len))
         .sum();
     if printed as u64 > MAX_PRINTED_BYTES {
-        eprintln!(
+        errln!(
             "error: the behavior of {tree} is too large to print: {} MiB as text with its \
              shared sub-formulas named once (limit {} MiB)",
             printed >> 20,

@@ -13,7 +13,7 @@
 //! `btltl` on `PATH` when that file is gone: git often runs hooks with a
 //! reduced `PATH` (GUI clients), where a bare `btltl` would not be found.
 
-use super::outln;
+use super::{errln, outln};
 use crate::read::manifest::Manifest;
 use crate::report::exit;
 use std::path::{Path, PathBuf};
@@ -34,7 +34,7 @@ pub enum Existing {
 }
 
 fn fail(message: impl std::fmt::Display) -> i32 {
-    eprintln!("error: {message}");
+    errln!("error: {message}");
     exit::BAD_INPUT
 }
 

@@ -10,8 +10,10 @@ mod watch;
 /// stop quietly instead of panicking as `println!` would.
 fn write_out(args: std::fmt::Arguments<'_>) {
     use std::io::Write;
+    let text = args.to_string();
+    let text = crate::report::clean_lines(&text);
     let mut out = std::io::stdout().lock();
-    if let Err(e) = out.write_fmt(args) {
+    if let Err(e) = out.write_all(text.as_bytes()) {
         if e.kind() == std::io::ErrorKind::BrokenPipe {
             std::process::exit(0);
         }
@@ -45,13 +47,21 @@ macro_rules! outln {
     };
 }
 
+/// `eprintln!` with every non-printing character but newlines escaped
+/// ([`crate::report::clean_lines`]): warnings and errors quote names too.
+macro_rules! errln {
+    ($($arg:tt)*) => {
+        eprintln!("{}", $crate::report::clean_lines(&format!($($arg)*)))
+    };
+}
+
 /// `print!` through [`write_out`].
 macro_rules! out {
     ($($arg:tt)*) => {
         $crate::cli::write_out(format_args!($($arg)*))
     };
 }
-use {out, outln};
+use {errln, out, outln};
 
 use crate::decide::{EngineChoice, Limits};
 use crate::report::exit;
@@ -293,7 +303,7 @@ pub fn run(cli: Cli) -> i32 {
     let limits = match cli.global.limits(default_timeout) {
         Ok(l) => l,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return exit::BAD_INPUT;
         }
     };

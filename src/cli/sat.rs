@@ -1,7 +1,7 @@
 //! `btltl sat` and `btltl entails`: one query from the arguments, or one per line
 //! of a file, decided in parallel and reported in input order.
 
-use super::{Format, Global, out, outln};
+use super::{Format, Global, errln, out, outln};
 use crate::decide::{DecideError, Limits, Outcome, Verdict, entails, satisfiable};
 use crate::ltl::{F, ParseError, Store, parse};
 use crate::report::{exit, lasso_json, lasso_table};
@@ -191,7 +191,7 @@ fn run_queries(
     let queries = match queries {
         Ok(q) => q,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return exit::BAD_INPUT;
         }
     };
@@ -292,7 +292,7 @@ fn print_text(answer: &Answer, is_entails: bool, line: Option<usize>, quiet: boo
                 out!("{}", lasso_table(store, aps, lasso));
             }
         }
-        Answer::BadInput(msg) => eprintln!("{at}error: {msg}"),
-        Answer::NoVerdict(e) => eprintln!("{at}no verdict: {e}"),
+        Answer::BadInput(msg) => errln!("{at}error: {msg}"),
+        Answer::NoVerdict(e) => errln!("{at}no verdict: {e}"),
     }
 }

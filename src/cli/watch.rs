@@ -11,7 +11,7 @@
 //! appeared or that disappeared are printed, then a one-line summary. Bad
 //! input prints the errors and keeps watching. Ctrl-C ends it with exit 0.
 
-use super::{Format, Global, outln};
+use super::{Format, Global, errln, outln};
 use crate::check::{CheckOptions, CheckRun, check_project};
 use crate::ltl::Store;
 use crate::obligation::{Source, Status};
@@ -217,7 +217,7 @@ impl Watched {
                     added.push(root.clone());
                     self.0.push((root, mode, id));
                 }
-                Err(e) => eprintln!("warning: cannot watch {}: {e}", root.display()),
+                Err(e) => errln!("warning: cannot watch {}: {e}", root.display()),
             }
         }
         added
@@ -357,13 +357,13 @@ pub fn run_watch(
     max_rechecks: Option<usize>,
 ) -> i32 {
     if global.format == Format::Sarif {
-        eprintln!("error: --format sarif applies to check and verify; watch prints text or json");
+        errln!("error: --format sarif applies to check and verify; watch prints text or json");
         return exit::BAD_INPUT;
     }
     let manifest = match super::check::manifest_path(path) {
         Ok(p) => p,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return exit::BAD_INPUT;
         }
     };
@@ -376,14 +376,14 @@ pub fn run_watch(
     let mut debouncer = match new_debouncer(DEBOUNCE, None, tx) {
         Ok(d) => d,
         Err(e) => {
-            eprintln!("error: cannot watch files: {e}");
+            errln!("error: cannot watch files: {e}");
             return exit::NO_VERDICT;
         }
     };
     let mut watched = Watched::default();
     let _ = watched.update(&mut debouncer, &manifest, &dir);
     if watched.0.is_empty() {
-        eprintln!("error: cannot watch {}", dir.display());
+        errln!("error: cannot watch {}", dir.display());
         return exit::NO_VERDICT;
     }
 
@@ -394,14 +394,14 @@ pub fn run_watch(
         match check_project(&manifest, options) {
             Ok(run) => {
                 for w in &run.warnings {
-                    eprintln!("warning: {w}");
+                    errln!("warning: {w}");
                 }
                 let millis = start.elapsed().as_secs_f64() * 1e3;
                 seen = Some(print_changes(global, number, millis, seen.as_deref(), &run));
             }
             Err(e) => {
                 for err in &e.0 {
-                    eprintln!("error: {err}");
+                    errln!("error: {err}");
                 }
                 if global.format != Format::Text {
                     outln!("{}", errors_json(number, &e));
@@ -411,7 +411,7 @@ pub fn run_watch(
             }
         }
         if number == 0 && !global.quiet {
-            eprintln!(
+            errln!(
                 "watching {} for changes to .xml and .toml files (Ctrl-C to stop)",
                 dir.display()
             );
@@ -425,7 +425,7 @@ pub fn run_watch(
         let mut changed: BTreeSet<PathBuf> = BTreeSet::new();
         while changed.is_empty() {
             let Ok(batch) = rx.recv() else {
-                eprintln!("error: the file watcher stopped");
+                errln!("error: the file watcher stopped");
                 return exit::NO_VERDICT;
             };
             let mut folders = Vec::new();
@@ -484,7 +484,7 @@ fn collect(batch: DebounceEventResult, into: &mut BTreeSet<PathBuf>, folders: &m
         }
         Err(errors) => {
             for e in errors {
-                eprintln!("warning: file watcher: {e}");
+                errln!("warning: file watcher: {e}");
             }
         }
     }

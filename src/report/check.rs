@@ -1,7 +1,7 @@
 //! Reports of `check` and `verify`: a table per counterexample for people, the
 //! JSON of INTERFACE.md for scripts.
 
-use super::lasso_json;
+use super::{clean, lasso_json};
 use crate::ltl::Store;
 use crate::obligation::{ObligationResult, Source, Status};
 use crate::simulate::Status as Tick;
@@ -202,7 +202,7 @@ fn counterexample_table(store: &Store, r: &ObligationResult, verbose: bool) -> S
             header: "running".into(),
             cells: (0..len)
                 .map(|i| match c.running.get(i) {
-                    Some(r) if !r.is_empty() => r.join(", "),
+                    Some(r) if !r.is_empty() => clean(&r.join(", ")).into_owned(),
                     _ => "-".into(),
                 })
                 .collect(),
@@ -215,7 +215,7 @@ fn counterexample_table(store: &Store, r: &ObligationResult, verbose: bool) -> S
         .chain(if verbose { &c.hidden[..] } else { &[] });
     for &p in props {
         columns.push(Column {
-            header: store.ap_name(p).to_string(),
+            header: clean(store.ap_name(p)).into_owned(),
             cells: (0..len)
                 .map(|i| {
                     let on = c.lasso.letter(i).binary_search(&p).is_ok();
@@ -265,7 +265,7 @@ fn counterexample_table(store: &Store, r: &ObligationResult, verbose: bool) -> S
                     .filter(|(p, st)| *st != Tick::Running && c.leaf_paths.iter().any(|l| l == p))
                     .map(|(p, st)| {
                         let name = p.rsplit('/').next().unwrap_or(p);
-                        format!("{name}={}", tick_name(Some(*st)))
+                        format!("{}={}", clean(name), tick_name(Some(*st)))
                     })
                     .collect()
             })
@@ -316,24 +316,24 @@ pub fn text(store: &Store, results: &[ObligationResult], quiet: bool, verbose: b
         if quiet && r.status == Status::Holds {
             continue;
         }
-        out.push_str(&format!("{status:<8} {}{how}\n", r.id));
+        out.push_str(&format!("{status:<8} {}{}\n", clean(&r.id), clean(&how)));
         if r.status != Status::Holds || !quiet {
             if let Some(pos) = &r.pos
                 && r.status != Status::Holds
             {
-                out.push_str(&format!("         at {pos}\n"));
+                out.push_str(&format!("         at {}\n", clean(&pos.to_string())));
             }
             if r.status != Status::Holds {
-                out.push_str(&format!("         {}\n", r.message));
+                out.push_str(&format!("         {}\n", clean(&r.message)));
             }
         }
         if !quiet {
             for n in &r.notes {
-                out.push_str(&format!("         note: {n}\n"));
+                out.push_str(&format!("         note: {}\n", clean(n)));
             }
             if verbose {
                 for n in &r.tree_notes.lines {
-                    out.push_str(&format!("         note: {n}\n"));
+                    out.push_str(&format!("         note: {}\n", clean(n)));
                 }
             }
         }
@@ -352,7 +352,8 @@ pub fn text(store: &Store, results: &[ObligationResult], quiet: bool, verbose: b
             }
             out.push_str(&format!(
                 "tree {}: {} (listed by --verbose, or by `btltl behavior`)\n",
-                t.tree, t.summary
+                clean(&t.tree),
+                clean(&t.summary)
             ));
         }
     }

@@ -19,6 +19,46 @@ pub mod exit {
     pub const NO_VERDICT: i32 = 3;
 }
 
+/// Whether `c` prints as itself: not a control character, and not one of the
+/// invisible formatting characters (zero-width spaces and joiners, the
+/// bidirectional overrides and isolates, the byte-order mark) with which a
+/// name could rewrite what a terminal shows.
+fn printable(c: char) -> bool {
+    !(c.is_control()
+        || matches!(c, '\u{200b}'..='\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2060}'..='\u{2069}' | '\u{feff}'))
+}
+
+fn escape(s: &str, keep: impl Fn(char) -> bool) -> std::borrow::Cow<'_, str> {
+    if s.chars().all(&keep) {
+        return std::borrow::Cow::Borrowed(s);
+    }
+    let mut out = String::with_capacity(s.len() + 8);
+    for c in s.chars() {
+        if keep(c) {
+            out.push(c);
+        } else {
+            out.push_str(&format!("\\u{{{:x}}}", c as u32));
+        }
+    }
+    std::borrow::Cow::Owned(out)
+}
+
+/// A user-supplied string (a name, a path, a proposition, a message that
+/// quotes them) as text output shows it: every non-printing character,
+/// newlines included, written as `\u{..}`, so that no name can move the
+/// cursor, clear a line or start a line of its own (a spec named
+/// `"s\u{1b}[2K\rholds ..."` would otherwise print as a pass).
+pub fn clean(s: &str) -> std::borrow::Cow<'_, str> {
+    escape(s, printable)
+}
+
+/// The last pass over text output: every non-printing character but the
+/// newlines btltl writes itself escaped (whatever a report forgot
+/// to [`clean`] cannot reach the terminal raw).
+pub fn clean_lines(s: &str) -> std::borrow::Cow<'_, str> {
+    escape(s, |c| c == '\n' || printable(c))
+}
+
 /// One step of a witness as a JSON object: every proposition of `aps` (store
 /// indices) with its value.
 fn step_json(store: &Store, aps: &[u32], letter: &[u32]) -> Value {
@@ -51,7 +91,8 @@ pub(crate) fn right(s: &str, width: usize) -> String {
 /// A lasso as a table: one row per step, one column per proposition, the cycle
 /// marked.
 pub fn lasso_table(store: &Store, aps: &[u32], lasso: &Lasso) -> String {
-    let names: Vec<&str> = aps.iter().map(|&p| store.ap_name(p)).collect();
+    let names: Vec<std::borrow::Cow<'_, str>> =
+        aps.iter().map(|&p| clean(store.ap_name(p))).collect();
     let width: Vec<usize> = names.iter().map(|n| n.chars().count().max(1)).collect();
     let mut out = String::new();
     out.push_str("  step  ");
