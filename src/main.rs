@@ -25,5 +25,16 @@ fn main() {
     #[cfg(target_os = "linux")]
     without_huge_pages();
     let cli = btltl::cli::Cli::parse();
-    std::process::exit(btltl::cli::run(cli));
+    // The work runs on a thread with the stack a decision may need (the
+    // main thread's is fixed by the system at 8 MiB).
+    let code = std::thread::Builder::new()
+        .name("main".into())
+        .stack_size(btltl::decide::DECISION_STACK)
+        .spawn(move || btltl::cli::run(cli))
+        .map(|worker| worker.join().unwrap_or(101))
+        .unwrap_or_else(|e| {
+            eprintln!("error: cannot start: {e}");
+            3
+        });
+    std::process::exit(code);
 }

@@ -756,3 +756,31 @@ fn text_output_escapes_every_name() {
         );
     }
 }
+
+/// A formula of 100,000 operands (far inside the 16 MiB input limit)
+/// overflowed the stack (exit 134): BDD operations recurse once per
+/// proposition, and decisions now run on threads with the stack for
+/// that. Past a million propositions, no verdict (exit 3) with a message.
+#[test]
+fn a_formula_with_a_hundred_thousand_operands_is_decided() {
+    let dir = project("wide", &[]);
+    let wide = |n: usize| -> String {
+        let ops: Vec<String> = (0..n).map(|i| format!("p{i}")).collect();
+        format!("!({})\n", ops.join(" & "))
+    };
+    std::fs::write(dir.join("wide.ltl"), wide(100_000)).unwrap();
+    let (code, text) = btltl(&["sat", "-F", &shown(&dir, "wide.ltl")]);
+    assert_eq!(code, Some(0), "{}", &text[..text.len().min(500)]);
+    assert!(
+        text.starts_with("line 1: sat"),
+        "{}",
+        &text[..text.len().min(500)]
+    );
+    std::fs::write(dir.join("wider.ltl"), wide(1_100_000)).unwrap();
+    let (code, text) = btltl(&["sat", "-F", &shown(&dir, "wider.ltl")]);
+    assert_eq!(code, Some(3), "{}", &text[..text.len().min(500)]);
+    assert!(
+        text.contains("more than the 1000000 one decision takes"),
+        "{text}"
+    );
+}

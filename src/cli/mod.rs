@@ -307,12 +307,15 @@ pub fn run(cli: Cli) -> i32 {
             return exit::BAD_INPUT;
         }
     };
+    // Deciding recurses as deep as a formula has propositions (a BDD is a
+    // chain of them): the workers get the stack the main thread has
+    // (`DECISION_STACK`). Ignore the error when a pool already exists (tests
+    // call `run` twice).
+    let mut pool = rayon::ThreadPoolBuilder::new().stack_size(crate::decide::DECISION_STACK);
     if let Some(jobs) = cli.global.jobs {
-        // Ignore the error when a pool already exists (tests call `run` twice).
-        let _ = rayon::ThreadPoolBuilder::new()
-            .num_threads(jobs.max(1))
-            .build_global();
+        pool = pool.num_threads(jobs.max(1));
     }
+    let _ = pool.build_global();
     match &cli.command {
         Command::Check { project } => check::run_check(
             &cli.global,

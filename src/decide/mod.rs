@@ -26,10 +26,22 @@ use std::fmt;
 use std::sync::Arc;
 use std::time::Instant;
 
+/// The stack of every thread that decides (the binary's main thread, rayon's
+/// workers, a race's helpers): BDD operations recurse once per variable, and
+/// a formula may have up to [`MAX_PROPOSITIONS`] of them. Only what is
+/// touched is committed.
+pub const DECISION_STACK: usize = 512 << 20;
+
+/// The most propositions one decision takes (a formula of 16 MiB can name
+/// three million): past it, no verdict, instead of a stack overflow.
+pub const MAX_PROPOSITIONS: usize = 1_000_000;
+
 /// Why no verdict was reached.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum DecideError {
     Timeout,
+    /// More than [`MAX_PROPOSITIONS`] propositions.
+    TooManyPropositions(usize),
     StateLimit(usize),
     NodeLimit,
     /// Another engine answered first.
@@ -43,6 +55,10 @@ impl fmt::Display for DecideError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             DecideError::Timeout => write!(f, "timeout"),
+            DecideError::TooManyPropositions(n) => write!(
+                f,
+                "{n} propositions, more than the {MAX_PROPOSITIONS} one decision takes"
+            ),
             DecideError::StateLimit(n) => write!(f, "state limit of {n} reached"),
             DecideError::NodeLimit => write!(f, "BDD node limit reached"),
             DecideError::Cancelled => write!(f, "cancelled"),
@@ -163,6 +179,10 @@ pub fn satisfiable_with(
     // The decision holds a core while it runs (a race's helpers only get
     // the free ones).
     let _core = cores::enter();
+    let propositions = store.aps_of(f).len();
+    if propositions > MAX_PROPOSITIONS {
+        return Err(DecideError::TooManyPropositions(propositions));
+    }
     let budget = Budget::start(limits);
     let mut stats = Stats {
         engine: engine.name(),

@@ -116,22 +116,27 @@ impl Portfolio {
                 ..budget.clone()
             };
             let (engine, tx, primary_cancel) = (engine.clone(), tx.clone(), primary_cancel.clone());
-            std::thread::spawn(move || {
-                let _core = core;
-                let mut stats = Stats {
-                    engine: engine.name(),
-                    ..Stats::default()
-                };
-                let result = engine.run(&mut local, g, &helper_budget, &mut stats);
-                let answered = result.is_ok();
-                // The answer is sent before the calling thread is stopped, so
-                // it finds the answer once its engine returns.
-                let _ = tx.send(((result, stats), local));
-                if answered {
-                    primary_cancel.store(true, Ordering::Relaxed);
-                }
-            });
-            helpers.push(cancel);
+            let spawned = std::thread::Builder::new()
+                .stack_size(super::DECISION_STACK)
+                .spawn(move || {
+                    let _core = core;
+                    let mut stats = Stats {
+                        engine: engine.name(),
+                        ..Stats::default()
+                    };
+                    let result = engine.run(&mut local, g, &helper_budget, &mut stats);
+                    let answered = result.is_ok();
+                    // The answer is sent before the calling thread is stopped, so
+                    // it finds the answer once its engine returns.
+                    let _ = tx.send(((result, stats), local));
+                    if answered {
+                        primary_cancel.store(true, Ordering::Relaxed);
+                    }
+                });
+            // No thread (the system is out of them): no helper.
+            if spawned.is_ok() {
+                helpers.push(cancel);
+            }
         }
         drop(tx);
         let stop_helpers = || {
