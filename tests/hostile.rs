@@ -784,3 +784,44 @@ fn a_formula_with_a_hundred_thousand_operands_is_decided() {
         "{text}"
     );
 }
+
+/// `trees = ["/**/*.xml"]` walked the whole file system (over 60 s): a
+/// pattern that is absolute or goes up with `..` is refused at its position,
+/// in `trees`, `contracts` and `exclude` alike.
+#[test]
+fn patterns_that_leave_the_project_are_refused() {
+    for (key, pattern, why) in [
+        ("trees", "/**/*.xml", "is absolute"),
+        ("trees", "trees/../../*.xml", "goes up a folder"),
+        ("contracts", "../contracts/*.toml", "goes up a folder"),
+        ("exclude", "/etc/*.xml", "is absolute"),
+    ] {
+        let trees = if key == "trees" {
+            format!("[\"{pattern}\"]")
+        } else {
+            "[\"trees/*.xml\"]".to_string()
+        };
+        let other = if key == "trees" {
+            String::new()
+        } else {
+            format!("{key} = [\"{pattern}\"]\n")
+        };
+        let manifest = format!(
+            "[project]\ntrees = {trees}\n{other}\n[[specs]]\nname = \"s\"\ntree = \"Main\"\nformula = \"G F a\"\n"
+        );
+        let dir = project("outside", &[("btltl.toml", manifest.as_bytes())]);
+        let (code, text) = btltl(&["check", "--no-cache", &shown(&dir, "")]);
+        assert_eq!(code, Some(2), "{pattern}: {text}");
+        assert!(
+            text.contains(&format!(
+                "btltl.toml:{}:",
+                if key == "trees" { 2 } else { 3 }
+            )) && text.contains(&format!("pattern \"{pattern}\" {why}")),
+            "{pattern}: {text}"
+        );
+        assert!(
+            !dir.join(".btltl").exists(),
+            "{pattern}: a cache was written"
+        );
+    }
+}

@@ -433,10 +433,14 @@ impl Manifest {
         // the rest of the manifest and the contract files, which need the one
         // store, are read on the other.
         let mut tree_errors = InputErrors::default();
-        let excluded: std::collections::HashSet<PathBuf> = exclude_patterns
-            .iter()
-            .flat_map(|p| glob::expand(dir, &p.value))
-            .collect();
+        let mut excluded: std::collections::HashSet<PathBuf> = Default::default();
+        for p in &exclude_patterns {
+            match leaves_the_project(&p.value) {
+                // (An exclusion that matches nothing is no error.)
+                None => excluded.extend(glob::expand(dir, &p.value)),
+                Some(why) => tree_errors.push(outside_the_project(p, why)),
+            }
+        }
         let tree_files: Vec<PathBuf> = expand_patterns(dir, &tree_patterns, &mut tree_errors)
             .into_iter()
             .filter(|f| !excluded.contains(f))
@@ -666,6 +670,29 @@ fn read_text(path: &Path, file: &Arc<str>) -> Result<String, InputErrors> {
     crate::source::read_text(path, file).map_err(InputErrors::from)
 }
 
+/// Why a file pattern would reach outside the project, if it would: an
+/// absolute pattern (`/**/*.xml` walks the whole file system) or one with a
+/// `..` segment.
+fn leaves_the_project(pattern: &str) -> Option<&'static str> {
+    if Path::new(pattern).is_absolute() || pattern.starts_with('/') || pattern.starts_with('\\') {
+        Some("is absolute")
+    } else if pattern.split(['/', '\\']).any(|seg| seg == "..") {
+        Some("goes up a folder with `..`")
+    } else {
+        None
+    }
+}
+
+fn outside_the_project(p: &Located<String>, why: &str) -> InputError {
+    InputError::at(
+        p.pos.clone(),
+        format!(
+            "pattern \"{}\" {why}: patterns are relative to the manifest's folder and stay in it",
+            p.value
+        ),
+    )
+}
+
 fn expand_patterns(
     dir: &Path,
     patterns: &[Located<String>],
@@ -673,6 +700,10 @@ fn expand_patterns(
 ) -> Vec<PathBuf> {
     let mut out = Vec::new();
     for p in patterns {
+        if let Some(why) = leaves_the_project(&p.value) {
+            errors.push(outside_the_project(p, why));
+            continue;
+        }
         let found = glob::expand(dir, &p.value);
         if found.is_empty() && !glob::has_wildcards(&p.value) {
             errors.push(InputError::at(
