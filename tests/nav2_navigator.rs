@@ -37,6 +37,28 @@ fn nav2_navigator_is_proved_where_the_real_tree_is_right() {
     };
     // The RecoveryNodes and the PipelineSequence are exact: no per-instant
     // choice of the last child ticked, no pipeline abstraction.
+    // Notes are objects; those about a node carry its path and position.
+    let abstraction = find("spec:root-never-fails")["notes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|n| {
+            n["text"]
+                .as_str()
+                .is_some_and(|t| t.starts_with("abstraction: RoundRobin"))
+        })
+        .expect("the RoundRobin's note")
+        .clone();
+    assert!(
+        abstraction["path"]
+            .as_str()
+            .is_some_and(|p| p.ends_with("/RoundRobin"))
+            && abstraction["file"]
+                .as_str()
+                .is_some_and(|f| f.ends_with(".xml"))
+            && abstraction["line"].as_u64().is_some_and(|l| l > 1),
+        "{abstraction}"
+    );
     let notes = find("spec:root-never-fails")["notes"].to_string();
     assert!(!notes.contains("@last"), "{notes}");
     assert!(!notes.contains("abstraction: PipelineSequence"), "{notes}");

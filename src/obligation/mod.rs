@@ -123,13 +123,22 @@ impl Obligation {
     }
 }
 
+/// One line about a node an obligation's tree rests on: an abstraction or a
+/// leaf without a contract, with the node's path and where it is written.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct TreeNote {
+    pub text: String,
+    pub path: String,
+    pub pos: crate::source::SourcePos,
+}
+
 /// What an obligation's tree rests on, in one place for the report.
 #[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct TreeNotes {
     /// The tree's name (empty when the obligation has no tree).
     pub tree: String,
     /// One line per abstraction and per leaf without a contract.
-    pub lines: Vec<String>,
+    pub lines: Vec<TreeNote>,
     /// One line for all of them: `57 abstractions (Sequence 30, ...), 3
     /// leaves without a contract`.
     pub summary: String,

@@ -92,22 +92,30 @@ fn spec_obligation(
     }
     let mut lines = Vec::new();
     for leaf in &lowered.defaulted {
-        lines.push(format!(
-            "leaf {} has no contract: default behavior over fresh propositions {} ({})",
-            leaf.path,
-            leaf.propositions.join(", "),
-            leaf.pos
-        ));
+        lines.push(super::TreeNote {
+            text: format!(
+                "leaf {} has no contract: default behavior over fresh propositions {} ({})",
+                leaf.path,
+                leaf.propositions.join(", "),
+                leaf.pos
+            ),
+            path: leaf.path.clone(),
+            pos: leaf.pos.clone(),
+        });
     }
     for a in &lowered.abstractions {
-        lines.push(format!(
-            "abstraction: {} {} ({}): {}; fresh propositions {}",
-            a.id,
-            a.path,
-            a.pos,
-            a.how,
-            a.propositions.join(", ")
-        ));
+        lines.push(super::TreeNote {
+            text: format!(
+                "abstraction: {} {} ({}): {}; fresh propositions {}",
+                a.id,
+                a.path,
+                a.pos,
+                a.how,
+                a.propositions.join(", ")
+            ),
+            path: a.path.clone(),
+            pos: a.pos.clone(),
+        });
     }
     ob.tree_notes = super::TreeNotes {
         tree: lowered.tree.clone(),

@@ -41,11 +41,22 @@ struct Entry<'a> {
     key: Option<&'a str>,
     #[serde(skip_serializing_if = "Option::is_none")]
     carried_by: Option<&'a str>,
-    /// The obligation's notes, then its tree's (INTERFACE.md: one list).
+    /// The obligation's notes, then its tree's (INTERFACE.md: one list),
+    /// each `{"text": ...}`, with `path`, `file`, `line` and `column` when
+    /// it is about a node.
     #[serde(skip_serializing_if = "Vec::is_empty")]
-    notes: Vec<&'a String>,
+    notes: Vec<Note<'a>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     counterexample: Option<Value>,
+}
+
+#[derive(Serialize)]
+struct Note<'a> {
+    text: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    path: Option<&'a str>,
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    location: Option<Location<'a>>,
 }
 
 #[derive(Serialize)]
@@ -97,7 +108,24 @@ pub fn report<'a>(store: &Store, results: &'a [ObligationResult]) -> Report<'a> 
                 Source::Refinement(by) => Some(by),
                 _ => None,
             },
-            notes: r.notes.iter().chain(&r.tree_notes.lines).collect(),
+            notes: r
+                .notes
+                .iter()
+                .map(|text| Note {
+                    text,
+                    path: None,
+                    location: None,
+                })
+                .chain(r.tree_notes.lines.iter().map(|n| Note {
+                    text: &n.text,
+                    path: Some(&n.path),
+                    location: Some(Location {
+                        file: &n.pos.file,
+                        line: n.pos.line,
+                        column: n.pos.column,
+                    }),
+                }))
+                .collect(),
             counterexample: r.counterexample.as_ref().map(|c| {
                 let mut cx = lasso_json(store, &c.shown, &c.lasso);
                 if !c.hidden.is_empty() {
@@ -333,7 +361,7 @@ pub fn text(store: &Store, results: &[ObligationResult], quiet: bool, verbose: b
             }
             if verbose {
                 for n in &r.tree_notes.lines {
-                    out.push_str(&format!("         note: {}\n", clean(n)));
+                    out.push_str(&format!("         note: {}\n", clean(&n.text)));
                 }
             }
         }
