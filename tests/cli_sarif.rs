@@ -338,3 +338,52 @@ fn verify_places_its_result_at_the_tree() {
     assert_eq!(physical(&r["locations"][0]), ("bt/trees.xml", 2, 3));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Two files define `MainTree`, each with a SubTree `Worker` of its own: a
+/// spec on `b.xml#MainTree` is located in `b.xml`, its RUNNING leaf in
+/// `b.xml`'s `Worker` (BehaviorTree.CPP resolves a SubTree in its own file
+/// first), not nowhere, as when the bare ID was looked up.
+#[test]
+fn a_tree_named_by_file_is_located_in_its_file() {
+    let tree = |leaf: &str| {
+        format!(
+            "<root BTCPP_format=\"4\" main_tree_to_execute=\"MainTree\">\n  <BehaviorTree ID=\"MainTree\">\n    \
+             <Sequence>\n      <Check/>\n      <SubTree ID=\"Worker\"/>\n    </Sequence>\n  </BehaviorTree>\n  \
+             <BehaviorTree ID=\"Worker\">\n    <{leaf}/>\n  </BehaviorTree>\n</root>\n"
+        )
+    };
+    let (a, b) = (tree("WorkA"), tree("WorkB"));
+    let manifest = "[project]\ntrees = [\"bt/*.xml\"]\n\n[contracts.Check]\ncondition = \"ok\"\n\n\
+                    [contracts.WorkB]\nguarantee = \"true\"\n\n[environments.ready]\nguarantee = \"G ok\"\n\n\
+                    [[specs]]\nname = \"s\"\ntree = \"bt/b.xml#MainTree\"\nenvironment = \"ready\"\n\
+                    formula = \"F done\"\n";
+    let dir = temp_project(
+        "by-file",
+        &[("bt/a.xml", &a), ("bt/b.xml", &b), ("btltl.toml", manifest)],
+    );
+    let (code, v, err) = btltl(&["check", "--no-cache", "--format", "sarif"], &dir);
+    assert_eq!(code, Some(1), "{err}");
+    let run = run_of(&v);
+    let spec = results(run)
+        .iter()
+        .find(|r| r["properties"]["obligation"] == "spec:s")
+        .expect("the spec's result");
+    let related = spec["relatedLocations"]
+        .as_array()
+        .expect("related locations");
+    let leaf = related
+        .iter()
+        .find(|l| {
+            l["message"]["text"]
+                .as_str()
+                .is_some_and(|t| t.contains("WorkB"))
+        })
+        .unwrap_or_else(|| panic!("no RUNNING WorkB: {spec}"));
+    assert_eq!(
+        physical(leaf),
+        ("bt/b.xml", line_of(&b, "<WorkB/>", 0) as u64, 5),
+        "{leaf}"
+    );
+    let tree_loc = related.last().unwrap();
+    assert_eq!(physical(tree_loc).0, "bt/b.xml", "{tree_loc}");
+}

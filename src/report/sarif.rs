@@ -160,7 +160,7 @@ fn result(store: &Store, r: &ObligationResult, ctx: &Context<'_>, root: &Path) -
         v["locations"] = json!([physical(pos, root)]);
     }
     if let Some(c) = &r.counterexample {
-        let related = related(c, ctx, root);
+        let related = related(c, &r.tree_notes.tree, ctx, root);
         if !related.is_empty() {
             v["relatedLocations"] = Value::Array(related);
         }
@@ -206,7 +206,7 @@ fn short(path: &str) -> &str {
 
 /// The RUNNING leaves of the counterexample (each once, with the steps it
 /// runs at), then the tree.
-fn related(c: &Counterexample, ctx: &Context<'_>, root: &Path) -> Vec<Value> {
+fn related(c: &Counterexample, tree: &str, ctx: &Context<'_>, root: &Path) -> Vec<Value> {
     let mut leaves: Vec<(&str, Vec<usize>)> = Vec::new();
     for (i, step) in c.running.iter().enumerate() {
         for p in step {
@@ -225,22 +225,29 @@ fn related(c: &Counterexample, ctx: &Context<'_>, root: &Path) -> Vec<Value> {
             if at.len() == 1 { "" } else { "s" },
             steps.join(", ")
         );
-        out.push(location(out.len(), path, text, ctx, root));
+        out.push(location(out.len(), tree, path, text, ctx, root));
     }
     let tree_root = c
         .leaf_paths
         .first()
         .or_else(|| c.ticked.iter().flatten().map(|(p, _)| p).next());
     if let Some(any) = tree_root {
-        let tree = any.split('/').next().unwrap_or(any);
-        let text = format!("the tree {}", decode(tree));
-        out.push(location(out.len(), tree, text, ctx, root));
+        let id = any.split('/').next().unwrap_or(any);
+        let text = format!("the tree {}", decode(id));
+        out.push(location(out.len(), tree, id, text, ctx, root));
     }
     out
 }
 
-fn location(id: usize, path: &str, text: String, ctx: &Context<'_>, root: &Path) -> Value {
-    let mut v = match ctx.forest.and_then(|f| node_position(f, path)) {
+fn location(
+    id: usize,
+    tree: &str,
+    path: &str,
+    text: String,
+    ctx: &Context<'_>,
+    root: &Path,
+) -> Value {
+    let mut v = match ctx.forest.and_then(|f| node_position(f, tree, path)) {
         Some(pos) => physical(&pos, root),
         None => json!({}),
     };
@@ -250,20 +257,29 @@ fn location(id: usize, path: &str, text: String, ctx: &Context<'_>, root: &Path)
     v
 }
 
-/// Where the node with (lowered) path `path` is in the XML: SubTrees are
-/// followed into their target trees, a synthetic part (`child@suffix`) is its
-/// node's position, a bare tree ID is its `<BehaviorTree>`.
-pub fn node_position(forest: &Forest, path: &str) -> Option<SourcePos> {
+/// Where the node with (lowered) path `path` of the tree named `tree`
+/// (`ID` or `FILE#ID`; empty: the path's first segment) is in the XML:
+/// SubTrees are followed into their target trees as BehaviorTree.CPP
+/// resolves them (`Forest::subtree_target`), a synthetic part
+/// (`child@suffix`) is its node's position, a bare tree ID is its
+/// `<BehaviorTree>`.
+pub fn node_position(forest: &Forest, tree: &str, path: &str) -> Option<SourcePos> {
     let path = path.split('@').next().unwrap_or(path);
     let mut segments = path.split('/');
     let first = segments.next()?;
-    let mut tree = forest.tree(&decode(first))?;
+    let mut name = if tree.is_empty() {
+        decode(first)
+    } else {
+        tree.to_string()
+    };
+    let mut tree = forest.tree(&name)?;
     let mut pos = tree.pos.clone();
     let mut prefix = first.to_string();
     let mut descend: Option<String> = None;
     for seg in segments {
         if let Some(target) = descend.take() {
-            tree = forest.tree(&target)?;
+            name = forest.subtree_target(&name, &target)?;
+            tree = forest.tree(&name)?;
             // The inlined nodes continue the target tree's own paths.
             let root_path = &tree.node(tree.root()).path;
             prefix = root_path.split('/').next()?.to_string();
