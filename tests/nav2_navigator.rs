@@ -120,6 +120,13 @@ fn nav2_navigator_report_is_readable_and_the_same_every_time() {
         .collect();
     assert!(failing.len() <= 20, "{}", failing.join("\n"));
     assert!(text.len() < 12_000, "{} bytes:\n{text}", text.len());
+    // Paths read as Nav2 names its nodes (`name=`), not by their IDs.
+    assert!(
+        text.contains(
+            "NavigateToPoseWReplanningAndRecovery/NavigateRecovery/NavigateWithReplanning/"
+        ) && !text.contains("/RecoveryNode/PipelineSequence/"),
+        "{text}"
+    );
     // --verbose adds btltl's own propositions and the times.
     let verbose = check_text(&dir, &["--verbose"]);
     assert!(verbose.contains("@retries>="), "{verbose}");

@@ -268,6 +268,61 @@ impl Lowered {
         self.composition.behavior()
     }
 
+    /// Each node's path as a person reads it, where it differs from the
+    /// path: a node's segment is its `name=` when it has one that no sibling
+    /// shares (Nav2's `NavigateRecovery/NavigateWithReplanning/...` instead
+    /// of `RecoveryNode/PipelineSequence/...`). Paths themselves stay made of
+    /// IDs: they name propositions and cache keys, which a rename must not
+    /// change. Longest path first (the order to replace them in text).
+    pub fn display_paths(&self) -> Vec<(String, String)> {
+        // Parents before children: a parent's path is a prefix of theirs.
+        let mut order: Vec<&LoweredNode> = self
+            .nodes
+            .iter()
+            .filter(|n| self.copy_of[n.part].is_none() && !n.path.contains('@'))
+            .collect();
+        order.sort_by_key(|n| (n.path.matches('/').count(), n.path.clone()));
+        // How many siblings carry each name, or have it as their segment (a
+        // name equal to a sibling's ID would make two paths read the same).
+        let mut names: BTreeMap<(String, String), usize> = BTreeMap::new();
+        for n in &order {
+            if let Some((parent, segment)) = n.path.rsplit_once('/') {
+                *names
+                    .entry((parent.to_string(), segment.to_string()))
+                    .or_default() += 1;
+                if let Some(name) = n.name.as_deref().map(str::trim).filter(|m| *m != segment) {
+                    let name = crate::tree::escape_segment(name);
+                    *names.entry((parent.to_string(), name)).or_default() += 1;
+                }
+            }
+        }
+        let mut shown: BTreeMap<String, String> = BTreeMap::new();
+        for n in &order {
+            let Some((parent, segment)) = n.path.rsplit_once('/') else {
+                continue;
+            };
+            let label = match n.name.as_deref().map(str::trim) {
+                Some(name) if !name.is_empty() && !name.contains(char::is_whitespace) => {
+                    let name = crate::tree::escape_segment(name);
+                    if names.get(&(parent.to_string(), name.clone())) == Some(&1) {
+                        name
+                    } else {
+                        segment.to_string()
+                    }
+                }
+                _ => segment.to_string(),
+            };
+            let prefix = shown
+                .get(parent)
+                .cloned()
+                .unwrap_or_else(|| parent.to_string());
+            shown.insert(n.path.clone(), format!("{prefix}/{label}"));
+        }
+        let mut out: Vec<(String, String)> = shown.into_iter().filter(|(p, d)| p != d).collect();
+        out.sort_by(|a, b| b.0.len().cmp(&a.0.len()).then_with(|| a.0.cmp(&b.0)));
+        out
+    }
+
     /// The node with path `path`.
     pub fn node(&self, path: &str) -> Option<&LoweredNode> {
         self.by_path.get(path).map(|&i| &self.nodes[i])

@@ -820,3 +820,49 @@ fn catalogue_rows_lower_as_documented() {
         assert!(e.contains(want) && e.contains("e.xml:1:"), "{body}: {e}");
     }
 }
+
+#[test]
+fn display_paths_use_names_no_sibling_shares() {
+    let f = forest(&[(
+        "a.xml",
+        r#"<root BTCPP_format="4"><BehaviorTree ID="Main">
+  <ReactiveSequence name="Top">
+    <ReactiveFallback name="Twice"><A name="own"/><B/></ReactiveFallback>
+    <ReactiveFallback name="Twice"><C/></ReactiveFallback>
+    <D name="E"/>
+    <E name="with space"/>
+    <F name="a/b"/>
+  </ReactiveSequence>
+</BehaviorTree></root>"#,
+    )]);
+    let mut s = Store::new();
+    let l = lower(&mut s, &f, &BTreeMap::new(), "Main", &Options::default()).unwrap();
+    let shown: BTreeMap<String, String> = l.display_paths().into_iter().collect();
+    let get = |p: &str| shown.get(p).cloned().unwrap_or_else(|| p.to_string());
+    assert_eq!(get("Main/ReactiveSequence"), "Main/Top");
+    // Two siblings named alike keep their IDs; their children follow their
+    // parent's display.
+    assert_eq!(
+        get("Main/ReactiveSequence/ReactiveFallback[0]"),
+        "Main/Top/ReactiveFallback[0]"
+    );
+    assert_eq!(
+        get("Main/ReactiveSequence/ReactiveFallback[0]/A"),
+        "Main/Top/ReactiveFallback[0]/own"
+    );
+    // A name that is a sibling's segment, or has a space, is not used; a
+    // slash is escaped.
+    assert_eq!(get("Main/ReactiveSequence/D"), "Main/Top/D");
+    assert_eq!(get("Main/ReactiveSequence/E"), "Main/Top/E");
+    assert_eq!(get("Main/ReactiveSequence/F"), "Main/Top/a%2Fb");
+    // Longest first: the order to rewrite text in.
+    let lens: Vec<usize> = l.display_paths().iter().map(|(p, _)| p.len()).collect();
+    assert!(lens.windows(2).all(|w| w[0] >= w[1]), "{lens:?}");
+    // Rewriting text: a path, its hidden propositions and its descendants;
+    // a longer ID that merely starts alike is left alone.
+    let text = "at Main/ReactiveSequence/F@s, Main/ReactiveSequence/ReactiveFallback[1]/C and Main/ReactiveSequenceX";
+    assert_eq!(
+        crate::report::with_display_paths(text, &shown),
+        "at Main/Top/a%2Fb@s, Main/Top/ReactiveFallback[1]/C and Main/ReactiveSequenceX"
+    );
+}

@@ -142,4 +142,8 @@ pub struct TreeNotes {
     /// One line for all of them: `57 abstractions (Sequence 30, ...), 3
     /// leaves without a contract`.
     pub summary: String,
+    /// Node paths as text output shows them (`name=` segments), where they
+    /// differ (`Lowered::display_paths`): kept with the notes, so that a
+    /// run answered from plan records prints the same text.
+    pub display: Vec<(String, String)>,
 }

@@ -121,6 +121,7 @@ fn spec_obligation(
         tree: lowered.tree.clone(),
         summary: tree_summary(&lowered),
         lines,
+        display: lowered.display_paths(),
     };
     for node in &lowered.nodes {
         if let Origin::Interface { tree } = &node.origin {

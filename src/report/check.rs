@@ -196,7 +196,12 @@ fn tick_name(t: Option<Tick>) -> &'static str {
 /// status and the leaves that return RUNNING first, then the spec's, the
 /// contracts' and the environment's propositions (with `verbose`, btltl's
 /// own after them), then the leaves the tick went through.
-fn counterexample_table(store: &Store, r: &ObligationResult, verbose: bool) -> String {
+fn counterexample_table(
+    store: &Store,
+    r: &ObligationResult,
+    verbose: bool,
+    shown: &dyn Fn(&str) -> String,
+) -> String {
     let Some(c) = &r.counterexample else {
         return String::new();
     };
@@ -230,7 +235,7 @@ fn counterexample_table(store: &Store, r: &ObligationResult, verbose: bool) -> S
             header: "running".into(),
             cells: (0..len)
                 .map(|i| match c.running.get(i) {
-                    Some(r) if !r.is_empty() => clean(&r.join(", ")).into_owned(),
+                    Some(r) if !r.is_empty() => clean(&shown(&r.join(", "))).into_owned(),
                     _ => "-".into(),
                 })
                 .collect(),
@@ -243,7 +248,7 @@ fn counterexample_table(store: &Store, r: &ObligationResult, verbose: bool) -> S
         .chain(if verbose { &c.hidden[..] } else { &[] });
     for &p in props {
         columns.push(Column {
-            header: clean(store.ap_name(p)).into_owned(),
+            header: clean(&shown(store.ap_name(p))).into_owned(),
             cells: (0..len)
                 .map(|i| {
                     let on = c.lasso.letter(i).binary_search(&p).is_ok();
@@ -292,7 +297,8 @@ fn counterexample_table(store: &Store, r: &ObligationResult, verbose: bool) -> S
                 step.iter()
                     .filter(|(p, st)| *st != Tick::Running && c.leaf_paths.iter().any(|l| l == p))
                     .map(|(p, st)| {
-                        let name = p.rsplit('/').next().unwrap_or(p);
+                        let p = shown(p);
+                        let name = p.rsplit('/').next().unwrap_or(&p);
                         format!("{}={}", clean(name), tick_name(Some(*st)))
                     })
                     .collect()
@@ -326,6 +332,10 @@ fn counterexample_table(store: &Store, r: &ObligationResult, verbose: bool) -> S
 pub fn text(store: &Store, results: &[ObligationResult], quiet: bool, verbose: bool) -> String {
     let mut out = String::new();
     for r in results {
+        // Node paths as a person reads them (`name=` segments).
+        let display: std::collections::BTreeMap<String, String> =
+            r.tree_notes.display.iter().cloned().collect();
+        let shown = |s: &str| super::with_display_paths(s, &display);
         let status = match r.status {
             Status::Holds => "holds",
             Status::Fails => "FAILS",
@@ -352,22 +362,22 @@ pub fn text(store: &Store, results: &[ObligationResult], quiet: bool, verbose: b
                 out.push_str(&format!("         at {}\n", clean(&pos.to_string())));
             }
             if r.status != Status::Holds {
-                out.push_str(&format!("         {}\n", clean(&r.message)));
+                out.push_str(&format!("         {}\n", clean(&shown(&r.message))));
             }
         }
         if !quiet {
             for n in &r.notes {
-                out.push_str(&format!("         note: {}\n", clean(n)));
+                out.push_str(&format!("         note: {}\n", clean(&shown(n))));
             }
             if verbose {
                 for n in &r.tree_notes.lines {
-                    out.push_str(&format!("         note: {}\n", clean(&n.text)));
+                    out.push_str(&format!("         note: {}\n", clean(&shown(&n.text))));
                 }
             }
         }
         if r.counterexample.is_some() {
             out.push_str("         counterexample (a logical run of the composed behaviors):\n");
-            out.push_str(&counterexample_table(store, r, verbose));
+            out.push_str(&counterexample_table(store, r, verbose, &shown));
         }
     }
     if !quiet && !verbose {

@@ -59,6 +59,52 @@ pub fn clean_lines(s: &str) -> std::borrow::Cow<'_, str> {
     escape(s, |c| c == '\n' || printable(c))
 }
 
+/// `text` with every node path of `shown` (path → how a person reads it, see
+/// `Lowered::display_paths`) written as shown, hidden suffixes (`@done`) and
+/// descendants' segments kept. One pass: a path is the longest run of
+/// characters up to a space, comma, parenthesis, quote, colon or semicolon,
+/// and its longest prefix (at a `/` or `@`) that is a known path is replaced.
+pub fn with_display_paths(
+    text: &str,
+    shown: &std::collections::BTreeMap<String, String>,
+) -> String {
+    if shown.is_empty() {
+        return text.to_string();
+    }
+    let delimiter =
+        |c: char| c.is_whitespace() || matches!(c, ',' | '(' | ')' | '"' | '\'' | ':' | ';');
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while !rest.is_empty() {
+        let end = rest.find(delimiter).unwrap_or(rest.len());
+        let (token, after) = rest.split_at(end);
+        // The token's longest prefix, cut at a `/` or `@`, that is a path.
+        let mut cut = token.len();
+        let replaced = loop {
+            if let Some(display) = shown.get(&token[..cut]) {
+                break Some((display, &token[cut..]));
+            }
+            match token[..cut].rfind(['/', '@']) {
+                Some(i) if i > 0 => cut = i,
+                _ => break None,
+            }
+        };
+        match replaced {
+            Some((display, tail)) => {
+                out.push_str(display);
+                out.push_str(tail);
+            }
+            None => out.push_str(token),
+        }
+        let mut chars = after.chars();
+        if let Some(d) = chars.next() {
+            out.push(d);
+        }
+        rest = chars.as_str();
+    }
+    out
+}
+
 /// One step of a witness as a JSON object: every proposition of `aps` (store
 /// indices) with its value.
 fn step_json(store: &Store, aps: &[u32], letter: &[u32]) -> Value {

@@ -31,6 +31,9 @@
 //!   `%5B` and `%5D`, so that a path splits unambiguously on `/`.
 //!
 //! Example: `MarsRover/ReactiveFallback/ReactiveSequence[1]/Hibernate`.
+//! Paths name propositions and cache entries, so a rename must not change
+//! them; text reports show them with `name=` segments instead
+//! (`lower::Lowered::display_paths`).
 //! When `lower` inlines a SubTree, the nodes of the target tree get the
 //! SubTree node's path followed by their path in the target tree without its
 //! first segment (`.../G/ReactiveFallback/...` for `<SubTree ID="G"/>`).
