@@ -10,7 +10,9 @@
 //! calling thread answers or a new decision needs its core, and is left to
 //! clean up on its own thread, so the answer is not held up by it. All engines
 //! are sound, so two answers that disagree are an internal error, never a
-//! verdict.
+//! verdict. A satisfiable formula's witness is always the symbolic engine's
+//! (it is run for one when the explicit engine answered first): the same
+//! formula gives the same counterexample however the race went.
 
 use super::cores;
 use super::limits::Budget;
@@ -74,16 +76,57 @@ impl Engine for Portfolio {
                 ..Stats::default()
             };
             match engine.run(store, f, &head_budget(budget, head), stats) {
-                Ok(answer) => return Ok(answer),
+                Ok(None) => return Ok(None),
+                Ok(Some(lasso)) => return self.canonical(store, f, budget, stats, lasso).map(Some),
                 Err(e) if is_fatal(&e) => return Err(e),
                 Err(_) => budget.check_time()?,
             }
         }
-        self.race(store, f, budget, stats)
+        match self.race(store, f, budget, stats)? {
+            Some(lasso) => self.canonical(store, f, budget, stats, lasso).map(Some),
+            None => Ok(None),
+        }
     }
 }
 
 impl Portfolio {
+    /// The witness a user is shown: the last engine's (symbolic), whichever
+    /// engine answered first, so that the same formula gives the same
+    /// counterexample however the race went (a head start that ended in
+    /// time on one machine and not on another, a helper on a free core).
+    /// The other engine's `lasso` stands when the last one cannot finish;
+    /// the last one finding no witness at all is a disagreement.
+    fn canonical(
+        &self,
+        store: &mut Store,
+        f: F,
+        budget: &Budget,
+        stats: &mut Stats,
+        lasso: Lasso,
+    ) -> Result<Lasso, DecideError> {
+        let last = self.engines.last().expect("checked non-empty");
+        if stats.engine == last.name() {
+            return Ok(lasso);
+        }
+        let mut own = Stats {
+            engine: last.name(),
+            ..Stats::default()
+        };
+        match last.run(store, f, budget, &mut own) {
+            Ok(Some(canonical)) => {
+                *stats = own;
+                Ok(canonical)
+            }
+            Ok(None) => Err(DecideError::Internal(format!(
+                "engines disagree: {} says sat, {} says unsat",
+                stats.engine,
+                last.name()
+            ))),
+            Err(e) if is_fatal(&e) => Err(e),
+            Err(_) => Ok(lasso),
+        }
+    }
+
     /// The race after the head starts: the last engine here, the others on
     /// helper threads where a core is free.
     fn race(
@@ -210,4 +253,49 @@ fn disagreement(
         word(answer.is_some()),
         word(other_answer.is_some())
     )))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::decide::{Explicit, Limits, Symbolic, Verdict, satisfiable_with};
+    use crate::ltl::parse;
+
+    /// The portfolio shows the symbolic engine's witness whichever engine
+    /// answered first (here the explicit one, within its head start), so
+    /// the same formula gives the same counterexample on every run.
+    #[test]
+    fn witnesses_are_the_symbolic_engines_however_the_race_goes() {
+        let formulas = [
+            "F a & G F b",
+            "G(a -> X b) & F a & G F !b",
+            "a U (b & X c) & G F(a | c)",
+            "F G a | G F(b & !a)",
+            "X X a & G(a -> F !a)",
+        ];
+        let portfolio = Portfolio {
+            engines: vec![Arc::new(Explicit), Arc::new(Symbolic)],
+        };
+        let limits = Limits::default();
+        let mut differ = 0;
+        for src in formulas {
+            let witness = |engine: &dyn Engine| {
+                let mut s = Store::new();
+                let f = parse(&mut s, src).unwrap();
+                match satisfiable_with(engine, &mut s, f, &limits)
+                    .unwrap()
+                    .verdict
+                {
+                    Verdict::Sat(lasso) => lasso,
+                    Verdict::Unsat => panic!("{src} is satisfiable"),
+                }
+            };
+            let (shown, symbolic, explicit) =
+                (witness(&portfolio), witness(&Symbolic), witness(&Explicit));
+            assert_eq!(shown, symbolic, "{src}");
+            differ += usize::from(explicit != symbolic);
+        }
+        // Otherwise the test could not tell the engines' witnesses apart.
+        assert!(differ > 0, "the engines give the same witnesses");
+    }
 }
