@@ -104,21 +104,42 @@ fn nav2_navigator_report_is_readable_and_the_same_every_time() {
         .skip(1)
         .take_while(|l| !l.contains("the cycle starts here"))
         .collect();
-    let header = table.first().expect("a counterexample table");
-    assert!(header.trim_start().starts_with("step  root"), "{header}");
+    // Twenty-odd propositions over two steps: one row per proposition, the
+    // root's status and the RUNNING leaves first, every row within a
+    // terminal's 120 columns (the leaves each step went through below).
+    let rows: Vec<&str> = table
+        .iter()
+        .copied()
+        .filter(|l| !l.contains(" via "))
+        .collect();
+    let starts: Vec<&str> = rows
+        .iter()
+        .take(3)
+        .map(|l| l.split_whitespace().next().unwrap())
+        .collect();
+    assert_eq!(starts, ["step", "root", "running"], "{}", table.join("\n"));
     assert!(
-        header.contains("running") && header.contains("reached"),
-        "{header}"
+        rows.iter().any(|l| l.trim_start().starts_with("reached")),
+        "{}",
+        table.join("\n")
     );
-    assert!(!header.contains('@'), "hidden propositions shown: {header}");
-    // One line per step and a header; every row's columns fit the header.
-    assert!(table.len() <= 12, "{}", table.join("\n"));
+    assert!(
+        rows.iter().all(|l| l.chars().count() <= 120),
+        "{}",
+        table.join("\n")
+    );
+    assert!(
+        !table.iter().any(|l| l.contains('@')),
+        "hidden propositions shown: {}",
+        table.join("\n")
+    );
+    assert!(table.len() <= 40, "{}", table.join("\n"));
     let failing: Vec<&str> = text
         .lines()
         .skip_while(|l| !l.starts_with("FAILS"))
         .take_while(|l| !l.starts_with("holds"))
         .collect();
-    assert!(failing.len() <= 20, "{}", failing.join("\n"));
+    assert!(failing.len() <= 40, "{}", failing.join("\n"));
     assert!(text.len() < 12_000, "{} bytes:\n{text}", text.len());
     // Paths read as Nav2 names its nodes (`name=`), not by their IDs.
     assert!(

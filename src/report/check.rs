@@ -183,6 +183,10 @@ pub fn json(store: &Store, results: &[ObligationResult]) -> Value {
     serde_json::to_value(report(store, results)).expect("a report serializes")
 }
 
+/// Past this width a counterexample table is printed one row per
+/// proposition (when that is the narrower way).
+const TERMINAL_COLUMNS: usize = 120;
+
 fn tick_name(t: Option<Tick>) -> &'static str {
     match t {
         Some(Tick::Success) => "SUCCESS",
@@ -278,36 +282,75 @@ fn counterexample_table(
             out.push_str(&super::right(text, width));
         }
     };
-    let mut out = String::from("    ");
-    for (col, &w) in columns.iter().zip(&widths) {
-        cell(&mut out, &col.header, w, col.left);
-    }
-    let mut lines = vec![out.trim_end().to_string()];
-    for i in 0..len {
+    // The leaves ticked on the way, with what they returned: why the tick
+    // went where it went.
+    let via: Vec<String> = (0..len)
+        .map(|i| {
+            let leaves: Vec<String> = c
+                .ticked
+                .get(i)
+                .map(|step| {
+                    step.iter()
+                        .filter(|(p, st)| {
+                            *st != Tick::Running && c.leaf_paths.iter().any(|l| l == p)
+                        })
+                        .map(|(p, st)| {
+                            let p = shown(p);
+                            let name = p.rsplit('/').next().unwrap_or(&p);
+                            format!("{}={}", clean(name), tick_name(Some(*st)))
+                        })
+                        .collect()
+                })
+                .unwrap_or_default();
+            leaves.join(", ")
+        })
+        .collect();
+    let mut lines = Vec::new();
+    let wide = 4 + widths.iter().map(|w| w + 2).sum::<usize>() > TERMINAL_COLUMNS;
+    if wide && len < columns.len() {
+        // Too wide for a terminal, and more columns than steps: one row per
+        // column, one column per step.
+        let name_width = columns
+            .iter()
+            .map(|c| c.header.chars().count())
+            .max()
+            .unwrap_or(0);
+        let step_widths: Vec<usize> = (0..len)
+            .map(|i| {
+                columns
+                    .iter()
+                    .map(|c| c.cells[i].chars().count())
+                    .max()
+                    .unwrap_or(0)
+            })
+            .collect();
+        for col in &columns {
+            let mut out = String::from("    ");
+            cell(&mut out, &col.header, name_width, true);
+            for (i, &w) in step_widths.iter().enumerate() {
+                cell(&mut out, &col.cells[i], w, col.left);
+            }
+            lines.push(out.trim_end().to_string());
+        }
+        for (i, v) in via.iter().enumerate().filter(|(_, v)| !v.is_empty()) {
+            lines.push(format!("      step {i} via {v}"));
+        }
+    } else {
         let mut out = String::from("    ");
         for (col, &w) in columns.iter().zip(&widths) {
-            cell(&mut out, &col.cells[i], w, col.left);
-        }
-        // The leaves ticked on the way, with what they returned: why the
-        // tick went where it went.
-        let via: Vec<String> = c
-            .ticked
-            .get(i)
-            .map(|step| {
-                step.iter()
-                    .filter(|(p, st)| *st != Tick::Running && c.leaf_paths.iter().any(|l| l == p))
-                    .map(|(p, st)| {
-                        let p = shown(p);
-                        let name = p.rsplit('/').next().unwrap_or(&p);
-                        format!("{}={}", clean(name), tick_name(Some(*st)))
-                    })
-                    .collect()
-            })
-            .unwrap_or_default();
-        if !via.is_empty() {
-            out.push_str(&format!("  (via {})", via.join(", ")));
+            cell(&mut out, &col.header, w, col.left);
         }
         lines.push(out.trim_end().to_string());
+        for i in 0..len {
+            let mut out = String::from("    ");
+            for (col, &w) in columns.iter().zip(&widths) {
+                cell(&mut out, &col.cells[i], w, col.left);
+            }
+            if !via[i].is_empty() {
+                out.push_str(&format!("  (via {})", via[i]));
+            }
+            lines.push(out.trim_end().to_string());
+        }
     }
     let mut out = lines.join("\n");
     out.push('\n');
