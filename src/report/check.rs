@@ -341,13 +341,13 @@ fn counterexample_table(
             cell(&mut out, &col.header, w, col.left);
         }
         lines.push(out.trim_end().to_string());
-        for i in 0..len {
+        for (i, step_via) in via.iter().enumerate() {
             let mut out = String::from("    ");
             for (col, &w) in columns.iter().zip(&widths) {
                 cell(&mut out, &col.cells[i], w, col.left);
             }
-            if !via[i].is_empty() {
-                out.push_str(&format!("  (via {})", via[i]));
+            if !step_via.is_empty() {
+                out.push_str(&format!("  (via {step_via})"));
             }
             lines.push(out.trim_end().to_string());
         }
