@@ -754,6 +754,26 @@ fn text_output_escapes_every_name() {
             1,
             "seed {seed}: {text}"
         );
+        // JSON and SARIF keep the name exact: they parse, and hold it.
+        for format in ["json", "sarif"] {
+            let out = Command::new(env!("CARGO_BIN_EXE_btltl"))
+                .args(["check", "--no-cache", "--format", format, &shown(&dir, "")])
+                .output()
+                .expect("run btltl");
+            let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+                panic!(
+                    "seed {seed}: {format} is not JSON ({e}): {:?}",
+                    String::from_utf8_lossy(&out.stdout)
+                )
+            });
+            let id = format!("spec:{name}");
+            let found = |o: &serde_json::Value| o["id"] == id.as_str();
+            let holds_name = match format {
+                "json" => v["obligations"].as_array().unwrap().iter().any(found),
+                _ => v.to_string().contains(&serde_json::to_string(&id).unwrap()),
+            };
+            assert!(holds_name, "seed {seed}: {format} lost the name: {v}");
+        }
     }
 }
 

@@ -103,7 +103,9 @@ pub fn cache_dir(manifest: &Path, choice: &CacheChoice) -> Option<PathBuf> {
 fn default_folder_is_plain(manifest: &Path, choice: &CacheChoice) -> Result<(), String> {
     match choice {
         CacheChoice::Default => {
-            crate::store::refuse_links(&manifest.parent().unwrap_or(Path::new(".")).join(".btltl"))
+            let btltl = manifest.parent().unwrap_or(Path::new(".")).join(".btltl");
+            crate::store::refuse_links(&btltl)?;
+            crate::store::refuse_links(&btltl.join("cache"))
         }
         _ => Ok(()),
     }

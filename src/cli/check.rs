@@ -1,6 +1,6 @@
 //! `btltl check`, `btltl verify` and `btltl behavior`.
 
-use super::{Format, Global, errln, out, outln};
+use super::{Format, Global, errln, jsonln, out, outln};
 use crate::behavior::Behavior;
 use crate::check::{CheckOptions, check_project};
 use crate::decide::Limits;
@@ -29,7 +29,7 @@ fn print_input_errors(e: &InputErrors) -> i32 {
 /// then gets a valid file instead of an empty one).
 fn bad_input(global: &Global, root: &Path, e: &InputErrors) -> i32 {
     if global.format == Format::Sarif {
-        outln!("{}", report::sarif::input_errors(e, root));
+        jsonln!("{}", report::sarif::input_errors(e, root));
     }
     print_input_errors(e)
 }
@@ -57,7 +57,7 @@ fn print_results(
     sarif: Option<&report::sarif::Context<'_>>,
 ) {
     match (global.format, sarif) {
-        (Format::Sarif, Some(ctx)) => outln!("{}", report::sarif::sarif(store, results, ctx)),
+        (Format::Sarif, Some(ctx)) => jsonln!("{}", report::sarif::sarif(store, results, ctx)),
         (Format::Json | Format::Sarif, _) => {
             super::write_json_line(&report::check::report(store, results));
         }
@@ -328,7 +328,7 @@ pub fn run_behavior(
                     .collect();
                 out["definitions"] = json!(defs);
             }
-            outln!("{out}")
+            jsonln!("{out}")
         }
         Format::Text => {
             outln!("tree:      {tree}");

@@ -9,9 +9,15 @@ mod watch;
 /// Write to standard output; when the reader has gone away (`btltl ... | head`),
 /// stop quietly instead of panicking as `println!` would.
 fn write_out(args: std::fmt::Arguments<'_>) {
-    use std::io::Write;
     let text = args.to_string();
-    let text = crate::report::clean_lines(&text);
+    write_raw(&crate::report::clean_lines(&text));
+}
+
+/// `text` on standard output as it is: JSON and SARIF, whose strings serde
+/// has escaped already (a `\u{..}` of [`crate::report::clean_lines`] in
+/// them would not be JSON).
+fn write_raw(text: &str) {
+    use std::io::Write;
     let mut out = std::io::stdout().lock();
     if let Err(e) = out.write_all(text.as_bytes()) {
         if e.kind() == std::io::ErrorKind::BrokenPipe {
@@ -55,13 +61,21 @@ macro_rules! errln {
     };
 }
 
+/// `println!` of JSON through [`write_raw`]: exact, not escaped for a
+/// terminal.
+macro_rules! jsonln {
+    ($($arg:tt)*) => {
+        $crate::cli::write_raw(&format!("{}\n", format_args!($($arg)*)))
+    };
+}
+
 /// `print!` through [`write_out`].
 macro_rules! out {
     ($($arg:tt)*) => {
         $crate::cli::write_out(format_args!($($arg)*))
     };
 }
-use {errln, out, outln};
+use {errln, jsonln, out, outln};
 
 use crate::decide::{EngineChoice, Limits};
 use crate::report::exit;

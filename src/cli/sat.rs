@@ -1,7 +1,7 @@
 //! `btltl sat` and `btltl entails`: one query from the arguments, or one per line
 //! of a file, decided in parallel and reported in input order.
 
-use super::{Format, Global, errln, out, outln};
+use super::{Format, Global, errln, jsonln, out, outln};
 use crate::decide::{DecideError, Limits, Outcome, Verdict, entails, satisfiable};
 use crate::ltl::{F, ParseError, Store, parse};
 use crate::report::{exit, lasso_json, lasso_table};
@@ -216,7 +216,7 @@ fn run_queries(
                 if batch {
                     v["line"] = json!(line);
                 }
-                outln!("{v}");
+                jsonln!("{v}");
             }
             Format::Text => print_text(answer, is_entails, batch.then_some(line), global.quiet),
         }

@@ -11,7 +11,7 @@
 //! appeared or that disappeared are printed, then a one-line summary. Bad
 //! input prints the errors and keeps watching. Ctrl-C ends it with exit 0.
 
-use super::{Format, Global, errln, outln};
+use super::{Format, Global, errln, jsonln, outln};
 use crate::check::{CheckOptions, CheckRun, check_project};
 use crate::ltl::Store;
 use crate::obligation::{Source, Status};
@@ -291,7 +291,7 @@ fn print_changes(
                 .iter()
                 .map(|s| json!({"id": s.id, "was": s.status.name()}))
                 .collect();
-            outln!(
+            jsonln!(
                 "{}",
                 json!({"run": number, "millis": (millis * 1000.0).round() / 1000.0,
                        "changed": changed, "gone": gone, "unchanged": unchanged,
@@ -404,7 +404,7 @@ pub fn run_watch(
                     errln!("error: {err}");
                 }
                 if global.format != Format::Text {
-                    outln!("{}", errors_json(number, &e));
+                    jsonln!("{}", errors_json(number, &e));
                 } else {
                     outln!("bad input: not checked; still watching");
                 }

@@ -34,10 +34,14 @@ impl Ledger {
     /// told to give its core back.
     fn enter(&mut self, total: usize) {
         self.busy += 1;
-        if self.busy > total
-            && let Some((_, cancel)) = self.helpers.pop()
-        {
-            cancel.store(true, Ordering::Relaxed);
+        if self.busy > total {
+            // The youngest helper still running (one already told to stop,
+            // its race over, gives its core back on its own).
+            while let Some((_, cancel)) = self.helpers.pop() {
+                if !cancel.swap(true, Ordering::Relaxed) {
+                    break;
+                }
+            }
         }
     }
 

@@ -27,6 +27,10 @@ use std::time::{Duration, Instant};
 /// thread (the last decides on the calling thread in the race anyway).
 const HEAD_STARTS: [Duration; 1] = [Duration::from_millis(5)];
 
+/// How long the last engine may take to find the witness shown for a
+/// formula another engine found satisfiable.
+const CANONICAL_WITNESS: Duration = Duration::from_secs(2);
+
 pub struct Portfolio {
     pub engines: Vec<Arc<dyn Engine + Send>>,
 }
@@ -112,7 +116,8 @@ impl Portfolio {
             engine: last.name(),
             ..Stats::default()
         };
-        match last.run(store, f, budget, &mut own) {
+        // Bounded: a witness is not worth a hook's minute.
+        match last.run(store, f, &head_budget(budget, CANONICAL_WITNESS), &mut own) {
             Ok(Some(canonical)) => {
                 *stats = own;
                 Ok(canonical)
@@ -211,6 +216,22 @@ impl Portfolio {
                 return Err(e);
             }
             Err(e) => failures.push(e),
+        }
+        // No core was free for the others: they run here, one after
+        // another, with what is left of the budget (as when the race had
+        // them all on threads of their own).
+        if helpers.is_empty() {
+            for engine in others {
+                *stats = Stats {
+                    engine: engine.name(),
+                    ..Stats::default()
+                };
+                match engine.run(store, f, budget, stats) {
+                    Ok(answer) => return Ok(answer),
+                    Err(e) if is_fatal(&e) => return Err(e),
+                    Err(e) => failures.push(e),
+                }
+            }
         }
         // The calling thread's engine gave up or was stopped by a helper's
         // answer: wait for the helpers.

@@ -55,7 +55,8 @@
 //!    after 250,000 nodes the decision takes 0.67 s, its preimages staying
 //!    small. The families and the labelled corpus stay within the budget.
 //! 2. Fair states: the Emerson–Lei greatest fixpoint
-//!    `νZ. ⋀_i EX E[Z U (Z ∧ J_i)]`, from the reachable states. For each
+//!    `νZ. ⋀_i EX E[Z U (Z ∧ J_i)]`, from the reachable states (or every
+//!    state). For each
 //!    fairness set in turn, `Z` becomes its states with a path of one edge or
 //!    more inside `Z` that enters `Z` by an edge in `J_i` (a least fixpoint of
 //!    preimages of the new states only, stopped early once it is all of `Z`);
@@ -170,7 +171,7 @@ use rustc_hash::{FxHashMap, FxHashSet};
 
 /// The symbolic engine with its default configuration. Its [`Stats`]:
 /// `states` counts reachable tableau states (saturating; summed over
-/// disjuncts; those found before an abandoned forward search), `edges` counts images and preimages, `bdd_nodes` is the
+/// disjuncts; 0 where the forward search was abandoned), `edges` counts images and preimages, `bdd_nodes` is the
 /// largest node count of a manager.
 pub struct Symbolic;
 
@@ -368,9 +369,6 @@ struct Model<'a> {
     steps: usize,
     /// See [`Config::reach_nodes`].
     reach_nodes: usize,
-    /// The forward search went over its budget: the fixpoint ran on every
-    /// state.
-    reach_abandoned: bool,
 }
 
 impl<'a> Model<'a> {
@@ -527,7 +525,6 @@ impl<'a> Model<'a> {
             reachable_states: 0,
             steps: 0,
             reach_nodes: config.reach_nodes,
-            reach_abandoned: false,
         };
         let mut state_formulas = Vec::new();
         for item in items {
@@ -883,10 +880,7 @@ impl<'a> Model<'a> {
         let reach = self.reachable();
         self.mgr.set_limit(ceiling);
         match reach {
-            Err(DecideError::NodeLimit) if !self.mgr.interrupted() => {
-                self.reach_abandoned = true;
-                Ok(Bdd::TRUE)
-            }
+            Err(DecideError::NodeLimit) if !self.mgr.interrupted() => Ok(Bdd::TRUE),
             other => other,
         }
     }

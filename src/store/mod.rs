@@ -188,20 +188,27 @@ fn builder() -> redb::Builder {
 /// Mark the folder as a cache: backup tools skip it (CACHEDIR.TAG) and git
 /// ignores it wherever it is (a `.gitignore` of `*` inside it).
 fn mark_cache_dir(dir: &Path) {
-    let tag = dir.join("CACHEDIR.TAG");
-    if !tag.exists() {
-        let _ = std::fs::write(
-            &tag,
-            "Signature: 8a477f597d28d172789f06886806bc55\n# btltl's verdict cache: safe to delete.\n",
-        );
-    }
-    let ignore = dir.join(".gitignore");
-    if !ignore.exists() {
-        let _ = std::fs::write(
-            &ignore,
-            "# btltl's cache is per user and machine: never commit it.\n*\n",
-        );
-    }
+    // Created only where nothing is, not even a dangling symlink (which
+    // `exists` calls absent, and a plain write would follow out of the
+    // folder): `create_new` is `O_EXCL`.
+    let create = |name: &str, text: &str| {
+        use std::io::Write;
+        if let Ok(mut f) = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(dir.join(name))
+        {
+            let _ = f.write_all(text.as_bytes());
+        }
+    };
+    create(
+        "CACHEDIR.TAG",
+        "Signature: 8a477f597d28d172789f06886806bc55\n# btltl's verdict cache: safe to delete.\n",
+    );
+    create(
+        ".gitignore",
+        "# btltl's cache is per user and machine: never commit it.\n*\n",
+    );
 }
 
 /// `Err` when `path` is a symlink, or exists and is neither a folder nor a
@@ -249,9 +256,10 @@ impl Cache {
     /// processes wait as little as possible. `Err` when no cache can be used
     /// (no secret to bind entries with).
     pub fn open(dir: &Path) -> Result<Cache, String> {
-        // The folder may come with the repository: a symlink in it would
-        // make the cache write wherever it points.
-        refuse_links(dir)?;
+        // The database may come with the repository: a symlink would make
+        // the cache write wherever it points. (The default folder itself is
+        // checked by the caller; a `--cache DIR` that is a symlink is the
+        // user's choice.)
         refuse_links(&dir.join(DB_FILE))?;
         let secret = Secret::load_or_create()
             .map_err(|e| format!("no cache secret ({e}); running without a cache"))?;
@@ -394,7 +402,9 @@ impl Cache {
                 // Do not keep a handle that failed, nor a file that made
                 // redb panic: the run's writes go to a fresh one.
                 *reader = None;
-                if matches!(e, Failure::Corrupt(_)) {
+                // (Not on a read that may not write: a run with bad input
+                // leaves the file as it found it.)
+                if matches!(e, Failure::Corrupt(_)) && repair == Repair::Allowed {
                     let _ = self.set_aside(&e.to_string(), warnings);
                 }
                 Err(e.to_string())

@@ -37,6 +37,10 @@ pub fn secret_dir() -> Option<PathBuf> {
 /// refused, not read for ever). `Err` from the OS when there is no file.
 fn read_secret(path: &std::path::Path) -> std::io::Result<Result<Secret, String>> {
     use std::io::Read;
+    // Looked at before it is opened: opening a FIFO blocks.
+    if !std::fs::metadata(path)?.is_file() {
+        return Ok(Err(format!("{}: not a regular file", path.display())));
+    }
     let file = std::fs::File::open(path)?;
     let meta = file.metadata()?;
     if !meta.is_file() {
