@@ -20,12 +20,25 @@ pub mod exit {
 }
 
 /// Whether `c` prints as itself: not a control character, and not one of the
-/// invisible formatting characters (zero-width spaces and joiners, the
-/// bidirectional overrides and isolates, the byte-order mark) with which a
-/// name could rewrite what a terminal shows.
+/// invisible formatting characters (the soft hyphen, zero-width spaces and
+/// joiners, the Arabic letter mark, line and paragraph separators, the
+/// bidirectional overrides and isolates, the byte-order mark, interlinear
+/// annotations, tag characters) with which a name could rewrite what a
+/// terminal shows.
 fn printable(c: char) -> bool {
     !(c.is_control()
-        || matches!(c, '\u{200b}'..='\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2060}'..='\u{2069}' | '\u{feff}'))
+        || matches!(
+            c,
+            '\u{ad}'
+                | '\u{61c}'
+                | '\u{180e}'
+                | '\u{200b}'..='\u{200f}'
+                | '\u{2028}'..='\u{202e}'
+                | '\u{2060}'..='\u{2069}'
+                | '\u{feff}'
+                | '\u{fff9}'..='\u{fffb}'
+                | '\u{e0000}'..='\u{e007f}'
+        ))
 }
 
 fn escape(s: &str, keep: impl Fn(char) -> bool) -> std::borrow::Cow<'_, str> {
