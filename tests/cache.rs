@@ -6,6 +6,7 @@
 mod common;
 use common::{copy_dir, statuses};
 
+use btltl::ltl::random::Rng;
 use btltl::store::{DB_FILE, Stored};
 use redb::{ReadableTable, TableDefinition};
 use serde_json::Value;
@@ -334,23 +335,6 @@ fn a_deep_tree_leaves_a_small_cache() {
     assert_eq!(cached(&warm), total(&warm), "{warm}");
 }
 
-/// SplitMix64, for seeded corruption.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
-
 /// No byte of the cache file can crash btltl or change a verdict: hundreds
 /// of random corruptions (bytes flipped, runs zeroed, the file cut short),
 /// each followed by two checks that must exit 0–3, print no panic, and give
@@ -363,7 +347,7 @@ fn random_corruption_never_crashes_nor_changes_a_verdict() {
     let (fresh, _) = p.check("carol", false);
     let want = statuses(&fresh);
     let db = p.cache().join(DB_FILE);
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     let trials = 200;
     for trial in 0..trials {
         p.check("carol", true);

@@ -670,13 +670,7 @@ fn a_fifo_is_refused_not_waited_on() {
 /// and other Unicode. Never `"` or `\` (they would end a quoted
 /// proposition).
 fn random_name(seed: u64) -> String {
-    let mut x = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
-    let mut next = move || {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        x
-    };
+    let mut rng = btltl::ltl::random::Rng::new(seed);
     let specials = [
         '\u{1b}',
         '\r',
@@ -709,16 +703,15 @@ fn random_name(seed: u64) -> String {
         '2',
         'K',
     ];
-    let len = 1 + next() % 24;
+    let len = rng.range(1, 24);
     (0..len)
         .map(|_| {
-            let r = next();
-            if r % 3 == 0 {
-                char::from_u32(0x20 + (r >> 8) as u32 % 0x5f)
-                    .filter(|c| *c != '"' && *c != '\\')
-                    .unwrap_or('x')
+            if rng.one_in(3) {
+                let printable = (' '..='~').filter(|c| *c != '"' && *c != '\\');
+                let printable: Vec<char> = printable.collect();
+                *rng.pick(&printable)
             } else {
-                specials[(r >> 8) as usize % specials.len()]
+                *rng.pick(&specials)
             }
         })
         .collect()

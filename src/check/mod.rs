@@ -98,14 +98,14 @@ pub fn cache_dir(manifest: &Path, choice: &CacheChoice) -> Option<PathBuf> {
     }
 }
 
-/// The default cache lives in `.btltl` beside the manifest, which may come
-/// with the repository: it must not be a symlink either.
-fn default_folder_is_plain(manifest: &Path, choice: &CacheChoice) -> Result<(), String> {
-    match choice {
-        CacheChoice::Default => {
-            let btltl = manifest.parent().unwrap_or(Path::new(".")).join(".btltl");
-            crate::store::refuse_links(&btltl)?;
-            crate::store::refuse_links(&btltl.join("cache"))
+/// The default cache folder (`.btltl/cache`) may come with the repository:
+/// neither it nor `.btltl` may be a symlink. (A `--cache DIR` is the user's
+/// choice.)
+fn default_folder_is_plain(dir: &Path, choice: &CacheChoice) -> Result<(), String> {
+    match (choice, dir.parent()) {
+        (CacheChoice::Default, Some(btltl)) => {
+            crate::store::refuse_links(btltl)?;
+            crate::store::refuse_links(dir)
         }
         _ => Ok(()),
     }
@@ -127,15 +127,15 @@ fn check_with(
     let mut store = Store::new();
     let mut warnings = Vec::new();
     let cache = match cache_dir(manifest, &options.cache) {
-        Some(dir) => match default_folder_is_plain(manifest, &options.cache)
-            .and_then(|()| Cache::open(&dir))
-        {
-            Ok(c) => Some(c),
-            Err(e) => {
-                warnings.push(format!("{}: {e}", dir.display()));
-                None
+        Some(dir) => {
+            match default_folder_is_plain(&dir, &options.cache).and_then(|()| Cache::open(&dir)) {
+                Ok(c) => Some(c),
+                Err(e) => {
+                    warnings.push(format!("{}: {e}", dir.display()));
+                    None
+                }
             }
-        },
+        }
         None => None,
     };
     // Files read before are brought back from the cache, not parsed again.

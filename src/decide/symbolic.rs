@@ -51,7 +51,7 @@
 //!    obligations an image conjoins the frontier with the whole composed
 //!    behavior and quantifies every letter: Nav2's navigator
 //!    (`fixtures/nav2_navigator`, spec `reaches-goal-once-failures-stop`)
-//!    allocated 3.4 million nodes in six images and took 3.2 s; abandoned
+//!    allocated 3.4 million nodes in six images (2.3 s of a 3.2 s decision); abandoned
 //!    after 250,000 nodes the decision takes 0.67 s, its preimages staying
 //!    small. The families and the labelled corpus stay within the budget.
 //! 2. Fair states: the Emerson–Lei greatest fixpoint

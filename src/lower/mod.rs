@@ -273,8 +273,8 @@ impl Lowered {
     /// shares (Nav2's `NavigateRecovery/NavigateWithReplanning/...` instead
     /// of `RecoveryNode/PipelineSequence/...`). Paths themselves stay made of
     /// IDs: they name propositions and cache keys, which a rename must not
-    /// change. Longest path first (the order to replace them in text).
-    pub fn display_paths(&self) -> Vec<(String, String)> {
+    /// change.
+    pub fn display_paths(&self) -> BTreeMap<String, String> {
         // Parents before children: a parent's path is a prefix of theirs.
         let mut order: Vec<&LoweredNode> = self
             .nodes
@@ -318,9 +318,8 @@ impl Lowered {
                 .unwrap_or_else(|| parent.to_string());
             shown.insert(n.path.clone(), format!("{prefix}/{label}"));
         }
-        let mut out: Vec<(String, String)> = shown.into_iter().filter(|(p, d)| p != d).collect();
-        out.sort_by(|a, b| b.0.len().cmp(&a.0.len()).then_with(|| a.0.cmp(&b.0)));
-        out
+        shown.retain(|path, display| path != display);
+        shown
     }
 
     /// The node with path `path`.

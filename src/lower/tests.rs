@@ -837,7 +837,7 @@ fn display_paths_use_names_no_sibling_shares() {
     )]);
     let mut s = Store::new();
     let l = lower(&mut s, &f, &BTreeMap::new(), "Main", &Options::default()).unwrap();
-    let shown: BTreeMap<String, String> = l.display_paths().into_iter().collect();
+    let shown = l.display_paths();
     let get = |p: &str| shown.get(p).cloned().unwrap_or_else(|| p.to_string());
     assert_eq!(get("Main/ReactiveSequence"), "Main/Top");
     // Two siblings named alike keep their IDs; their children follow their
@@ -855,9 +855,6 @@ fn display_paths_use_names_no_sibling_shares() {
     assert_eq!(get("Main/ReactiveSequence/D"), "Main/Top/D");
     assert_eq!(get("Main/ReactiveSequence/E"), "Main/Top/E");
     assert_eq!(get("Main/ReactiveSequence/F"), "Main/Top/a%2Fb");
-    // Longest first: the order to rewrite text in.
-    let lens: Vec<usize> = l.display_paths().iter().map(|(p, _)| p.len()).collect();
-    assert!(lens.windows(2).all(|w| w[0] >= w[1]), "{lens:?}");
     // Rewriting text: a path, its hidden propositions and its descendants;
     // a longer ID that merely starts alike is left alone.
     let text = "at Main/ReactiveSequence/F@s, Main/ReactiveSequence/ReactiveFallback[1]/C and Main/ReactiveSequenceX";

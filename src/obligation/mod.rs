@@ -145,5 +145,5 @@ pub struct TreeNotes {
     /// Node paths as text output shows them (`name=` segments), where they
     /// differ (`Lowered::display_paths`): kept with the notes, so that a
     /// run answered from plan records prints the same text.
-    pub display: Vec<(String, String)>,
+    pub display: std::collections::BTreeMap<String, String>,
 }

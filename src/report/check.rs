@@ -376,9 +376,7 @@ pub fn text(store: &Store, results: &[ObligationResult], quiet: bool, verbose: b
     let mut out = String::new();
     for r in results {
         // Node paths as a person reads them (`name=` segments).
-        let display: std::collections::BTreeMap<String, String> =
-            r.tree_notes.display.iter().cloned().collect();
-        let shown = |s: &str| super::with_display_paths(s, &display);
+        let shown = |s: &str| super::with_display_paths(s, &r.tree_notes.display);
         let status = match r.status {
             Status::Holds => "holds",
             Status::Fails => "FAILS",
