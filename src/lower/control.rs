@@ -25,7 +25,7 @@ struct WakeParts<'a> {
     paths: &'a [String],
 }
 
-/// How an exact `RecoveryNode` or `RoundRobin` was planned (decided before
+/// How an exact `RecoveryNode`, `RoundRobin`, memory node or Retry/Repeat was planned (decided before
 /// the children are lowered, since it changes how they are).
 pub(super) struct Plans {
     pub recovery: Option<super::recovery::RecoveryPlan>,
@@ -33,6 +33,8 @@ pub(super) struct Plans {
     /// A `SequenceWithMemory`/`Async*` whose wake-up is lowered exactly:
     /// its ticks are exact, and no child may answer SKIPPED.
     pub wake: bool,
+    /// A `RetryUntilSuccessful`/`Repeat` lowered exactly, with its count.
+    pub counted: Option<super::retry::Count>,
 }
 
 impl Lowerer<'_> {

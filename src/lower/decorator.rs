@@ -5,6 +5,7 @@
 //! its child (a timer, a period, a script, the blackboard). Each cites the
 //! source file it follows ([`Decorator::source`]).
 
+use super::retry::{self, Count};
 use super::{Children, Lowerer, Made, Origin, pipelined, state, tick_name};
 use crate::behavior::composition::{Operator, PartId, Recall};
 use crate::source::InputErrors;
@@ -31,7 +32,9 @@ struct Answers {
 }
 
 impl Lowerer<'_> {
-    /// The decorator `d` at `node` over its lowered child.
+    /// The decorator `d` at `node` over its lowered child; `counted`: the
+    /// exact plan of a Retry/Repeat ([`Lowerer::counted_plan`]).
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn decorator(
         &mut self,
         tree: &Tree,
@@ -39,6 +42,7 @@ impl Lowerer<'_> {
         path: &str,
         d: Decorator,
         kids: Children,
+        counted: Option<Count>,
         fresh: &mut Vec<String>,
     ) -> Result<Made, InputErrors> {
         if kids.len() != 1 {
@@ -73,20 +77,61 @@ impl Lowerer<'_> {
                 return self.combinational(tree, node, path, Operator::Identity, kids, skip);
             }
             Decorator::Loop => return self.loop_node(tree, node, path, kids, fresh),
-            Decorator::RetryUntilSuccessful => (
-                "wait",
-                running,
-                false,
-                "re-ticks its child within a tick: returns the child's last result, or RUNNING \
-                 with no child running (@wait, guarantee true)",
-            ),
-            Decorator::Repeat => (
-                "wait",
-                running,
-                false,
-                "counts the child's successes: returns the child's last result, or RUNNING \
-                 with no child running (@wait, guarantee true)",
-            ),
+            Decorator::RetryUntilSuccessful | Decorator::Repeat => {
+                if let Some(count) = counted {
+                    let child = kids.parts[0];
+                    let p = self.exact_counted(tree, node, path.to_string(), child, d, count);
+                    return Ok(Made::plain(p, false));
+                }
+                let retry = d == Decorator::RetryUntilSuccessful;
+                match retry::count(tree, node, d) {
+                    // `do_loop` is false from the start: the looping result,
+                    // the child never ticked.
+                    Count::Never => {
+                        let recall = if retry {
+                            Recall::Failure
+                        } else {
+                            Recall::Success
+                        };
+                        let op = Operator::Recall {
+                            guard: crate::ltl::TRUE,
+                            recall,
+                        };
+                        return self.combinational(tree, node, path, op, kids, false);
+                    }
+                    // Read from the blackboard at every tick: it may be
+                    // below 1, and the node then answers without ticking.
+                    Count::Other => (
+                        "wait",
+                        Answer::Any,
+                        false,
+                        if retry {
+                            "re-ticks its child within a tick, as often as a count read from the \
+                             blackboard allows: returns the child's last result, or RUNNING with \
+                             no child running (guarantee true), or FAILURE without ticking it \
+                             (@wait.s, @wait.f)"
+                        } else {
+                            "counts the child's successes up to a count read from the blackboard: \
+                             returns the child's last result, or RUNNING with no child running \
+                             (guarantee true), or SUCCESS without ticking it (@wait.s, @wait.f)"
+                        },
+                    ),
+                    Count::Unbounded | Count::Bounded(_) if retry => (
+                        "wait",
+                        running,
+                        false,
+                        "re-ticks its child within a tick: returns the child's last result, or \
+                         RUNNING with no child running (@wait, guarantee true)",
+                    ),
+                    Count::Unbounded | Count::Bounded(_) => (
+                        "wait",
+                        running,
+                        false,
+                        "counts the child's successes: returns the child's last result, or \
+                         RUNNING with no child running (@wait, guarantee true)",
+                    ),
+                }
+            }
             Decorator::Delay => (
                 "wait",
                 running,

@@ -891,6 +891,12 @@ impl Lowerer<'_> {
             },
             round_robin: inner == Inner::Control(Control::RoundRobin)
                 && self.round_robin_exact(tree, node),
+            counted: match inner {
+                Inner::Decorator(d @ (Decorator::RetryUntilSuccessful | Decorator::Repeat)) => {
+                    self.counted_plan(tree, node, d)
+                }
+                _ => None,
+            },
             wake: matches!(
                 inner,
                 Inner::Control(
@@ -901,8 +907,11 @@ impl Lowerer<'_> {
         };
         // (An IfThenElse lowered exactly states when it ticks its children.)
         let exact_branch = inner == Inner::Control(Control::IfThenElse) && self.exact_here();
-        let exact_plan =
-            plans.recovery.is_some() || plans.round_robin || plans.wake || exact_branch;
+        let exact_plan = plans.recovery.is_some()
+            || plans.round_robin
+            || plans.wake
+            || plans.counted.is_some()
+            || exact_branch;
         // A ParallelAll ticks a child that answers SKIPPED, which the
         // composition reads as not ticked.
         let skipping_parallel = inner == Inner::Control(Control::ParallelAll)
@@ -941,7 +950,9 @@ impl Lowerer<'_> {
         let mut fresh = Vec::new();
         let made = match inner {
             Inner::Control(c) => self.control(tree, node, &path, c, kids, plans, &mut fresh)?,
-            Inner::Decorator(d) => self.decorator(tree, node, &path, d, kids, &mut fresh)?,
+            Inner::Decorator(d) => {
+                self.decorator(tree, node, &path, d, kids, plans.counted, &mut fresh)?
+            }
         };
         if let Some(how) = made.how {
             self.note(tree, node, &path, how, fresh);
@@ -1264,6 +1275,8 @@ fn binomial(n: u64, k: u64) -> u64 {
 mod control;
 mod decorator;
 mod recovery;
+mod retick;
+mod retry;
 mod round_robin;
 pub(crate) mod state;
 pub mod status;

@@ -85,9 +85,10 @@ pub enum Mutant {
     IgnoreKept,
     /// `RecoveryNode` never runs out of retries.
     RecoveryIgnoresRetryBound,
-    /// `RecoveryNode`'s second tick of its first child reads the state at the
-    /// start of the instant, not the one its first tick left.
-    RecoveryRetickFromStart,
+    /// A second tick of a child within one instant (`RecoveryNode`,
+    /// `RetryUntilSuccessful`, `Repeat`) reads the state at the start of the
+    /// instant, not the one its first tick left.
+    RetickFromStart,
     /// `RoundRobin` stays on the child that succeeded (older Nav2).
     RoundRobinStaysOnSuccess,
     /// `RoundRobin` keeps its index and count when halted.
@@ -101,6 +102,11 @@ pub enum Mutant {
     /// `SequenceWithMemory` resets its index on failure and halt (as the
     /// plain `Sequence` does).
     SequenceWithMemoryResetsOnFailure,
+    /// `RetryUntilSuccessful`/`Repeat` never run out of attempts.
+    CountIgnoresBound,
+    /// `RetryUntilSuccessful`/`Repeat` tick their child again whatever its
+    /// status before the tick (no wake-up RUNNING).
+    CountWithoutWakeUp,
 }
 
 #[cfg(test)]

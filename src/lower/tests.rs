@@ -711,6 +711,85 @@ fn recovery_node_reads_its_number_of_retries() {
     assert!(!holds(&mut s, 3, word2, "XXXX FAILS"));
 }
 
+/// `RetryUntilSuccessful` and `Repeat` count their attempts
+/// (`retry_node.cpp`, `repeat_node.cpp`): a count below 1 answers at once
+/// without ticking the child; a failure of an IDLE child returns RUNNING
+/// (wake-up); a failure of a RUNNING child ticks it again in the same tick.
+#[test]
+fn retry_and_repeat_count_their_attempts() {
+    use crate::decide::{Limits, Verdict, entails};
+    let mut text = String::from("<root>");
+    for n in ["0", "1", "2", "3", "-1"] {
+        text.push_str(&format!(
+            "<BehaviorTree ID=\"R{n}\"><RetryUntilSuccessful num_attempts=\"{n}\"><A/>\
+             </RetryUntilSuccessful></BehaviorTree><BehaviorTree ID=\"P{n}\">\
+             <Repeat num_cycles=\"{n}\"><A/></Repeat></BehaviorTree>"
+        ));
+    }
+    text.push_str("</root>");
+    let f = forest(&[("r.xml", &text)]);
+    let mut s = Store::new();
+    // A succeeds on a, runs on c, fails otherwise.
+    let c = contracts(&mut s, &[("A", "a", "!a & !c", "true")]);
+    let options = Options {
+        tick: Tick::ExactlyOnce,
+        ..Default::default()
+    };
+    let holds = |s: &mut Store, tree: &str, assume: &str, claim: &str| -> bool {
+        let l = lower(s, &f, &c, tree, &options).unwrap();
+        let b = l.behavior();
+        let runs = b.logical_runs(s);
+        let assume = p(s, assume);
+        let (success, failure) = (s.to_text(b.success), s.to_text(b.failure));
+        let claim = claim
+            .replace("FAILS", &format!("({failure})"))
+            .replace("SUCCEEDS", &format!("({success})"));
+        let claim = p(s, &claim);
+        let lhs = s.and2(runs, assume);
+        match entails(s, lhs, claim, &Limits::default()).unwrap().verdict {
+            Verdict::Unsat => true,
+            Verdict::Sat(_) => false,
+        }
+    };
+    // No attempt at all: the looping result at once, the child never ticked.
+    assert!(holds(&mut s, "R0", "true", "G FAILS"));
+    let l = lower(&mut s, &f, &c, "R0", &options).unwrap();
+    let pre = l.pre(&mut s, "R0/RetryUntilSuccessful/A").unwrap();
+    assert!(propositionally_equivalent(&s, pre, crate::ltl::FALSE));
+    assert!(holds(&mut s, "P0", "true", "G SUCCEEDS"));
+    // A child that fails at once: one failure per tick (the wake-up
+    // RUNNING in between), so the root fails at instant n - 1.
+    let failing = "G(!a & !c)";
+    assert!(holds(&mut s, "R1", failing, "FAILS"));
+    assert!(holds(&mut s, "R2", failing, "!FAILS & X FAILS"));
+    assert!(holds(&mut s, "R3", failing, "!FAILS & X !FAILS & XX FAILS"));
+    assert!(!holds(&mut s, "R3", failing, "X FAILS"));
+    assert!(holds(&mut s, "R-1", failing, "G !FAILS"));
+    let succeeding = "G a";
+    assert!(holds(
+        &mut s,
+        "P3",
+        succeeding,
+        "!SUCCEEDS & X !SUCCEEDS & XX SUCCEEDS"
+    ));
+    assert!(holds(&mut s, "P-1", succeeding, "G !SUCCEEDS"));
+    // A child that ran, then fails: it is ticked again in the same tick, so
+    // two attempts go at instant 1.
+    let ran = "(!a & c) & X G(!a & !c)";
+    assert!(holds(&mut s, "R2", ran, "!FAILS & X FAILS"));
+    assert!(holds(&mut s, "R3", ran, "!X FAILS & XX FAILS"));
+    assert!(!holds(&mut s, "R3", ran, "!XX FAILS"));
+    let ran_ok = "(!a & c) & X G a";
+    assert!(holds(&mut s, "P3", ran_ok, "!X SUCCEEDS & XX SUCCEEDS"));
+    // Different counts, different behaviors.
+    let behavior = |s: &mut Store, tree: &str| {
+        let l = lower(s, &f, &c, tree, &options).unwrap();
+        l.behavior().logical_runs(s)
+    };
+    let (r2, r3) = (behavior(&mut s, "R2"), behavior(&mut s, "R3"));
+    assert_ne!(s.to_text(r2), s.to_text(r3));
+}
+
 /// The catalogue's newer rows: a `Parallel` without thresholds (all must
 /// succeed), `ParallelAll`'s `max_failures`, `Switch`'s cases, `Loop*`'s
 /// `if_empty`, a `Sleep` that never fails; and their input errors.

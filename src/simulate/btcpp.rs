@@ -161,6 +161,22 @@ impl<'a> Sim<'a> {
                 self.mark(format!("{p}@once.s"), once == Some(St::Success));
                 return;
             }
+            Some(Dec(d @ (Decorator::RetryUntilSuccessful | Decorator::Repeat))) => {
+                let p = self.path(id);
+                let name = if d == Decorator::Repeat {
+                    "num_cycles"
+                } else {
+                    "num_attempts"
+                };
+                let max = self.int_attr(id, name, 1);
+                let count = self.state[id].count;
+                for k in 1..max.max(1) as usize {
+                    self.mark(format!("{p}@tries>={k}"), count >= k);
+                }
+                let running = self.status[kids[0]] == St::Running;
+                self.mark(format!("{p}@child-running"), running);
+                return;
+            }
             _ => panic!("no state propositions known for {}", self.tag(id)),
         };
         match c {
@@ -557,44 +573,7 @@ impl<'a> Sim<'a> {
             Some(Ctl(Control::Switch)) => self.switch(id, &path, &kids),
             Some(Ctl(Control::ManualSelector)) => panic!("ManualSelector is not simulated"),
             Some(Dec(d @ (Decorator::RetryUntilSuccessful | Decorator::Repeat))) => {
-                let retry = d == Decorator::RetryUntilSuccessful;
-                let (name, goal) = if retry {
-                    ("num_attempts", St::Failure)
-                } else {
-                    ("num_cycles", St::Success)
-                };
-                let max = self.int_attr(id, name, 1);
-                let more = |count: usize| max == -1 || (count as i64) < max;
-                let mut do_loop = more(self.state[id].count);
-                while do_loop {
-                    let prev = self.status[kids[0]];
-                    let st = self.execute_tick(kids[0]);
-                    match st {
-                        St::Running => return St::Running,
-                        St::Skipped => {
-                            self.halt_child(kids[0]);
-                            return St::Skipped;
-                        }
-                        st if st == goal => {
-                            self.state[id].count += 1;
-                            do_loop = more(self.state[id].count);
-                            self.halt_child(kids[0]);
-                            // BT.CPP returns RUNNING to stay interruptible.
-                            if prev == St::Idle && do_loop {
-                                self.woken = true;
-                                self.mark(format!("{path}@wait"), true);
-                                return St::Running;
-                            }
-                        }
-                        st => {
-                            self.state[id].count = 0;
-                            self.halt_child(kids[0]);
-                            return st;
-                        }
-                    }
-                }
-                self.state[id].count = 0;
-                goal
+                self.counted(id, d == Decorator::RetryUntilSuccessful, &path, kids[0])
             }
             Some(Dec(Decorator::Timeout)) => {
                 // The timer fires between ticks, only on a RUNNING child.
@@ -910,6 +889,85 @@ impl<'a> Sim<'a> {
             let count = self.state[id].count;
             for k in 1..=retries {
                 self.mark(format!("{path}@second.{k}"), count >= k);
+            }
+        }
+        result
+    }
+
+    /// `RetryNode::tick`, `RepeatNode::tick` (`retry_node.cpp`,
+    /// `repeat_node.cpp`): loop while the count allows; the looping result
+    /// (FAILURE, resp. SUCCESS) counts and resets the child, and returns
+    /// RUNNING with the wake-up if the child was IDLE before its tick.
+    fn counted(&mut self, id: NodeId, retry: bool, path: &str, child: NodeId) -> St {
+        let (name, goal) = if retry {
+            ("num_attempts", St::Failure)
+        } else {
+            ("num_cycles", St::Success)
+        };
+        let max = self.int_attr(id, name, 1);
+        let more = |count: usize| max == -1 || (count as i64) < max;
+        let mut do_loop = more(self.state[id].count);
+        let mut ticks = 0;
+        let mut first_marks = BTreeMap::new();
+        let result = loop {
+            if !do_loop {
+                self.state[id].count = 0;
+                break goal;
+            }
+            let prev = self.status[child];
+            ticks += 1;
+            if ticks > 1 {
+                // The last pass is described by what it marks alone.
+                for k in self.marks_under(child).into_keys() {
+                    self.witness.remove(&k);
+                }
+            }
+            let st = self.execute_tick(child);
+            if ticks == 1 {
+                first_marks = self.marks_under(child);
+            }
+            match st {
+                St::Running => break St::Running,
+                St::Skipped => {
+                    self.halt_child(child);
+                    break St::Skipped;
+                }
+                st if st == goal => {
+                    self.state[id].count += 1;
+                    do_loop = more(self.state[id].count);
+                    self.halt_child(child);
+                    // BT.CPP returns RUNNING to stay interruptible.
+                    if prev == St::Idle && do_loop {
+                        self.woken = true;
+                        self.mark(format!("{path}@wait"), true);
+                        break St::Running;
+                    }
+                }
+                st => {
+                    self.state[id].count = 0;
+                    self.halt_child(child);
+                    break st;
+                }
+            }
+        };
+        // A second tick starts from IDLE, so it ends the loop.
+        assert!(ticks <= 2, "{path} ticked its child {ticks} times");
+        if self.exact[id] {
+            let again = ticks == 2;
+            self.mark(format!("{path}@again"), again);
+            if again {
+                // The first view reads the first tick's marks; the last
+                // pass's go to copies.
+                let last = self.marks_under(child);
+                for k in last.keys() {
+                    self.witness.remove(k);
+                }
+                self.witness.extend(first_marks);
+                self.witness.extend(
+                    last.into_iter()
+                        .map(|(k, v)| (format!("{k}@pass2:{path}"), v)),
+                );
+                self.reticks += 1;
             }
         }
         result
@@ -1288,28 +1346,56 @@ fn random_exact_of(rng: &mut Rng, depth: usize, tags: &[(&str, usize)], out: &mu
 /// the root of such a child (where a `PipelineSequence`, with a
 /// `RateController` right below it, may stand).
 fn random_safe_xml(rng: &mut Rng, depth: usize, child_root: bool, out: &mut String) {
+    random_safe_of(rng, depth, child_root, SAFE_TAGS, out);
+}
+
+/// The nodes of [`random_safe_xml`].
+const SAFE_TAGS: &[(&str, usize)] = &[
+    ("Sequence", 2),
+    ("Fallback", 2),
+    ("Sequence", 3),
+    ("Fallback", 3),
+    ("ReactiveSequence", 2),
+    ("ReactiveFallback", 2),
+    ("Inverter", 1),
+    ("ForceFailure", 1),
+    ("KeepRunningUntilFailure", 1),
+    ("RecoveryNode", 2),
+    ("RecoveryNode", 2),
+    ("PipelineSequence", 2),
+    ("PipelineSequence", 3),
+];
+
+/// [`SAFE_TAGS`] with the counting decorators, which may be ticked twice
+/// too (kept apart so that the recovery tests keep their draws).
+const SAFE_TAGS_COUNTED: &[(&str, usize)] = &[
+    ("Sequence", 2),
+    ("Fallback", 2),
+    ("Sequence", 3),
+    ("ReactiveSequence", 2),
+    ("ReactiveFallback", 2),
+    ("Inverter", 1),
+    ("ForceFailure", 1),
+    ("RecoveryNode", 2),
+    ("PipelineSequence", 2),
+    ("RetryUntilSuccessful", 1),
+    ("Repeat", 1),
+];
+
+fn random_safe_of(
+    rng: &mut Rng,
+    depth: usize,
+    child_root: bool,
+    tags: &[(&str, usize)],
+    out: &mut String,
+) {
     if depth == 0 || rng.chance(1, 4) {
         let leaf = ["A", "B", "C"][rng.below(3)];
         out.push_str(&format!("<{leaf}/>"));
         return;
     }
-    const TAGS: &[(&str, usize)] = &[
-        ("Sequence", 2),
-        ("Fallback", 2),
-        ("Sequence", 3),
-        ("Fallback", 3),
-        ("ReactiveSequence", 2),
-        ("ReactiveFallback", 2),
-        ("Inverter", 1),
-        ("ForceFailure", 1),
-        ("KeepRunningUntilFailure", 1),
-        ("RecoveryNode", 2),
-        ("RecoveryNode", 2),
-        ("PipelineSequence", 2),
-        ("PipelineSequence", 3),
-    ];
     let (tag, children) = loop {
-        let t = TAGS[rng.below(TAGS.len())];
+        let t = tags[rng.below(tags.len())];
         if child_root || t.0 != "PipelineSequence" {
             break t;
         }
@@ -1318,16 +1404,42 @@ fn random_safe_xml(rng: &mut Rng, depth: usize, child_root: bool, out: &mut Stri
     out.push_str(&format!("<{tag}{attrs}>"));
     for _ in 0..children {
         match tag {
-            "RecoveryNode" => random_safe_xml(rng, depth - 1, true, out),
+            "RecoveryNode" => random_safe_of(rng, depth - 1, true, tags, out),
+            // (Its child is ticked again after completing, so it is the
+            // root of a child ticked twice where the decorator is.)
+            "RetryUntilSuccessful" | "Repeat" => {
+                random_safe_of(rng, depth - 1, child_root, tags, out)
+            }
             "PipelineSequence" if rng.chance(1, 3) => {
                 out.push_str("<RateController hz=\"1\">");
-                random_safe_xml(rng, depth - 1, false, out);
+                random_safe_of(rng, depth - 1, false, tags, out);
                 out.push_str("</RateController>");
             }
-            _ => random_safe_xml(rng, depth - 1, false, out),
+            _ => random_safe_of(rng, depth - 1, false, tags, out),
         }
     }
     out.push_str(&format!("</{tag}>"));
+}
+
+/// A `RetryUntilSuccessful` or `Repeat` (any count, 0 and -1 included) over
+/// a random child it can tick twice, now and then under a node that halts
+/// it.
+fn random_counted_xml(rng: &mut Rng, out: &mut String) {
+    let wrap = ["", "Sequence", "ReactiveSequence", "PipelineSequence"][rng.below(4)];
+    if !wrap.is_empty() {
+        out.push_str(&format!("<{wrap}><A/>"));
+    }
+    let (tag, attr) = [
+        ("RetryUntilSuccessful", "num_attempts"),
+        ("Repeat", "num_cycles"),
+    ][rng.below(2)];
+    let count = ["0", "1", "2", "3", "4", "-1"][rng.below(6)];
+    out.push_str(&format!("<{tag} {attr}=\"{count}\">"));
+    random_safe_of(rng, 3, true, SAFE_TAGS_COUNTED, out);
+    out.push_str(&format!("</{tag}>"));
+    if !wrap.is_empty() {
+        out.push_str(&format!("<B/></{wrap}>"));
+    }
 }
 
 /// A RecoveryNode over random children it can tick twice, now and then
@@ -1858,10 +1970,7 @@ fn exact_recovery_holds_on_whole_runs() {
 #[test]
 fn recovery_mutants_are_caught() {
     use crate::lower::state::{Mutant, set_mutant};
-    for m in [
-        Mutant::RecoveryIgnoresRetryBound,
-        Mutant::RecoveryRetickFromStart,
-    ] {
+    for m in [Mutant::RecoveryIgnoresRetryBound, Mutant::RetickFromStart] {
         set_mutant(Some(m));
         // A memory Sequence under the RecoveryNode, so that the first
         // child fails while resuming a running child and its second tick
@@ -1880,6 +1989,75 @@ fn recovery_mutants_are_caught() {
             out.push_str(&format!(
                 "<RecoveryNode number_of_retries=\"{retries}\"><Sequence>{x}{y}</Sequence>{z}\
                  </RecoveryNode>"
+            ));
+        });
+        set_mutant(None);
+        let caught = fig.state_broken + fig.mismatched + fig.not_logical;
+        eprintln!("{m:?}: caught in {caught} of {} runs", fig.checked);
+        assert!(caught > 0, "{m:?} unnoticed over {} runs", fig.checked);
+    }
+}
+
+/// `RetryUntilSuccessful` and `Repeat` over children they can tick twice in
+/// one tick: every whole run is a logical run, and the state the constraint
+/// forces is the simulator's, second ticks included.
+#[test]
+fn exact_retry_and_repeat_hold_on_whole_runs() {
+    let fig = check_trees(600, 41, &[], random_counted_xml);
+    eprintln!(
+        "exact Retry/Repeat: {} runs, {} lassos, {} second ticks, {} not logical, {} \
+         mismatched, {} breaking the state constraint, {} of {} ticks wrong; hidden state \
+         used: {:?}",
+        fig.checked,
+        fig.lassos,
+        fig.reticks,
+        fig.not_logical,
+        fig.mismatched,
+        fig.state_broken,
+        fig.ticks_wrong,
+        fig.ticks_checked,
+        fig.hidden
+    );
+    assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
+    assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
+    assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
+    assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
+    assert!(fig.lassos > 1000, "only {} lassos", fig.lassos);
+    assert!(fig.reticks > 300, "only {} second ticks", fig.reticks);
+    for kind in ["child-running", "tries>=1", "tries>=2", "again", "done"] {
+        assert!(
+            fig.hidden.get(kind).copied().unwrap_or(0) > 10,
+            "{kind}: {:?}",
+            fig.hidden
+        );
+    }
+}
+
+/// The Retry/Repeat mutants are caught: one that never runs out of
+/// attempts, one that ticks its child again whatever its status before the
+/// tick (no wake-up), one whose second tick reads the state at the start of
+/// the instant.
+#[test]
+fn retry_and_repeat_mutants_are_caught() {
+    use crate::lower::state::{Mutant, set_mutant};
+    for m in [
+        Mutant::CountIgnoresBound,
+        Mutant::CountWithoutWakeUp,
+        Mutant::RetickFromStart,
+    ] {
+        set_mutant(Some(m));
+        // A Sequence below, so that the child fails while resuming a
+        // running child and its second tick starts afresh.
+        let fig = check_trees(300, 43, &[], |rng, out| {
+            let leaf = |rng: &mut Rng| ["A", "B", "C"][rng.below(3)];
+            let (tag, attr) = [
+                ("RetryUntilSuccessful", "num_attempts"),
+                ("Repeat", "num_cycles"),
+            ][rng.below(2)];
+            let count = 1 + rng.below(3);
+            let (x, y) = (leaf(rng), leaf(rng));
+            out.push_str(&format!(
+                "<{tag} {attr}=\"{count}\"><Sequence><{x}/><{y}/></Sequence></{tag}>"
             ));
         });
         set_mutant(None);
