@@ -377,8 +377,8 @@ impl Decorator {
     }
 
     /// Whether its lowering does not say exactly when its child is ticked:
-    /// `RetryUntilSuccessful`, `Repeat` and `ConsumeQueue` loop over a child
-    /// that completed; `SkipUnlessUpdated` and `WaitValueUpdate` do not halt
+    /// `RetryUntilSuccessful`, `Repeat` (unless lowered exactly,
+    /// `lower::retry`) and `ConsumeQueue` loop over a child that completed; `SkipUnlessUpdated` and `WaitValueUpdate` do not halt
     /// a RUNNING child when they are halted (`EntryUpdatedDecorator::halt`
     /// only clears its flag), so the child resumes later; the Nav2
     /// decorators whose code was not examined, and v3's `BlackboardCheck*`,
