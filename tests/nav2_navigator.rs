@@ -3,7 +3,9 @@
 //! memory Sequence/Fallback lowered exactly, the four properties the real
 //! tree has hold (the goal is reached once failures stop, the robot keeps
 //! following, no recovery behavior runs without failures, the root never
-//! fails without failures), and progress without an environment fails.
+//! fails without failures, and, by status atoms of nodes that may be ticked
+//! twice in one instant, neither the inner RecoveryNodes nor the pipeline
+//! ever fails without failures), and progress without an environment fails.
 //! (`simulate::btcpp` replays that counterexample on the real tree.)
 
 use serde_json::Value;
@@ -23,6 +25,8 @@ fn nav2_navigator_is_proved_where_the_real_tree_is_right() {
         "spec:keeps-following",
         "spec:no-recovery-without-failures",
         "spec:root-never-fails",
+        "spec:inner-recoveries-never-fail",
+        "spec:replanning-never-fails",
     ] {
         assert_eq!(statuses[holds], "holds", "{holds}: {json}");
     }

@@ -224,10 +224,33 @@ pub struct Lowered {
     /// again in the same instant from the state the first tick left; `None`
     /// where that second tick is over-approximated as a whole.
     pub views: Vec<Option<Behavior>>,
-    /// Per part: the outermost child of an exactly lowered `RecoveryNode`
-    /// whose subtree holds the part (that child may be ticked twice in one
-    /// instant, so the part's status atoms are over-approximated).
-    pub retick_child: Vec<Option<PartId>>,
+    /// Per part: the outermost child ticked twice in one instant (by an
+    /// exact `RecoveryNode`, `RetryUntilSuccessful` or `Repeat`) whose
+    /// subtree holds the part, and when its two ticks happen.
+    pub retick: Vec<Option<Retick>>,
+    /// Per part: its tick condition within its parent at the child's first
+    /// tick (`tick_local` before it was rewritten as the last pass), for
+    /// parts below a child ticked twice.
+    pub first_local: Vec<Option<F>>,
+    /// Per part: whether its tick proposition is exactly its tick in the last
+    /// pass of the child ticked twice above it (its tick was exact before
+    /// that child's ticks were rewritten as the last pass).
+    pub tick_last: Vec<bool>,
+}
+
+/// A part of a child ticked twice in one instant ([`retick`]).
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub struct Retick {
+    /// That child.
+    pub root: PartId,
+    /// When its first tick happens (in terms of the instant's letter and
+    /// state).
+    pub first: F,
+    /// When its second tick, the last pass, happens.
+    pub again: F,
+    /// Whether the part's status is described exactly: the child's last
+    /// pass is exact and no other child ticked twice holds the part.
+    pub exact: bool,
 }
 
 /// A node whose hidden state is modelled exactly (no over-approximation).
@@ -414,7 +437,9 @@ fn lower_with(
         unreset_child: false,
         exact: Vec::new(),
         views: Vec::new(),
-        retick_child: Vec::new(),
+        retick: Vec::new(),
+        first_local: Vec::new(),
+        tick_last: Vec::new(),
         pass_props: Vec::new(),
     };
     l.reads.trees.insert(tree_id.to_string());
@@ -460,7 +485,9 @@ fn lower_with(
             copy_of: l.copy_of,
             exact: l.exact,
             views: l.views,
-            retick_child: l.retick_child,
+            retick: l.retick,
+            first_local: l.first_local,
+            tick_last: l.tick_last,
         },
         saw_wake,
     ))
@@ -514,7 +541,9 @@ struct Lowerer<'a> {
     unreset_child: bool,
     exact: Vec<ExactNode>,
     views: Vec<Option<Behavior>>,
-    retick_child: Vec<Option<PartId>>,
+    retick: Vec<Option<Retick>>,
+    first_local: Vec<Option<F>>,
+    tick_last: Vec<bool>,
     /// Fresh propositions that stand for a choice or a fact of one tick of
     /// their node (`owner path`, name): a node ticked twice in one instant
     /// gets a copy of them for its second tick.
@@ -607,7 +636,9 @@ impl Lowerer<'_> {
         self.tick_parent.push(None);
         self.copy_of.push(None);
         self.views.push(Some(self.composition.part(part).behavior));
-        self.retick_child.push(None);
+        self.retick.push(None);
+        self.first_local.push(None);
+        self.tick_last.push(false);
         let n = tree.node(node);
         self.nodes.push(LoweredNode {
             path,
@@ -1275,7 +1306,7 @@ fn binomial(n: u64, k: u64) -> u64 {
 mod control;
 mod decorator;
 mod recovery;
-mod retick;
+pub mod retick;
 mod retry;
 mod round_robin;
 pub(crate) mod state;

@@ -225,11 +225,6 @@ impl Lowerer<'_> {
             Behavior::new(FALSE, f, TRUE)
         };
         self.composition.set_state(main, TRUE);
-        for t in [&main_tree, &rec_tree] {
-            for &p in &t.parts {
-                self.retick_child[p] = Some(t.root);
-            }
-        }
 
         // The operator tree.
         let fail = |guard: F| Operator::Recall {
@@ -330,6 +325,12 @@ impl Lowerer<'_> {
         for (child, local) in [(main, main_local), (rec, to_rec)] {
             defs.extend(self.define_child(&path, r, child, local, TRUE));
         }
+        // The first child's first tick is the node's own unless it resumes
+        // the recovery; the recovery's first tick is whenever it is ticked.
+        let main_first = self.store.and2(tick, not_idx);
+        let rec_first = self.store.and2(tick, to_rec);
+        self.mark_reticked(&main_tree, main_first, main_again, true);
+        self.mark_reticked(&rec_tree, rec_first, rec_again, plan.recovery_exact);
 
         // The node's own state: after a tick that returned RUNNING and was
         // not halted, the branch that ran; otherwise reset (completion and

@@ -207,6 +207,9 @@ impl Lowerer<'_> {
     /// instant, so they are no longer exact.
     pub(super) fn substitute_subtree(&mut self, t: &Subtree, sub: &mut Substitution) {
         for &p in &t.parts {
+            if p != t.root && self.first_local[p].is_none() {
+                self.first_local[p] = Some(self.tick_local[p]);
+            }
             if let Some(v) = self.views[p] {
                 self.views[p] = Some(self.apply_behavior(sub, v));
             }
@@ -214,6 +217,7 @@ impl Lowerer<'_> {
             self.kept_local[p] = sub.apply(self.store, self.kept_local[p]);
             self.tick_defs[p] = sub.apply(self.store, self.tick_defs[p]);
             if p != t.root {
+                self.tick_last[p] = self.tick_exact[p];
                 self.tick_exact[p] = false;
             }
         }
@@ -229,6 +233,22 @@ impl Lowerer<'_> {
                 .collect();
             self.exact[i].constraint = state::machine(self.store, &transitions);
             self.exact[i].transitions = transitions;
+        }
+    }
+
+    /// Record that the child `t` is ticked first when `first` holds and
+    /// again (its last pass) when `again` does; `exact`: its last pass is
+    /// exact. A part already below another child ticked twice is nested:
+    /// its status atoms stay over-approximated.
+    pub(super) fn mark_reticked(&mut self, t: &Subtree, first: F, again: F, exact: bool) {
+        for &p in &t.parts {
+            let nested = self.retick[p].is_some();
+            self.retick[p] = Some(super::Retick {
+                root: t.root,
+                first,
+                again,
+                exact: exact && !nested,
+            });
         }
     }
 }

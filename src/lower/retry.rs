@@ -147,9 +147,6 @@ impl Lowerer<'_> {
         self.substitute_subtree(&sub_tree, &mut last);
         let initial = self.initial_values(&sub_tree);
         self.composition.set_state(child, TRUE);
-        for &p in &sub_tree.parts {
-            self.retick_child[p] = Some(sub_tree.root);
-        }
 
         // The operator tree.
         let (outer, looping_recall, end) = if retry {
@@ -232,6 +229,7 @@ impl Lowerer<'_> {
         defs.push(self.store.globally(iff));
         self.pass_props.push((path.clone(), again_name));
         defs.extend(self.define_child(&path, r, child, TRUE, TRUE));
+        self.mark_reticked(&sub_tree, tick, again, true);
 
         // The node's own state, after a tick that was not halted: the child
         // still RUNNING (its last pass), and the count after this tick

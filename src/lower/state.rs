@@ -102,6 +102,9 @@ pub enum Mutant {
     /// `SequenceWithMemory` resets its index on failure and halt (as the
     /// plain `Sequence` does).
     SequenceWithMemoryResetsOnFailure,
+    /// A status atom below a child ticked twice reads only the last pass
+    /// (a node the last pass does not tick is taken as not ticked).
+    AtomReadsLastPassOnly,
     /// `RetryUntilSuccessful`/`Repeat` never run out of attempts.
     CountIgnoresBound,
     /// `RetryUntilSuccessful`/`Repeat` tick their child again whatever its

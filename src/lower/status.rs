@@ -16,8 +16,18 @@
 //! over-approximation, reported.
 //! The outcome formulas are what the lowering claims the node returns at
 //! its last tick of the instant, which the simulator checks.
+//!
+//! Below a child ticked twice in one instant (by an exact `RecoveryNode`,
+//! `RetryUntilSuccessful` or `Repeat`, [`super::retick`]), `K@tick` is the
+//! node's tick in the last pass, and its last tick of the instant may be in
+//! the first: the atom reads the last pass where it ticks the node, else the
+//! first pass (the child's first tick and the first-pass conditions below
+//! it, `Lowered::first_local`) with the node's own behavior. A node below
+//! two such children (an exact RecoveryNode inside another's first child)
+//! may be ticked in four passes: its atoms are over-approximated (they may
+//! hold whenever the outer child is ticked), and noted.
 
-use super::{Lowered, tick_name};
+use super::{Lowered, Retick, state, tick_name};
 use crate::behavior::composition::PartId;
 use crate::ltl::{F, Store};
 use std::collections::{BTreeMap, BTreeSet};
@@ -131,6 +141,49 @@ impl Lowered {
         }
     }
 
+    /// When `status` holds of part `k`, below the child `rt.root` ticked
+    /// twice in one instant, at its last tick of the instant: in the last
+    /// pass (its tick proposition, which the last pass defines, and its
+    /// last-pass outcome, [`Lowered::views`]), or, when the last pass does
+    /// not tick it, in the first (the child's first tick and the first-pass
+    /// conditions below it, and its own behavior). `None` when that cannot
+    /// be said exactly: the last pass is over-approximated, or a tick on the
+    /// way is not exact.
+    fn reticked_case(&self, store: &mut Store, k: PartId, rt: Retick, status: Status) -> Option<F> {
+        if !rt.exact || self.answered(k) != k {
+            return None;
+        }
+        let route = self.composition.route(k);
+        let at = route.iter().position(|&p| p == rt.root)?;
+        let below = &route[at + 1..];
+        if !below.iter().all(|&p| self.tick_last[p]) {
+            return None;
+        }
+        let last_view = self.views[k]?;
+        let first_view = self.composition.part(k).behavior;
+        let mut first_tick = rt.first;
+        for &p in below {
+            first_tick = store.and2(first_tick, self.first_local[p]?);
+        }
+        let outcome = |store: &mut Store, b: crate::behavior::Behavior| match status {
+            Status::Success => b.success,
+            Status::Failure => b.failure,
+            Status::Running => b.running(store),
+            Status::Ticked => crate::ltl::TRUE,
+        };
+        let tick = store.ap(&tick_name(&self.nodes[k].path));
+        let last_outcome = outcome(store, last_view);
+        let in_last = store.and2(tick, last_outcome);
+        let first_outcome = if state::mutant(state::Mutant::AtomReadsLastPassOnly) {
+            crate::ltl::FALSE
+        } else {
+            outcome(store, first_view)
+        };
+        let not_tick = store.not(tick);
+        let in_first = store.and([rt.again, not_tick, first_tick, first_outcome]);
+        Some(store.or2(in_last, in_first))
+    }
+
     /// The definitions of the status atoms among the propositions of
     /// `formulas` (see the module docs).
     pub fn status_definitions(
@@ -155,11 +208,27 @@ impl Lowered {
                 .resolve_node(node)
                 .map_err(|e| format!("\"{name}\": {e}"))?;
             let mut cases = Vec::new();
-            // Parts below a child that a RecoveryNode may tick twice in one
-            // instant: the atom may hold only while that child is ticked.
+            // Parts below a child ticked twice in one instant whose last pass
+            // is not exact: the atom may hold only while that child is
+            // ticked.
             let mut loose = Vec::new();
             for &k in &parts {
-                if let Some(c) = self.retick_child[k] {
+                if let Some(rt) = self.retick[k] {
+                    if let Some(case) = self.reticked_case(store, k, rt, *status) {
+                        cases.push(case);
+                        routes.extend(self.composition.route(k));
+                        let above = self.composition.route(rt.root);
+                        if above.iter().any(|&p| !self.tick_exact[p]) {
+                            notes.push(format!(
+                                "status atom \"{name}\": when {} is ticked is \
+                                 over-approximated (an ancestor's lowering does not say exactly \
+                                 when it ticks its children)",
+                                self.nodes[k].path
+                            ));
+                        }
+                        continue;
+                    }
+                    let c = rt.root;
                     loose.push(store.ap(&tick_name(&self.nodes[c].path)));
                     notes.push(format!(
                         "status atom \"{name}\": {} may be ticked twice in one instant (below \
@@ -214,7 +283,9 @@ impl Lowered {
             conjuncts.push(store.globally(both));
         }
         for p in routes {
-            if self.tick_exact[p] {
+            // (Below a child ticked twice, the definition is of the tick in
+            // the last pass, which `reticked_case` reads.)
+            if self.tick_exact[p] || self.tick_last[p] {
                 conjuncts.push(self.tick_defs[p]);
             } else {
                 let parent = self

@@ -942,3 +942,55 @@ fn display_paths_use_names_no_sibling_shares() {
         "at Main/Top/a%2Fb@s, Main/Top/ReactiveFallback[1]/C and Main/ReactiveSequenceX"
     );
 }
+
+/// A status atom below a child ticked twice in one instant reads the node's
+/// last tick of the instant, in whichever pass: a node that only the first
+/// pass ticks keeps that pass's answer.
+#[test]
+fn status_atoms_read_the_last_tick_below_a_child_ticked_twice() {
+    use crate::decide::{Limits, Verdict, entails};
+    let f = forest(&[(
+        "r.xml",
+        r#"<root BTCPP_format="4"><BehaviorTree ID="T"><RecoveryNode number_of_retries="1">
+             <Sequence><A/><B/></Sequence><C/></RecoveryNode></BehaviorTree></root>"#,
+    )]);
+    let mut s = Store::new();
+    // A succeeds on a, fails on !a & x; B runs on c, fails otherwise unless b;
+    // C (the recovery) succeeds on y.
+    let c = contracts(
+        &mut s,
+        &[
+            ("A", "a", "!a & x", "true"),
+            ("B", "b", "!b & !c", "true"),
+            ("C", "y", "!y", "true"),
+        ],
+    );
+    let options = Options {
+        tick: Tick::ExactlyOnce,
+        ..Default::default()
+    };
+    let l = lower(&mut s, &f, &c, "T", &options).unwrap();
+    let b = l.behavior();
+    let runs = b.logical_runs(&mut s);
+    // Instant 0: A succeeds, B runs. Instant 1: B fails, the recovery
+    // succeeds, and the Sequence, ticked again from its first child, fails
+    // at A: B is ticked in the first pass only.
+    let word = p(&mut s, "a & !b & c & X(!a & x & !b & !c & y)");
+    let holds = |s: &mut Store, claim: &str| -> bool {
+        let claim = p(s, claim);
+        let defs = l.status_definitions(s, &[claim]).unwrap();
+        assert!(defs.notes.is_empty(), "{:?}", defs.notes);
+        let lhs = s.and([runs, word, defs.formula]);
+        match entails(s, lhs, claim, &Limits::default()).unwrap().verdict {
+            Verdict::Unsat => true,
+            Verdict::Sat(_) => false,
+        }
+    };
+    assert!(holds(&mut s, "\"B:running\" & X \"B:failure\""));
+    assert!(holds(
+        &mut s,
+        "X (\"B:ticked\" & \"A:failure\" & \"C:success\")"
+    ));
+    assert!(holds(&mut s, "X \"T:failure\""));
+    assert!(!holds(&mut s, "X \"B:running\""));
+}

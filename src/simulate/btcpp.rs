@@ -92,6 +92,9 @@ struct Sim<'a> {
     exact: Vec<bool>,
     /// Ticks of a RecoveryNode's first child after a successful recovery.
     reticks: usize,
+    /// Per node: what its last `executeTick` of the current instant
+    /// returned (kept when an ancestor is ticked again in the instant).
+    last_returned: Vec<Option<St>>,
 }
 
 impl<'a> Sim<'a> {
@@ -119,6 +122,7 @@ impl<'a> Sim<'a> {
             ticked: vec![false; count],
             exact,
             reticks: 0,
+            last_returned: vec![None; count],
         }
     }
 
@@ -339,6 +343,7 @@ impl<'a> Sim<'a> {
             self.status[id] = st;
         }
         self.returned[id] = Some(st);
+        self.last_returned[id] = Some(st);
         st
     }
 
@@ -1497,6 +1502,17 @@ struct Figures {
     /// Instants at which a RecoveryNode ticked its first child again after
     /// a successful recovery.
     reticks: usize,
+    /// Status atoms (`PATH:success|failure|running|ticked` of every node)
+    /// defined exactly, checked on whole lassos, and the lassos on which
+    /// some definition was false.
+    atoms_checked: usize,
+    atoms_broken: usize,
+    /// Of the exact ones, atoms of nodes below a child ticked twice in one
+    /// instant.
+    atoms_retick_exact: usize,
+    /// Atoms over-approximated because their node may be ticked twice in
+    /// one instant.
+    atoms_retick_loose: usize,
     /// First mismatch, for the message.
     example: Option<String>,
 }
@@ -1582,6 +1598,17 @@ fn check_trees(
     fig
 }
 
+/// One instant of a simulated run: the word position, the witness, what
+/// each node's last tick in the last pass returned, which nodes' `tick()`
+/// ran, what each node's last `executeTick` returned.
+type Step = (
+    usize,
+    BTreeMap<String, bool>,
+    Vec<Option<St>>,
+    Vec<bool>,
+    Vec<Option<St>>,
+);
+
 /// Simulate `tree` on one random word under `mode` and check the run
 /// against the lowering `l` (of the document with `rename` applied).
 #[allow(clippy::too_many_arguments)]
@@ -1618,7 +1645,7 @@ fn run_word(
     let (np, nc) = (word.prefix.len(), word.cycle.len());
     // Instants until the hidden state repeats at the start of a cycle of
     // the word: then the run from there on is a lasso too.
-    let mut steps = Vec::new();
+    let mut steps: Vec<Step> = Vec::new();
     let mut seen: Vec<(Vec<State>, Vec<St>)> = Vec::new();
     let mut lasso_at = None;
     for i in 0..np + 12 * nc {
@@ -1634,6 +1661,7 @@ fn run_word(
         sim.pos = p;
         sim.witness.clear();
         sim.returned = vec![None; count];
+        sim.last_returned = vec![None; count];
         sim.ticked = vec![false; count];
         for &id in &exact_nodes {
             sim.mark_state(id);
@@ -1660,6 +1688,7 @@ fn run_word(
             sim.witness.clone(),
             sim.returned.clone(),
             sim.ticked.clone(),
+            sim.last_returned.clone(),
         ));
     }
     if !sim.running_ok || sim.aborted {
@@ -1668,7 +1697,7 @@ fn run_word(
     fig.checked += 1;
     fig.reticks += sim.reticks;
     let (mut logical, mut matched) = (true, true);
-    for (_, fresh, _, _) in &steps {
+    for (_, fresh, _, _, _) in &steps {
         let kinds: std::collections::BTreeSet<&str> = fresh
             .iter()
             .filter(|(_, v)| **v)
@@ -1687,7 +1716,7 @@ fn run_word(
         }
     }
     let mut letters = Vec::new();
-    for (p, fresh, returned, ticked) in &steps {
+    for (p, fresh, returned, ticked, _) in &steps {
         let w = shifted(store, &word, *p, fresh, rename);
         let root = l.behavior();
         let any = store.or([root.success, root.failure, root.guarantee]);
@@ -1798,12 +1827,136 @@ fn run_word(
             });
         }
     }
+    if let Some((from, to)) = lasso_at {
+        check_atoms(
+            store,
+            fig,
+            body,
+            tree,
+            l,
+            rename,
+            &steps,
+            &letters,
+            (from, to),
+        );
+    }
     if !logical {
         fig.example
             .get_or_insert_with(|| format!("{body}: not a logical run"));
     }
     fig.not_logical += usize::from(!logical);
     fig.mismatched += usize::from(!matched);
+}
+
+/// The status atoms of every node hold on the lasso `letters[from..to]`
+/// with their physical values: `PATH:ticked` when the node's
+/// `executeTick` ran in the instant, `PATH:success` (`failure`, `running`)
+/// when its last one returned that.
+#[allow(clippy::too_many_arguments)]
+fn check_atoms(
+    store: &mut Store,
+    fig: &mut Figures,
+    body: &str,
+    tree: &Tree,
+    l: &Lowered,
+    rename: &[(&str, &str)],
+    steps: &[Step],
+    letters: &[Vec<u32>],
+    (from, to): (usize, usize),
+) {
+    let paths: Vec<(NodeId, String)> = (0..tree.nodes().len())
+        .map(|id| (id, renamed(&tree.node(id).path, rename)))
+        .filter(|(_, path)| l.node(path).is_some())
+        .collect();
+    let statuses = [
+        ("success", Some(St::Success)),
+        ("failure", Some(St::Failure)),
+        ("running", Some(St::Running)),
+        ("ticked", None),
+    ];
+    // The atoms the lowering claims to define exactly (no note): the
+    // others rest on tick propositions left free, which the letters here
+    // fix to the definitions' values.
+    let mut exact = Vec::new();
+    for (_, path) in &paths {
+        let atoms: Vec<F> = statuses
+            .iter()
+            .map(|(status, _)| store.ap(&format!("{path}:{status}")))
+            .collect();
+        let all = store.and(atoms);
+        let defs = l
+            .status_definitions(store, &[all])
+            .expect("every path names its node");
+        if defs.notes.is_empty() {
+            fig.atoms_checked += statuses.len();
+            let part = l.node(path).expect("filtered above").part;
+            if l.retick[part].is_some() {
+                fig.atoms_retick_exact += statuses.len();
+            }
+            exact.push(defs.formula);
+        } else if defs.notes.iter().any(|n| n.contains("ticked twice")) {
+            fig.atoms_retick_loose += statuses.len();
+        }
+    }
+    let formula = store.and(exact);
+    let with_atoms: Vec<Vec<u32>> = letters
+        .iter()
+        .zip(steps)
+        .map(|(letter, step)| {
+            let mut out = letter.clone();
+            for (id, path) in &paths {
+                let last = step.4[*id];
+                for (status, st) in statuses {
+                    let on = match st {
+                        Some(st) => last == Some(st),
+                        None => last.is_some(),
+                    };
+                    if on {
+                        out.push(testing::ap_index(store, &format!("{path}:{status}")));
+                    }
+                }
+            }
+            // (Letters are sorted sets of propositions.)
+            out.sort_unstable();
+            out.dedup();
+            out
+        })
+        .collect();
+    let run = Lasso {
+        prefix: with_atoms[..from].to_vec(),
+        cycle: with_atoms[from..to].to_vec(),
+    };
+    if !evaluate(store, formula, &run) {
+        fig.atoms_broken += 1;
+        let bad = match store.node(formula) {
+            crate::ltl::Node::And(v) => v.to_vec(),
+            _ => vec![formula],
+        }
+        .into_iter()
+        .find(|&c| !evaluate(store, c, &run))
+        .map(|c| {
+            let mut t = store.to_text(c);
+            t.truncate(400);
+            t
+        })
+        .unwrap_or_default();
+        fig.example.get_or_insert_with(|| {
+            let names: Vec<Vec<String>> = run
+                .prefix
+                .iter()
+                .chain(&run.cycle)
+                .map(|l| {
+                    l.iter()
+                        .map(|&i| store.ap_name(i).to_string())
+                        .filter(|n| !n.ends_with("@tick") && !n.ends_with("@kept"))
+                        .collect()
+                })
+                .collect();
+            format!(
+                "{body}: a status atom's definition breaks: {bad}; lasso from {from}: {names:?}"
+            )
+        });
+    }
 }
 
 /// `letter` with the tick proposition of every part of `l` set as its
@@ -1949,10 +2102,21 @@ fn exact_recovery_holds_on_whole_runs() {
         fig.ticks_checked,
         fig.hidden
     );
+    eprintln!(
+        "status atoms: {} exact ones checked ({} below a child ticked twice), {} \
+         over-approximated below a child ticked twice, {} lassos breaking a definition",
+        fig.atoms_checked, fig.atoms_retick_exact, fig.atoms_retick_loose, fig.atoms_broken
+    );
+    assert!(
+        fig.atoms_retick_exact > 10_000,
+        "{}",
+        fig.atoms_retick_exact
+    );
     assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
     assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
     assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
     assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
+    assert_eq!(fig.atoms_broken, 0, "{:?}", fig.example);
     assert!(fig.lassos > 1000, "only {} lassos", fig.lassos);
     assert!(fig.reticks > 500, "only {} second ticks", fig.reticks);
     for kind in ["recovering", "retries>=1", "retries>=2", "done", "pipe"] {
@@ -2018,10 +2182,21 @@ fn exact_retry_and_repeat_hold_on_whole_runs() {
         fig.ticks_checked,
         fig.hidden
     );
+    eprintln!(
+        "status atoms: {} exact ones checked ({} below a child ticked twice), {} \
+         over-approximated below a child ticked twice, {} lassos breaking a definition",
+        fig.atoms_checked, fig.atoms_retick_exact, fig.atoms_retick_loose, fig.atoms_broken
+    );
+    assert!(
+        fig.atoms_retick_exact > 10_000,
+        "{}",
+        fig.atoms_retick_exact
+    );
     assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
     assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
     assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
     assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
+    assert_eq!(fig.atoms_broken, 0, "{:?}", fig.example);
     assert!(fig.lassos > 1000, "only {} lassos", fig.lassos);
     assert!(fig.reticks > 300, "only {} second ticks", fig.reticks);
     for kind in ["child-running", "tries>=1", "tries>=2", "again", "done"] {
@@ -2065,6 +2240,46 @@ fn retry_and_repeat_mutants_are_caught() {
         eprintln!("{m:?}: caught in {caught} of {} runs", fig.checked);
         assert!(caught > 0, "{m:?} unnoticed over {} runs", fig.checked);
     }
+}
+
+/// Status atoms below a child ticked twice that read only the last pass (a
+/// node ticked in the first pass alone taken as not ticked) are caught.
+#[test]
+fn status_atoms_reading_the_last_pass_only_are_caught() {
+    use crate::lower::state::{Mutant, set_mutant};
+    set_mutant(Some(Mutant::AtomReadsLastPassOnly));
+    // A Sequence that a second tick may stop before the child the first
+    // one resumed.
+    let fig = check_trees(300, 47, &[], |rng, out| {
+        let leaf = |rng: &mut Rng| {
+            let l = ["A", "B", "C"][rng.below(3)];
+            if rng.chance(1, 2) {
+                format!("<Inverter><{l}/></Inverter>")
+            } else {
+                format!("<{l}/>")
+            }
+        };
+        let (x, y, z) = (leaf(rng), leaf(rng), leaf(rng));
+        if rng.chance(1, 2) {
+            let retries = 1 + rng.below(3);
+            out.push_str(&format!(
+                "<RecoveryNode number_of_retries=\"{retries}\"><Sequence>{x}{y}</Sequence>{z}\
+                 </RecoveryNode>"
+            ));
+        } else {
+            let count = 2 + rng.below(2);
+            out.push_str(&format!(
+                "<RetryUntilSuccessful num_attempts=\"{count}\"><Sequence>{x}{y}</Sequence>\
+                 </RetryUntilSuccessful>"
+            ));
+        }
+    });
+    set_mutant(None);
+    eprintln!(
+        "AtomReadsLastPassOnly: {} of {} lassos break a definition",
+        fig.atoms_broken, fig.lassos
+    );
+    assert!(fig.atoms_broken > 0, "unnoticed over {} lassos", fig.lassos);
 }
 
 #[test]
@@ -2114,6 +2329,7 @@ fn physical_runs_of_stateful_nodes_are_logical_runs() {
     );
     assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
     assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
+    assert_eq!(fig.atoms_broken, 0, "{:?}", fig.example);
 }
 
 /// The state check can fail: a `Sequence`/`Fallback` that keeps its index
@@ -2212,6 +2428,7 @@ fn exact_state_holds_on_whole_runs() {
     assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
     assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
     assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
+    assert_eq!(fig.atoms_broken, 0, "{:?}", fig.example);
 }
 
 /// `Switch2`, `ParallelAll` and `Loop*` (their children's ticks are
@@ -2266,6 +2483,7 @@ fn catalogue_nodes_hold_on_whole_runs() {
     assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
     assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
     assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
+    assert_eq!(fig.atoms_broken, 0, "{:?}", fig.example);
 }
 
 /// The `RoundRobin` mutants are caught on whole runs: one that stays on
@@ -2436,6 +2654,8 @@ fn a_child_never_reset_may_answer_skipped() {
         assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
         assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
         assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
+        assert_eq!(fig.atoms_broken, 0, "{:?}", fig.example);
+        assert_eq!(fig.atoms_broken, 0, "{:?}", fig.example);
     }
 }
 
