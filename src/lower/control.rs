@@ -34,7 +34,7 @@ pub(super) struct Plans {
     /// its ticks are exact, and no child may answer SKIPPED.
     pub wake: bool,
     /// A `RetryUntilSuccessful`/`Repeat` lowered exactly, with its count.
-    pub counted: Option<super::retry::Count>,
+    pub counted: Option<(super::retry::Count, super::retick::Rule)>,
 }
 
 impl Lowerer<'_> {

@@ -42,7 +42,7 @@ impl Lowerer<'_> {
         path: &str,
         d: Decorator,
         kids: Children,
-        counted: Option<Count>,
+        counted: Option<(Count, super::retick::Rule)>,
         fresh: &mut Vec<String>,
     ) -> Result<Made, InputErrors> {
         if kids.len() != 1 {

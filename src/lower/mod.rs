@@ -956,7 +956,7 @@ impl Lowerer<'_> {
             // its second tick keeps the per-instant abstractions.
             let loose_child = plans
                 .recovery
-                .is_some_and(|plan| j == 1 && !plan.recovery_exact);
+                .is_some_and(|plan| j == 1 && plan.recovery.is_none());
             self.loose_ticks += usize::from(loose_child);
             self.unreset_child = matches!(
                 inner,

@@ -17,7 +17,7 @@
 //! the second exactly (same letter, same reset state), so the loop ends in
 //! FAILURE once the count runs out.
 
-use super::retick::{Place, Subtree};
+use super::retick::{Place, Rule, Subtree};
 use super::{ExactNode, Lowerer, Origin, kept_name, state, tick_name};
 use crate::behavior::Behavior;
 use crate::behavior::composition::{Operator, PartId, Recall};
@@ -34,10 +34,12 @@ pub const MAX_EXACT_RETRIES: usize = 32;
 pub(super) struct RecoveryPlan {
     /// `number_of_retries`.
     pub retries: usize,
-    /// Whether the recovery child's second tick is described exactly; if
-    /// not, its subtree keeps the per-instant abstractions and its second
-    /// tick answers FAILURE or RUNNING freely.
-    pub recovery_exact: bool,
+    /// How the first child's last pass reads the state its first tick left.
+    pub main: Rule,
+    /// How the recovery child's does; `None`: its second tick is not
+    /// described, its subtree keeps the per-instant abstractions and its
+    /// second tick answers FAILURE or RUNNING freely.
+    pub recovery: Option<Rule>,
 }
 
 impl Lowerer<'_> {
@@ -57,18 +59,32 @@ impl Lowerer<'_> {
         if retries > MAX_EXACT_RETRIES {
             return None;
         }
-        if !self.retick_safe(tree, n.children[0], Place::ChildRoot) {
-            return None;
-        }
-        let recovery_exact = self.retick_safe(tree, n.children[1], Place::ChildRoot);
+        // The first child is ticked up to `retries + 1` times in one tick,
+        // the recovery up to `retries` times. The composition describes a
+        // first tick and a last pass and takes every later tick for the
+        // last pass again, which holds under `Rule::Reset` (each tick
+        // starts from the reset state) and, under `Rule::Transition`, only
+        // for a child ticked at most twice.
+        let rule = |this: &mut Self, child: NodeId, most: usize| {
+            if this.retick_safe(tree, child, Place::ChildRoot) {
+                Some(Rule::Reset)
+            } else if most <= 2 && this.transition_safe(tree, child) {
+                Some(Rule::Transition)
+            } else {
+                None
+            }
+        };
+        let main = rule(self, n.children[0], retries + 1)?;
+        let recovery = rule(self, n.children[1], retries);
         // A recovery that may answer SKIPPED: Nav2 then returns FAILURE but
         // keeps the retry count, which the reset on completion does not say.
-        if !recovery_exact && self.may_skip(tree, n.children[1]) {
+        if recovery.is_none() && self.may_skip(tree, n.children[1]) {
             return None;
         }
         Some(RecoveryPlan {
             retries,
-            recovery_exact,
+            main,
+            recovery,
         })
     }
 
@@ -165,7 +181,7 @@ impl Lowerer<'_> {
         let main_again = self.store.ap(&main_again_name);
         let main_tree = Subtree::of(self, main);
         let rec_tree = Subtree::of(self, rec);
-        let mut last_main = self.last_pass(&main_tree, main_again, &path);
+        let mut last_main = self.last_pass(&main_tree, main_again, &path, plan.main, not_idx);
         // The last passes' states go into the node's own (their leaves stay
         // stateless, so that no synthetic part needs a tick definition).
         let mut a2 = self.apply_behavior(&mut last_main, a);
@@ -179,8 +195,8 @@ impl Lowerer<'_> {
         let rec_again_name = format!("{path}@recovery-again");
         let rec_again = self.store.ap(&rec_again_name);
         let mut initial = self.initial_values(&main_tree);
-        let b2 = if plan.recovery_exact {
-            let mut last_rec = self.last_pass(&rec_tree, rec_again, &path);
+        let b2 = if let Some(rule) = plan.recovery {
+            let mut last_rec = self.last_pass(&rec_tree, rec_again, &path, rule, to_rec);
             let mut b2 = self.apply_behavior(&mut last_rec, b);
             children_states.push(std::mem::replace(&mut b2.state, TRUE));
             self.substitute_subtree(&rec_tree, &mut last_rec);
@@ -330,7 +346,8 @@ impl Lowerer<'_> {
         let main_first = self.store.and2(tick, not_idx);
         let rec_first = self.store.and2(tick, to_rec);
         self.mark_reticked(&main_tree, main_first, main_again, true);
-        self.mark_reticked(&rec_tree, rec_first, rec_again, plan.recovery_exact);
+        let rec_exact = plan.recovery.is_some();
+        self.mark_reticked(&rec_tree, rec_first, rec_again, rec_exact);
 
         // The node's own state: after a tick that returned RUNNING and was
         // not halted, the branch that ran; otherwise reset (completion and
@@ -351,7 +368,7 @@ impl Lowerer<'_> {
             let stays = at_least[k];
             let up = self.store.and2(counted, at_least[k - 1]);
             let mut next = self.store.or2(stays, up);
-            if !plan.recovery_exact {
+            if plan.recovery.is_none() {
                 // Retries after the free second tick: any count.
                 let free = self.store.ap(&format!("{path}@second.{k}"));
                 let later = self.store.and([to_rec_ok, rec2_runs, free]);

@@ -153,13 +153,26 @@ impl Lowerer<'_> {
     /// - `p := again ? p' : p` for each proposition of one tick of a node in
     ///   the subtree (a choice of an abstraction, a nested RecoveryNode's
     ///   own second ticks), `p'` a copy for the second tick.
-    pub(super) fn last_pass(&mut self, t: &Subtree, again: F, owner: &str) -> Substitution {
-        let paths: BTreeSet<&str> = t
+    ///
+    /// With [`Rule::Transition`] (a subtree that is not `retick_safe`), a
+    /// state proposition is instead read as `again & first ? next1(m) : m`,
+    /// `next1` its transition evaluated on the first tick (`first`: when
+    /// that happens, given that the owner is ticked, as `again` implies):
+    /// the state the first tick left, or the state at the start of the
+    /// instant when the child had no first tick.
+    pub(super) fn last_pass(
+        &mut self,
+        t: &Subtree,
+        again: F,
+        owner: &str,
+        rule: Rule,
+        first: F,
+    ) -> Substitution {
+        let paths: BTreeSet<String> = t
             .parts
             .iter()
-            .map(|&p| self.nodes[p].path.as_str())
+            .map(|&p| self.nodes[p].path.clone())
             .collect();
-        let props = self.state_props(t);
         let from_start = state::mutant(state::Mutant::RetickFromStart);
         let not_again = self.store.not(again);
         let mut last = FxHashMap::default();
@@ -167,9 +180,26 @@ impl Lowerer<'_> {
             Node::Ap(i) => i,
             _ => unreachable!("a state proposition is a proposition"),
         };
-        for m in props {
+        let transitions: Vec<(F, F)> = self
+            .exact
+            .iter()
+            .filter(|e| t.parts.contains(&e.part))
+            .flat_map(|e| e.transitions.iter().copied())
+            .collect();
+        let mut first_tick = match rule {
+            Rule::Transition => Some(self.first_pass_ticks(t, first)),
+            Rule::Reset => None,
+        };
+        for (m, next) in transitions {
             let value = if from_start {
                 m
+            } else if let Some(ticks) = first_tick.as_mut() {
+                // (A child whose first tick did not happen in this instant,
+                // a first child resumed after the recovery, reads its state
+                // at the start of the instant.)
+                let after_first = ticks.apply(self.store, next);
+                let moved = self.store.and2(again, first);
+                state::ite(self.store, moved, after_first, m)
             } else {
                 self.store.and2(m, not_again)
             };
@@ -192,12 +222,84 @@ impl Lowerer<'_> {
         Substitution::new(last, true)
     }
 
+    /// The substitution that reads the tick and halt propositions of the
+    /// subtree `t` as those of its first tick (`first`: when it happens,
+    /// given that the owner is ticked): each part's tick is its parent's
+    /// first tick and its tick condition, its `@kept` likewise. The child
+    /// itself is not halted between its two ticks (a halt from above comes
+    /// after the owner returned), so its `@kept` is true there. No tick or
+    /// halt proposition is left: what a pass reads stays a function of the
+    /// letter, the state and the per-tick choices.
+    fn first_pass_ticks(&mut self, t: &Subtree, first: F) -> Substitution {
+        let index = |store: &crate::ltl::Store, m: F| match *store.node(m) {
+            Node::Ap(i) => i,
+            _ => unreachable!("a tick is a proposition"),
+        };
+        let mut tick: FxHashMap<PartId, F> = FxHashMap::default();
+        let mut kept: FxHashMap<PartId, F> = FxHashMap::default();
+        tick.insert(t.root, first);
+        kept.insert(t.root, crate::ltl::TRUE);
+        let mut map = FxHashMap::default();
+        let root_path = self.nodes[t.root].path.clone();
+        let root_tick = self.store.ap(&super::tick_name(&root_path));
+        let root_kept = self.store.ap(&super::kept_name(&root_path));
+        map.insert(index(self.store, root_tick), first);
+        map.insert(index(self.store, root_kept), crate::ltl::TRUE);
+        // Parents are recorded after their children.
+        for &p in t.parts.iter().rev() {
+            if p == t.root {
+                continue;
+            }
+            let parent = self.tick_parent[p].expect("a part below the child has a parent");
+            let (up_tick, up_kept) = (tick[&parent], kept[&parent]);
+            let own_tick = self.store.and2(up_tick, self.tick_local[p]);
+            let own_kept = self.store.and2(up_kept, self.kept_local[p]);
+            tick.insert(p, own_tick);
+            kept.insert(p, own_kept);
+            let path = self.nodes[p].path.clone();
+            let t_ap = self.store.ap(&super::tick_name(&path));
+            let k_ap = self.store.ap(&super::kept_name(&path));
+            map.insert(index(self.store, t_ap), own_tick);
+            map.insert(index(self.store, k_ap), own_kept);
+        }
+        Substitution::new(map, true)
+    }
+
+    /// Whether the subtree at `node` may be ticked twice in one instant with
+    /// its last pass read by [`Rule::Transition`]: every node's semantics is
+    /// known and stays inside the tree (no SubTree, no node of unknown
+    /// semantics), and nothing in it answers SKIPPED.
+    pub(super) fn transition_safe(&mut self, tree: &Tree, node: NodeId) -> bool {
+        let n = tree.node(node);
+        let own = match (&n.kind, n.kind.builtin()) {
+            (Kind::Leaf { id, .. }, _) => !self.has_tree(id),
+            (Kind::SubTree { .. }, _) => false,
+            (_, Some(Builtin::Control(_) | Builtin::Decorator(_))) => true,
+            (_, Some(Builtin::Leaf(_)) | None) => false,
+        };
+        own && n.children.iter().all(|&c| self.transition_safe(tree, c))
+            && !self.may_skip(tree, node)
+    }
+
+    /// `b` as its last pass. Its state's top-level propositional conjuncts
+    /// (initial values: they speak of instant 0, before any tick) are kept
+    /// as they are; the rest, which holds at every instant, reads the last
+    /// pass.
     pub(super) fn apply_behavior(&mut self, sub: &mut Substitution, b: Behavior) -> Behavior {
+        let mut conjuncts = Vec::new();
+        let mut stack = vec![b.state];
+        while let Some(f) = stack.pop() {
+            match self.store.node(f) {
+                Node::And(v) => stack.extend(v.iter().copied()),
+                _ if self.store.is_propositional(f) => conjuncts.push(f),
+                _ => conjuncts.push(sub.apply(self.store, f)),
+            }
+        }
         Behavior {
             success: sub.apply(self.store, b.success),
             failure: sub.apply(self.store, b.failure),
             guarantee: sub.apply(self.store, b.guarantee),
-            state: sub.apply(self.store, b.state),
+            state: self.store.and(conjuncts),
         }
     }
 
@@ -266,6 +368,17 @@ impl Subtree {
             parts: l.composition.subtree(root).into_iter().collect(),
         }
     }
+}
+
+/// How the last pass of a child ticked twice reads the state its first tick
+/// left.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub(super) enum Rule {
+    /// `m & !again`: the completion before the second tick reset every
+    /// state proposition ([`Lowerer::retick_safe`] subtrees).
+    Reset,
+    /// `again ? next1(m) : m`: the transitions evaluated on the first tick.
+    Transition,
 }
 
 /// Where a node sits in a child ticked twice in one instant.

@@ -26,7 +26,7 @@
 //! Fallback(C', (false, full2, true)))))`; Repeat is the dual.
 
 use super::recovery::MAX_EXACT_RETRIES;
-use super::retick::{Place, Subtree};
+use super::retick::{Place, Rule, Subtree};
 use super::{ExactNode, Lowerer, Origin, kept_name, state, tick_name};
 use crate::behavior::Behavior;
 use crate::behavior::composition::{Operator, PartId, Recall};
@@ -68,16 +68,17 @@ pub(super) fn count(tree: &Tree, node: NodeId, d: Decorator) -> Count {
 }
 
 impl Lowerer<'_> {
-    /// Whether the Retry/Repeat at `node` is lowered exactly: its ticks are
-    /// exact, its count is -1 or a literal up to [`MAX_EXACT_RETRIES`] + 1,
-    /// and its child may be ticked twice ([`Self::retick_safe`]) and never
-    /// answers SKIPPED (which keeps the count without a reset).
+    /// Whether the Retry/Repeat at `node` is lowered exactly, and how its
+    /// child's last pass is read: its ticks are exact, its count is -1 or a
+    /// literal up to [`MAX_EXACT_RETRIES`] + 1, and its child may be ticked
+    /// twice ([`Self::retick_safe`], else [`Self::transition_safe`]) and
+    /// never answers SKIPPED (which keeps the count without a reset).
     pub(super) fn counted_plan(
         &mut self,
         tree: &Tree,
         node: NodeId,
         d: Decorator,
-    ) -> Option<Count> {
+    ) -> Option<(Count, Rule)> {
         let n = tree.node(node);
         if !self.exact_here() || n.children.len() != 1 {
             return None;
@@ -87,8 +88,19 @@ impl Lowerer<'_> {
             return None;
         }
         let child = n.children[0];
-        (self.retick_safe(tree, child, Place::ChildRoot) && !self.may_skip(tree, child))
-            .then_some(c)
+        if self.may_skip(tree, child) {
+            return None;
+        }
+        // At most two ticks of the child per tick: either rule describes
+        // the second exactly.
+        let rule = if self.retick_safe(tree, child, Place::ChildRoot) {
+            Rule::Reset
+        } else if self.transition_safe(tree, child) {
+            Rule::Transition
+        } else {
+            return None;
+        };
+        Some((c, rule))
     }
 
     /// The exact Retry/Repeat at `node` over its lowered `child`.
@@ -99,7 +111,7 @@ impl Lowerer<'_> {
         path: String,
         child: PartId,
         d: Decorator,
-        count: Count,
+        (count, rule): (Count, Rule),
     ) -> PartId {
         let retry = d == Decorator::RetryUntilSuccessful;
         let bound = match count {
@@ -141,7 +153,7 @@ impl Lowerer<'_> {
         let again_name = format!("{path}@again");
         let again = self.store.ap(&again_name);
         let sub_tree = Subtree::of(self, child);
-        let mut last = self.last_pass(&sub_tree, again, &path);
+        let mut last = self.last_pass(&sub_tree, again, &path, rule, TRUE);
         let mut c2 = self.apply_behavior(&mut last, c);
         let child_state = std::mem::replace(&mut c2.state, TRUE);
         self.substitute_subtree(&sub_tree, &mut last);

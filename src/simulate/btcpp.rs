@@ -95,6 +95,8 @@ struct Sim<'a> {
     /// Per node: what its last `executeTick` of the current instant
     /// returned (kept when an ancestor is ticked again in the instant).
     last_returned: Vec<Option<St>>,
+    /// The witness entries that `mark_state` set in this instant.
+    state_marks: std::collections::BTreeSet<String>,
 }
 
 impl<'a> Sim<'a> {
@@ -123,6 +125,7 @@ impl<'a> Sim<'a> {
             exact,
             reticks: 0,
             last_returned: vec![None; count],
+            state_marks: Default::default(),
         }
     }
 
@@ -149,6 +152,17 @@ impl<'a> Sim<'a> {
     }
 
     fn mark(&mut self, name: String, value: bool) {
+        // (A state proposition is its value at the start of the instant,
+        // whatever a node's tick writes under that name: a ParallelAll's
+        // `@done` of a second tick.)
+        if !self.state_marks.contains(&name) {
+            self.witness.insert(name, value);
+        }
+    }
+
+    /// A state proposition's value at the start of the instant.
+    fn mark_start(&mut self, name: String, value: bool) {
+        self.state_marks.insert(name.clone());
         self.witness.insert(name, value);
     }
 
@@ -161,8 +175,8 @@ impl<'a> Sim<'a> {
             Some(Dec(Decorator::RunOnce)) => {
                 let p = self.path(id);
                 let once = self.state[id].once;
-                self.mark(format!("{p}@once"), once.is_some());
-                self.mark(format!("{p}@once.s"), once == Some(St::Success));
+                self.mark_start(format!("{p}@once"), once.is_some());
+                self.mark_start(format!("{p}@once.s"), once == Some(St::Success));
                 return;
             }
             Some(Dec(d @ (Decorator::RetryUntilSuccessful | Decorator::Repeat))) => {
@@ -175,10 +189,10 @@ impl<'a> Sim<'a> {
                 let max = self.int_attr(id, name, 1);
                 let count = self.state[id].count;
                 for k in 1..max.max(1) as usize {
-                    self.mark(format!("{p}@tries>={k}"), count >= k);
+                    self.mark_start(format!("{p}@tries>={k}"), count >= k);
                 }
                 let running = self.status[kids[0]] == St::Running;
-                self.mark(format!("{p}@child-running"), running);
+                self.mark_start(format!("{p}@child-running"), running);
                 return;
             }
             _ => panic!("no state propositions known for {}", self.tag(id)),
@@ -194,18 +208,18 @@ impl<'a> Sim<'a> {
                 let k = self.state[id].idx;
                 for (j, &c) in kids.iter().enumerate().take(kids.len().saturating_sub(1)) {
                     let p = self.path(c);
-                    self.mark(format!("{p}@done"), j < k);
+                    self.mark_start(format!("{p}@done"), j < k);
                     // (Read by the exact wake-up: a child RUNNING before
                     // the tick does not wake its parent when it completes.)
                     let was_running = self.status[c] == St::Running;
-                    self.mark(format!("{p}@was-running"), was_running);
+                    self.mark_start(format!("{p}@was-running"), was_running);
                 }
             }
             Control::PipelineSequence => {
                 let k = self.state[id].idx;
                 for (j, &c) in kids.iter().enumerate().take(kids.len().saturating_sub(1)) {
                     let p = self.path(c);
-                    self.mark(format!("{p}@pipe"), j < k);
+                    self.mark_start(format!("{p}@pipe"), j < k);
                 }
             }
             Control::RecoveryNode => {
@@ -213,9 +227,9 @@ impl<'a> Sim<'a> {
                 let retries = self.int_attr(id, "number_of_retries", 1).max(0) as usize;
                 let st = &self.state[id];
                 let (recovering, count) = (st.idx == 1, st.count);
-                self.mark(format!("{p}@recovering"), recovering);
+                self.mark_start(format!("{p}@recovering"), recovering);
                 for k in 1..=retries {
-                    self.mark(format!("{p}@retries>={k}"), count >= k);
+                    self.mark_start(format!("{p}@retries>={k}"), count >= k);
                 }
             }
             Control::RoundRobin => {
@@ -223,23 +237,23 @@ impl<'a> Sim<'a> {
                 let (idx, count) = (self.state[id].idx, self.state[id].count);
                 let active = self.status[id] == St::Running;
                 for k in 1..kids.len() {
-                    self.mark(format!("{p}@at{k}"), idx == k);
-                    self.mark(format!("{p}@failed>={k}"), count >= k);
+                    self.mark_start(format!("{p}@at{k}"), idx == k);
+                    self.mark_start(format!("{p}@failed>={k}"), count >= k);
                 }
-                self.mark(format!("{p}@active"), active);
+                self.mark_start(format!("{p}@active"), active);
             }
             Control::IfThenElse => {
                 let c = self.path(kids[0]);
                 let k = self.state[id].idx;
-                self.mark(format!("{c}@done"), k > 0);
-                self.mark(format!("{c}@done.s"), k == 1);
+                self.mark_start(format!("{c}@done"), k > 0);
+                self.mark_start(format!("{c}@done.s"), k == 1);
             }
             Control::ParallelAll => {
                 for (i, &c) in kids.iter().enumerate() {
                     let p = self.path(c);
                     let done = self.state[id].done.get(&i).copied();
-                    self.mark(format!("{p}@done"), done.is_some());
-                    self.mark(format!("{p}@done.s"), done == Some(true));
+                    self.mark_start(format!("{p}@done"), done.is_some());
+                    self.mark_start(format!("{p}@done.s"), done == Some(true));
                 }
             }
             Control::ReactiveSequence
@@ -978,11 +992,15 @@ impl<'a> Sim<'a> {
         result
     }
 
-    /// The witness entries of the subtree at `id` (its path, then `/` or `@`).
+    /// The witness entries of the subtree at `id` (its path, then `/` or `@`)
+    /// that a tick marked: not the state propositions, marked once at the
+    /// start of the instant by `mark_state` (a second tick of a child reads
+    /// them as they were, through the lowering's last pass).
     fn marks_under(&self, id: NodeId) -> BTreeMap<String, bool> {
         let p = self.path(id);
         self.witness
             .iter()
+            .filter(|(k, _)| !self.state_marks.contains(*k))
             .filter(|(k, _)| {
                 k.strip_prefix(p.as_str())
                     .is_some_and(|rest| rest.starts_with('/') || rest.starts_with('@'))
@@ -1469,6 +1487,49 @@ fn random_recovery_xml(rng: &mut Rng, out: &mut String) {
     }
 }
 
+/// A Retry/Repeat over a random child of exactly lowered nodes of any kind,
+/// or a RecoveryNode with at most two retries over two such children: the
+/// child ticked twice is then not `retick_safe` (a RoundRobin, a memory
+/// node that keeps its index, ...), and its last pass reads the transitions
+/// of its first tick (`retick::Rule::Transition`). Now and then under a node
+/// that halts it.
+fn random_transition_xml(rng: &mut Rng, out: &mut String) {
+    let tags: Vec<(&str, usize)> = EXACT_TAGS.iter().chain(MORE_EXACT_TAGS).copied().collect();
+    let wrap = ["", "Sequence", "ReactiveSequence", "PipelineSequence"][rng.below(4)];
+    if !wrap.is_empty() {
+        out.push_str(&format!("<{wrap}><A/>"));
+    }
+    let (open, close) = match rng.below(3) {
+        0 => {
+            let count = ["1", "2", "3", "-1"][rng.below(4)];
+            (
+                format!("<RetryUntilSuccessful num_attempts=\"{count}\">"),
+                "</RetryUntilSuccessful>",
+            )
+        }
+        1 => {
+            let count = ["1", "2", "3", "-1"][rng.below(4)];
+            (format!("<Repeat num_cycles=\"{count}\">"), "</Repeat>")
+        }
+        _ => {
+            let retries = rng.below(3);
+            (
+                format!("<RecoveryNode number_of_retries=\"{retries}\">"),
+                "</RecoveryNode>",
+            )
+        }
+    };
+    out.push_str(&open);
+    random_exact_of(rng, 3, &tags, out);
+    if close == "</RecoveryNode>" {
+        random_exact_of(rng, 2, &tags, out);
+    }
+    out.push_str(close);
+    if !wrap.is_empty() {
+        out.push_str(&format!("<B/></{wrap}>"));
+    }
+}
+
 /// Figures of one [`check`] run.
 #[derive(Debug, Default)]
 struct Figures {
@@ -1660,6 +1721,7 @@ fn run_word(
         let p = if i < np { i } else { np + (i - np) % nc };
         sim.pos = p;
         sim.witness.clear();
+        sim.state_marks.clear();
         sim.returned = vec![None; count];
         sim.last_returned = vec![None; count];
         sim.ticked = vec![false; count];
@@ -1964,16 +2026,24 @@ fn check_atoms(
 fn with_ticks(store: &mut Store, l: &Lowered, letter: &[u32]) -> (Vec<u32>, Vec<bool>) {
     let parts = l.composition.parts();
     let mut ticks = vec![false; parts.len()];
-    let at = Lasso {
-        prefix: Vec::new(),
-        cycle: vec![letter.to_vec()],
-    };
     let mut out = letter.to_vec();
+    // (A last pass read by its transitions mentions the ticks and halts of
+    // the parts above it, already computed: conditions are read on the
+    // letter with them.)
+    let at = |out: &[u32]| {
+        let mut letter = out.to_vec();
+        letter.sort_unstable();
+        letter.dedup();
+        Lasso {
+            prefix: Vec::new(),
+            cycle: vec![letter],
+        }
+    };
     let mut kept = vec![false; parts.len()];
     // Parents come after their children.
     for i in (0..parts.len()).rev() {
         let parent = l.tick_parent[i].is_none_or(|p| ticks[p]);
-        ticks[i] = parent && evaluate(store, l.tick_local[i], &at);
+        ticks[i] = parent && evaluate(store, l.tick_local[i], &at(&out));
         if ticks[i] {
             out.push(testing::ap_index(
                 store,
@@ -1981,7 +2051,7 @@ fn with_ticks(store: &mut Store, l: &Lowered, letter: &[u32]) -> (Vec<u32>, Vec<
             ));
         }
         let parent_kept = parts[i].parent.is_none_or(|p| kept[p]);
-        kept[i] = parent_kept && evaluate(store, l.kept_local[i], &at);
+        kept[i] = parent_kept && evaluate(store, l.kept_local[i], &at(&out));
         if kept[i] {
             out.push(testing::ap_index(
                 store,
@@ -2240,6 +2310,55 @@ fn retry_and_repeat_mutants_are_caught() {
         eprintln!("{m:?}: caught in {caught} of {} runs", fig.checked);
         assert!(caught > 0, "{m:?} unnoticed over {} runs", fig.checked);
     }
+}
+
+/// Children ticked twice that reset nothing on completion (RoundRobins,
+/// memory nodes that keep their index, RunOnce, ...): the last pass reads
+/// the state the first tick's transitions give; every whole run is a
+/// logical run, and its state and status atoms are the simulator's.
+#[test]
+fn transition_rule_holds_on_whole_runs() {
+    let fig = check_trees(700, 53, &[], random_transition_xml);
+    eprintln!(
+        "transition rule: {} runs, {} lassos, {} second ticks, {} not logical, {} mismatched, \
+         {} breaking the state constraint, {} of {} ticks wrong; status atoms: {} exact ones \
+         ({} below a child ticked twice), {} lassos breaking one; hidden state used: {:?}",
+        fig.checked,
+        fig.lassos,
+        fig.reticks,
+        fig.not_logical,
+        fig.mismatched,
+        fig.state_broken,
+        fig.ticks_wrong,
+        fig.ticks_checked,
+        fig.atoms_checked,
+        fig.atoms_retick_exact,
+        fig.atoms_broken,
+        fig.hidden
+    );
+    assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
+    assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
+    assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
+    assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
+    assert_eq!(fig.atoms_broken, 0, "{:?}", fig.example);
+    assert!(fig.lassos > 1000, "only {} lassos", fig.lassos);
+    assert!(fig.reticks > 300, "only {} second ticks", fig.reticks);
+}
+
+/// A last pass that reads the state at the start of the instant is caught
+/// on those children.
+#[test]
+fn transition_rule_from_the_start_is_caught() {
+    use crate::lower::state::{Mutant, set_mutant};
+    set_mutant(Some(Mutant::RetickFromStart));
+    let fig = check_trees(400, 59, &[], random_transition_xml);
+    set_mutant(None);
+    let caught = fig.state_broken + fig.mismatched + fig.not_logical + fig.atoms_broken;
+    eprintln!(
+        "RetickFromStart (transition rule): caught in {caught} of {} runs",
+        fig.checked
+    );
+    assert!(caught > 0, "unnoticed over {} runs", fig.checked);
 }
 
 /// Status atoms below a child ticked twice that read only the last pass (a
