@@ -324,3 +324,57 @@ fn an_included_file_outside_the_patterns_is_watched_too() {
     assert_eq!((&o["was"], &o["status"]), (&before, &"fails".into()), "{v}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The status of `id` in a report, if the report lists it as changed.
+fn changed_status(v: &Value, id: &str) -> Option<String> {
+    v["changed"]
+        .as_array()?
+        .iter()
+        .find(|o| o["id"] == id)
+        .and_then(|o| o["status"].as_str().map(str::to_string))
+}
+
+/// Read reports until `id` is listed with `status` (a deleted project gives
+/// bad-input reports first; an edit may be seen as two events).
+fn until_status(w: &Watch, id: &str, status: &str) -> Value {
+    loop {
+        let v: Value = serde_json::from_str(&w.line()).expect("one JSON object a line");
+        if changed_status(&v, id).as_deref() == Some(status) {
+            return v;
+        }
+    }
+}
+
+#[test]
+fn a_project_folder_deleted_and_made_again_or_moved_away_and_back_is_still_watched() {
+    let dir = rover_copy("replaced");
+    let w = Watch::start(&dir, &["--format", "json"]);
+    let first: Value = serde_json::from_str(&w.line()).unwrap();
+    assert_eq!(
+        changed_status(&first, "spec:rover-fixed").as_deref(),
+        Some("holds")
+    );
+    // `rm -rf` and a fresh copy: the old folder's watch is gone with it.
+    std::fs::remove_dir_all(&dir).unwrap();
+    copy_dir(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/mars_rover"),
+        &dir,
+    );
+    edit(
+        &dir.join("btltl.toml"),
+        "guarantee = \"F(sent & !data)\"",
+        "guarantee = \"G !sent\"",
+    );
+    until_status(&w, "spec:rover-fixed", "fails");
+    // Renamed away and back at once: same folder, same identity.
+    let away = dir.with_extension("away");
+    std::fs::rename(&dir, &away).unwrap();
+    std::fs::rename(&away, &dir).unwrap();
+    edit(
+        &dir.join("btltl.toml"),
+        "guarantee = \"G !sent\"",
+        "guarantee = \"F(sent & !data)\"",
+    );
+    until_status(&w, "spec:rover-fixed", "holds");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -30,6 +30,9 @@ use std::time::{Duration, Instant};
 
 /// How long the file system must be quiet before a re-check.
 const DEBOUNCE: Duration = Duration::from_millis(200);
+/// How often the watched folders are looked at, for one deleted, replaced
+/// or moved away and back without a watch left to hear it.
+const POLL: Duration = Duration::from_millis(500);
 
 /// Ctrl-C ends `watch` with exit 0 (the default would be death by SIGINT,
 /// status 130). `_exit` is async-signal-safe; standard output is line
@@ -180,17 +183,28 @@ impl Watched {
         })
     }
 
-    /// Watch what the manifest asks for now: drop folders that are gone or
-    /// were made again, add the roots not watched yet; returns those added.
+    /// Whether a watched folder is gone or was made again since it was
+    /// watched (its watch then hears nothing more).
+    fn stale(&self) -> bool {
+        self.0
+            .iter()
+            .any(|(p, _, id)| id.is_none() || identity(p) != *id)
+    }
+
+    /// Watch what the manifest asks for now: drop folders that are gone,
+    /// were made again or were themselves renamed or removed (`touched`:
+    /// a folder renamed away and back keeps its identity, but its watch may
+    /// be gone), add the roots not watched yet; returns those added.
     fn update<W: Watcher, C: FileIdCache>(
         &mut self,
         debouncer: &mut Debouncer<W, C>,
         manifest: &Path,
         dir: &Path,
+        touched: &[PathBuf],
     ) -> Vec<PathBuf> {
         let mut added = Vec::new();
         self.0.retain(|(p, _, id)| {
-            let same = identity(p) == *id && id.is_some();
+            let same = identity(p) == *id && id.is_some() && !touched.contains(p);
             if !same {
                 let _ = debouncer.unwatch(p);
             }
@@ -381,7 +395,7 @@ pub fn run_watch(
         }
     };
     let mut watched = Watched::default();
-    let _ = watched.update(&mut debouncer, &manifest, &dir);
+    let _ = watched.update(&mut debouncer, &manifest, &dir, &[]);
     if watched.0.is_empty() {
         errln!("error: cannot watch {}", dir.display());
         return exit::NO_VERDICT;
@@ -424,14 +438,27 @@ pub fn run_watch(
         // behind it (edits made while checking) into the same re-check.
         let mut changed: BTreeSet<PathBuf> = BTreeSet::new();
         while changed.is_empty() {
-            let Ok(batch) = rx.recv() else {
-                errln!("error: the file watcher stopped");
-                return exit::NO_VERDICT;
+            // A watched folder deleted and made again, or the project moved
+            // away and back, may leave no watch to hear it: every
+            // `POLL`, a folder gone or replaced is watched anew.
+            let batch = match rx.recv_timeout(POLL) {
+                Ok(batch) => batch,
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    if watched.stale() {
+                        changed.extend(watched.update(&mut debouncer, &manifest, &dir, &[]));
+                    }
+                    continue;
+                }
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    errln!("error: the file watcher stopped");
+                    return exit::NO_VERDICT;
+                }
             };
             let mut folders = Vec::new();
-            collect(batch, &mut changed, &mut folders);
+            let mut touched = Vec::new();
+            collect(batch, &mut changed, &mut folders, &mut touched);
             while let Ok(more) = rx.try_recv() {
-                collect(more, &mut changed, &mut folders);
+                collect(more, &mut changed, &mut folders, &mut touched);
             }
             // Files may be written into a new folder before the watcher
             // follows it: a folder made (or moved) inside a recursive watch
@@ -439,8 +466,8 @@ pub fn run_watch(
             changed.extend(folders.iter().filter(|f| watched.in_recursive(f)).cloned());
             // The manifest may name new folders now, and a watched folder may
             // have been replaced; a folder watched anew is a change too.
-            if !folders.is_empty() || !changed.is_empty() {
-                changed.extend(watched.update(&mut debouncer, &manifest, &dir));
+            if !folders.is_empty() || !changed.is_empty() || !touched.is_empty() {
+                changed.extend(watched.update(&mut debouncer, &manifest, &dir, &touched));
             }
         }
         if global.format == Format::Text && !global.quiet {
@@ -460,12 +487,24 @@ pub fn run_watch(
     }
 }
 
-/// Add the relevant paths of a debounced batch to `into`, and the folders
-/// made, removed or renamed to `folders`.
-fn collect(batch: DebounceEventResult, into: &mut BTreeSet<PathBuf>, folders: &mut Vec<PathBuf>) {
+/// Add the relevant paths of a debounced batch to `into`, the folders
+/// made, removed or renamed to `folders`, and every path removed or renamed
+/// to `touched`.
+fn collect(
+    batch: DebounceEventResult,
+    into: &mut BTreeSet<PathBuf>,
+    folders: &mut Vec<PathBuf>,
+    touched: &mut Vec<PathBuf>,
+) {
     match batch {
         Ok(events) => {
             for e in events {
+                if matches!(
+                    e.kind,
+                    EventKind::Remove(_) | EventKind::Modify(ModifyKind::Name(_))
+                ) {
+                    touched.extend(e.paths.iter().cloned());
+                }
                 match e.kind {
                     EventKind::Create(CreateKind::Folder)
                     | EventKind::Remove(RemoveKind::Folder) => {
