@@ -164,3 +164,83 @@ pub fn assert_inside(text: &str, line: usize, column: usize, message: &str) {
         "column out of range: {message}"
     );
 }
+
+/// Text output on arbitrary names (`report`): the input, split at `|`, gives
+/// proposition names and a node path with its display name. Nothing panics,
+/// however long or strange a name; `clean` leaves no non-printing character
+/// (cleaning again changes nothing) and `clean_lines` none but the newlines;
+/// the lasso table's rows are all as wide as its header; its JSON names
+/// every proposition exactly; display paths rewrite only the path.
+pub fn text_output(data: &[u8]) {
+    use btltl::ltl::Lasso;
+    use btltl::report::{clean, clean_lines, lasso_json, lasso_table, with_display_paths};
+    let text = String::from_utf8_lossy(data);
+    let cleaned = clean(&text);
+    assert!(
+        !cleaned.chars().any(char::is_control),
+        "{text:?} cleaned as {cleaned:?}"
+    );
+    assert_eq!(clean(&cleaned), cleaned, "cleaning {text:?} twice");
+    let lines = clean_lines(&text);
+    assert!(
+        !lines.chars().any(|c| c != '\n' && c.is_control()),
+        "{text:?} as lines: {lines:?}"
+    );
+    assert_eq!(lines.matches('\n').count(), text.matches('\n').count());
+
+    let mut names: Vec<&str> = text.split('|').filter(|n| !n.is_empty()).collect();
+    names.sort_unstable();
+    names.dedup();
+    names.truncate(8);
+    let mut store = Store::new();
+    let mut aps: Vec<u32> = names
+        .iter()
+        .map(|n| {
+            let f = store.ap(n);
+            match store.node(f) {
+                btltl::ltl::Node::Ap(i) => *i,
+                _ => unreachable!("ap() is a proposition"),
+            }
+        })
+        .collect();
+    aps.sort_unstable();
+    // Each proposition true at some step: the table and the JSON show all.
+    let letters: Vec<Vec<u32>> = (0..aps.len().max(1))
+        .map(|i| aps.get(i).map(|&p| vec![p]).unwrap_or_default())
+        .collect();
+    let lasso = Lasso {
+        prefix: letters[..letters.len() / 2].to_vec(),
+        cycle: letters[letters.len() / 2..].to_vec(),
+    };
+    let table = lasso_table(&store, &aps, &lasso);
+    assert!(
+        !table.chars().any(|c| c != '\n' && c.is_control()),
+        "{table:?}"
+    );
+    let rows: Vec<usize> = table
+        .lines()
+        .take(1 + lasso.prefix.len() + lasso.cycle.len())
+        .map(|l| l.chars().count())
+        .collect();
+    assert!(
+        rows.windows(2).all(|w| w[0] == w[1]),
+        "ragged table {table:?}"
+    );
+    let json = lasso_json(&store, &aps, &lasso);
+    let back: serde_json::Value = serde_json::from_str(&json.to_string()).expect("JSON parses");
+    for name in &names {
+        assert!(back["cycle"][0].get(*name).is_some(), "{name:?} in {back}");
+    }
+
+    let path = names.first().copied().unwrap_or("T/A");
+    let shown: BTreeMap<String, String> = [(path.to_string(), "T/name=A".to_string())].into();
+    let line = format!("at {path}@done, (x)");
+    let out = with_display_paths(&line, &shown);
+    if !path.contains(|c: char| c.is_whitespace() || ",()\"':;".contains(c)) {
+        assert!(out.contains("T/name=A@done"), "{line:?} shown as {out:?}");
+    }
+    let plain = "nothing to rewrite here";
+    if !shown.keys().any(|k| plain.contains(k.as_str())) {
+        assert_eq!(with_display_paths(plain, &shown), plain);
+    }
+}

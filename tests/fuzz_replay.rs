@@ -52,6 +52,58 @@ fn manifest_read_seeds() {
     assert!(replay("manifest_read", checks::manifest_read) >= 20);
 }
 
+#[test]
+fn text_output_seeds() {
+    assert!(replay("text_output", checks::text_output) >= 20);
+}
+
+/// Without a fuzzer: 3,000 random inputs through the text-output check,
+/// drawn from the characters that broke text output before (escapes, line
+/// separators, zero-width and tag characters, invalid UTF-8) and plain
+/// ones, some of them long.
+#[test]
+fn text_output_on_random_names() {
+    use btltl::ltl::random::Rng;
+    let pieces: &[&[u8]] = &[
+        b"a",
+        b"Z",
+        b"|",
+        b"/",
+        b"@",
+        b" ",
+        b",",
+        b"(",
+        b"\"",
+        b":",
+        b"\n",
+        b"\r",
+        b"\t",
+        b"\x1b[2K",
+        b"\x00",
+        b"\x7f",
+        b"\xff",
+        b"\xc3",
+        "\u{200b}".as_bytes(),
+        "\u{2028}".as_bytes(),
+        "\u{e0041}".as_bytes(),
+        "\u{202e}".as_bytes(),
+        "\u{4e2d}".as_bytes(),
+        "\u{1f600}".as_bytes(),
+        "\u{ad}".as_bytes(),
+    ];
+    let mut rng = Rng::new(17);
+    for _ in 0..3000 {
+        let mut data = Vec::new();
+        for _ in 0..rng.below(40) {
+            data.extend_from_slice(pieces[rng.below(pieces.len())]);
+        }
+        if rng.below(50) == 0 {
+            data.extend(std::iter::repeat_n(b'x', 65_536 + rng.below(100)));
+        }
+        checks::text_output(&data);
+    }
+}
+
 /// A check that panics on a seed fails the replay.
 #[test]
 fn a_panicking_check_fails_the_replay() {
