@@ -199,7 +199,10 @@ pub fn satisfiable_with(
     } else {
         // Simplify, then NNF: both are equivalences, and the witness is checked
         // against `f` itself below.
-        let simple = store.simplify(reduced);
+        let simple = store.simplify_until(reduced, budget.deadline);
+        // (Past the deadline, not even the normal form: it is linear, but
+        // on a large composed formula it takes seconds.)
+        budget.check_time()?;
         let g = store.nnf(simple);
         engine.run(store, g, &budget, &mut stats)?
     };

@@ -189,12 +189,24 @@ pub struct Simplifier {
     eventual: FxHashMap<F, bool>,
     universal: FxHashMap<F, bool>,
     fired: FxHashMap<Rule, u64>,
+    /// When to give up (see [`Store::simplify_until`]).
+    deadline: Option<std::time::Instant>,
 }
 
 impl Store {
     /// An equivalent formula, usually smaller, never deeper; see the module docs.
     pub fn simplify(&mut self, f: F) -> F {
         Simplifier::new().simplify(self, f)
+    }
+
+    /// [`Store::simplify`], or `f` itself once `deadline` has passed: the
+    /// rewriting is an optimisation, and a decision's `--timeout` must
+    /// bound it too (a fallback of 3,000 leaves took 8 s here, past a 1 s
+    /// timeout).
+    pub fn simplify_until(&mut self, f: F, deadline: Option<std::time::Instant>) -> F {
+        let mut simplifier = Simplifier::new();
+        simplifier.deadline = deadline;
+        simplifier.simplify(self, f)
     }
 }
 
@@ -210,9 +222,16 @@ impl Simplifier {
 
     /// Simplify `f` of `s` (see [`Store::simplify`]).
     pub fn simplify(&mut self, s: &mut Store, f: F) -> F {
-        for g in s.subformulas(f) {
+        for (visited, g) in s.subformulas(f).into_iter().enumerate() {
             if self.memo.contains_key(&g) {
                 continue;
+            }
+            if visited % 64 == 0
+                && self
+                    .deadline
+                    .is_some_and(|d| std::time::Instant::now() >= d)
+            {
+                return f;
             }
             let node = s.node(g).clone();
             let limit = s.depth(g);
