@@ -176,14 +176,30 @@ pub fn text_output(data: &[u8]) {
     use btltl::report::{clean, clean_lines, lasso_json, lasso_table, with_display_paths};
     let text = String::from_utf8_lossy(data);
     let cleaned = clean(&text);
+    // Not only Cc: format characters, line and paragraph separators, the
+    // bidirectional controls and tag characters move or hide text too (a
+    // list of our own, not `report`'s).
+    let hidden = |c: char| {
+        c.is_control()
+            || matches!(
+                c,
+                '\u{ad}'
+                    | '\u{61c}'
+                    | '\u{200b}'..='\u{200f}'
+                    | '\u{2028}'..='\u{202e}'
+                    | '\u{2066}'..='\u{2069}'
+                    | '\u{feff}'
+                    | '\u{e0000}'..='\u{e007f}'
+            )
+    };
     assert!(
-        !cleaned.chars().any(char::is_control),
+        !cleaned.chars().any(hidden),
         "{text:?} cleaned as {cleaned:?}"
     );
     assert_eq!(clean(&cleaned), cleaned, "cleaning {text:?} twice");
     let lines = clean_lines(&text);
     assert!(
-        !lines.chars().any(|c| c != '\n' && c.is_control()),
+        !lines.chars().any(|c| c != '\n' && hidden(c)),
         "{text:?} as lines: {lines:?}"
     );
     assert_eq!(lines.matches('\n').count(), text.matches('\n').count());
@@ -213,10 +229,7 @@ pub fn text_output(data: &[u8]) {
         cycle: letters[letters.len() / 2..].to_vec(),
     };
     let table = lasso_table(&store, &aps, &lasso);
-    assert!(
-        !table.chars().any(|c| c != '\n' && c.is_control()),
-        "{table:?}"
-    );
+    assert!(!table.chars().any(|c| c != '\n' && hidden(c)), "{table:?}");
     let rows: Vec<usize> = table
         .lines()
         .take(1 + lasso.prefix.len() + lasso.cycle.len())

@@ -1,8 +1,12 @@
 //! What the build id hashes (`build.rs` includes this file; so does
 //! `tests/build_id.rs`). The id keys everything the cache keeps that a build
 //! *derived*, so it must change with every source that can change such a
-//! value, and only with those: an edit to a test, a comment, the command
-//! line or the synthetic-repository generator keeps every user's cache warm.
+//! value, and only with those: an edit to a `tests.rs` file, a comment, the
+//! command line or the synthetic-repository generator keeps every user's
+//! cache warm (an inline `#[cfg(test)]` module is still hashed). Comment
+//! lines are recognised without reading string literals: no hashed literal
+//! spans lines that start with `//` (a literal that did would not change
+//! the id when those lines change).
 //!
 //! Left out: `src/cli/` and `src/main.rs` (they parse flags and print; every
 //! option that reaches a cached value is part of that value's key), `src/synth/`

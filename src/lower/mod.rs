@@ -466,7 +466,9 @@ fn lower_with(
         .enumerate()
         .map(|(i, n)| (n.path.clone(), i))
         .collect::<BTreeMap<_, _>>();
-    debug_assert_eq!(by_path.len(), l.nodes.len(), "lowered paths are unique");
+    // (Two parts of one name would share their tick propositions: a bug in
+    // a lowering, never to be answered with a verdict.)
+    assert_eq!(by_path.len(), l.nodes.len(), "lowered paths are unique");
     let saw_wake = l.saw_wake;
     Ok((
         Lowered {

@@ -389,7 +389,12 @@ impl Lowerer<'_> {
                 "current child (@recovering) and retry count (@retries>=k, at most \
                  {n_retries}): the first child is ticked again in the same tick after a \
                  successful recovery, from the state its failure left; reset on completion \
-                 and on halt"
+                 and on halt{}",
+                if plan.main == Rule::Transition || plan.recovery == Some(Rule::Transition) {
+                    "; a second tick reads the state by the transitions of its first tick"
+                } else {
+                    ""
+                }
             ),
             propositions,
             constraint,

@@ -132,9 +132,8 @@ impl Lowerer<'_> {
             .collect()
     }
 
-    /// `!m` for the state propositions of `t`: the subtree's own initial
-    /// values read the last pass, but the first tick at instant 0 reads the
-    /// constructor's values.
+    /// `!m` for the state propositions of `t`: the constructor's values, which
+    /// the first tick at instant 0 reads.
     pub(super) fn initial_values(&mut self, t: &Subtree) -> Vec<F> {
         let props = self.state_props(t);
         props.into_iter().map(|m| self.store.not(m)).collect()
@@ -142,7 +141,7 @@ impl Lowerer<'_> {
 
     /// The substitution that turns the subtree at `root`'s formulas into its
     /// last pass (`again`: it is ticked a second time in this instant, by
-    /// the RecoveryNode at `owner`):
+    /// the node at `owner`):
     /// - `m := m & !again` for each state proposition. A child is ticked
     ///   again only after it completed (the first child failed, the recovery
     ///   succeeded), and in the subtrees [`Self::retick_safe`] allows, a
@@ -186,9 +185,10 @@ impl Lowerer<'_> {
             .filter(|e| t.parts.contains(&e.part))
             .flat_map(|e| e.transitions.iter().copied())
             .collect();
+        let reset_instead = state::mutant(state::Mutant::TransitionReadAsReset);
         let mut first_tick = match rule {
-            Rule::Transition => Some(self.first_pass_ticks(t, first)),
-            Rule::Reset => None,
+            Rule::Transition if !reset_instead => Some(self.first_pass_ticks(t, first)),
+            Rule::Transition | Rule::Reset => None,
         };
         for (m, next) in transitions {
             let value = if from_start {
@@ -343,6 +343,7 @@ impl Lowerer<'_> {
     /// exact. A part already below another child ticked twice is nested:
     /// its status atoms stay over-approximated.
     pub(super) fn mark_reticked(&mut self, t: &Subtree, first: F, again: F, exact: bool) {
+        self.note_nested_reticks(t);
         for &p in &t.parts {
             let nested = self.retick[p].is_some();
             self.retick[p] = Some(super::Retick {
@@ -350,6 +351,60 @@ impl Lowerer<'_> {
                 first,
                 again,
                 exact: exact && !nested,
+            });
+        }
+    }
+}
+
+impl Lowerer<'_> {
+    /// A node inside `t` that itself ticks a child twice: when `t` is ticked
+    /// twice, that node's own second-tick choice in `t`'s first tick is not
+    /// constrained (only its last pass is), so a counterexample there may not
+    /// be a physical run; noted as an abstraction of the inner node.
+    /// The part recorded at `path`, if any.
+    fn by_path_part(&self, path: &str) -> Option<PartId> {
+        self.nodes.iter().position(|n| n.path == path)
+    }
+
+    fn note_nested_reticks(&mut self, t: &Subtree) {
+        let inner: std::collections::BTreeMap<PartId, Vec<String>> = t
+            .parts
+            .iter()
+            .filter(|&&p| self.retick[p].is_some_and(|r| r.root == p))
+            .filter_map(|&p| {
+                // The node that ticks `p` twice: its composition parent, or
+                // that part's node (a RecoveryNode's `@resume`/`@recover`).
+                let owner = self.composition.part(p).parent?;
+                let inner = self.nodes[owner].path.split('@').next()?.to_string();
+                let seconds: Vec<String> = ["@again", "@main-again", "@recovery-again"]
+                    .iter()
+                    .map(|s| format!("{inner}{s}"))
+                    .collect();
+                let props: Vec<String> = self
+                    .pass_props
+                    .iter()
+                    .filter(|(at, name)| *at == inner && seconds.contains(name))
+                    .map(|(_, name)| name.clone())
+                    .collect();
+                let owner_part = self.by_path_part(&inner)?;
+                (!props.is_empty()).then_some((owner_part, props))
+            })
+            .collect();
+        for (p, props) in inner {
+            let (path, id, pos) = {
+                let n = &self.nodes[p];
+                (n.path.clone(), n.label.clone(), n.pos.clone())
+            };
+            self.abstractions.push(super::Abstraction {
+                path: path.clone(),
+                id,
+                pos,
+                how: format!(
+                    "ticked twice in one instant inside a child that is itself ticked twice: \
+                     in that child's first tick, whether {path} is ticked again is not \
+                     constrained"
+                ),
+                propositions: props,
             });
         }
     }

@@ -188,7 +188,7 @@ impl Lowerer<'_> {
         self.record(
             tree,
             node,
-            format!("{path}@wake-or-end"),
+            format!("{path}@count-end"),
             Origin::Synthetic,
             end_part,
         );
@@ -196,7 +196,7 @@ impl Lowerer<'_> {
         self.record(
             tree,
             node,
-            format!("{path}@retick"),
+            format!("{path}@count-retick"),
             Origin::Synthetic,
             retick,
         );
@@ -208,7 +208,13 @@ impl Lowerer<'_> {
             },
             vec![retick],
         );
-        self.record(tree, node, format!("{path}@wake"), Origin::Synthetic, wake);
+        self.record(
+            tree,
+            node,
+            format!("{path}@count-wake"),
+            Origin::Synthetic,
+            wake,
+        );
         let limit = self.apply(
             Operator::Recall {
                 guard: full1,
@@ -219,7 +225,7 @@ impl Lowerer<'_> {
         self.record(
             tree,
             node,
-            format!("{path}@limit"),
+            format!("{path}@count-limit"),
             Origin::Synthetic,
             limit,
         );
@@ -277,6 +283,12 @@ impl Lowerer<'_> {
             ("success", "cycles")
         };
         let bound_text = bound.map_or("unbounded".to_string(), |n| format!("at most {n}"));
+        let rule_text = match rule {
+            Rule::Reset => "",
+            Rule::Transition => {
+                "; the second tick reads the state by the transitions of its first tick"
+            }
+        };
         self.exact.push(ExactNode {
             path,
             id: tree.node(node).kind.id().to_string(),
@@ -284,7 +296,7 @@ impl Lowerer<'_> {
                 "the child's RUNNING (@child-running) and the count of {limit_text} (@tries>=k, \
                  {bound_text}): a {looping} of a child that was RUNNING ticks it again in the \
                  same tick; one of an IDLE child returns RUNNING (wake-up); reset on \
-                 completion and on halt"
+                 completion and on halt{rule_text}"
             ),
             propositions,
             constraint,

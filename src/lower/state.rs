@@ -105,6 +105,9 @@ pub enum Mutant {
     /// A status atom below a child ticked twice reads only the last pass
     /// (a node the last pass does not tick is taken as not ticked).
     AtomReadsLastPassOnly,
+    /// A child ticked twice that keeps state across a completion is read
+    /// as if it reset (`m & !again` instead of its transitions).
+    TransitionReadAsReset,
     /// `RetryUntilSuccessful`/`Repeat` never run out of attempts.
     CountIgnoresBound,
     /// `RetryUntilSuccessful`/`Repeat` tick their child again whatever its

@@ -1494,7 +1494,18 @@ fn random_recovery_xml(rng: &mut Rng, out: &mut String) {
 /// of its first tick (`retick::Rule::Transition`). Now and then under a node
 /// that halts it.
 fn random_transition_xml(rng: &mut Rng, out: &mut String) {
-    let tags: Vec<(&str, usize)> = EXACT_TAGS.iter().chain(MORE_EXACT_TAGS).copied().collect();
+    // (Nodes that tick a child twice inside the child, and under memory
+    // nodes, too.)
+    let tags: Vec<(&str, usize)> = EXACT_TAGS
+        .iter()
+        .chain(MORE_EXACT_TAGS)
+        .copied()
+        .chain([
+            ("RetryUntilSuccessful", 1),
+            ("Repeat", 1),
+            ("RecoveryNode", 2),
+        ])
+        .collect();
     let wrap = ["", "Sequence", "ReactiveSequence", "PipelineSequence"][rng.below(4)];
     if !wrap.is_empty() {
         out.push_str(&format!("<{wrap}><A/>"));
@@ -1574,6 +1585,11 @@ struct Figures {
     /// Atoms over-approximated because their node may be ticked twice in
     /// one instant.
     atoms_retick_loose: usize,
+    /// Runs of trees with a child ticked twice whose second tick is read by
+    /// the transitions of its first (`retick::Rule::Transition`), and their
+    /// second ticks.
+    transition_runs: usize,
+    transition_reticks: usize,
     /// First mismatch, for the message.
     example: Option<String>,
 }
@@ -1758,6 +1774,13 @@ fn run_word(
     }
     fig.checked += 1;
     fig.reticks += sim.reticks;
+    if l.exact
+        .iter()
+        .any(|e| e.how.contains("by the transitions of its first tick"))
+    {
+        fig.transition_runs += 1;
+        fig.transition_reticks += sim.reticks;
+    }
     let (mut logical, mut matched) = (true, true);
     for (_, fresh, _, _, _) in &steps {
         let kinds: std::collections::BTreeSet<&str> = fresh
@@ -2313,7 +2336,7 @@ fn retry_and_repeat_mutants_are_caught() {
 }
 
 /// Children ticked twice that reset nothing on completion (RoundRobins,
-/// memory nodes that keep their index, RunOnce, ...): the last pass reads
+/// memory nodes that keep their index, ...): the last pass reads
 /// the state the first tick's transitions give; every whole run is a
 /// logical run, and its state and status atoms are the simulator's.
 #[test]
@@ -2343,22 +2366,36 @@ fn transition_rule_holds_on_whole_runs() {
     assert_eq!(fig.atoms_broken, 0, "{:?}", fig.example);
     assert!(fig.lassos > 1000, "only {} lassos", fig.lassos);
     assert!(fig.reticks > 300, "only {} second ticks", fig.reticks);
+    eprintln!(
+        "of which {} runs with the transition rule, {} of their second ticks",
+        fig.transition_runs, fig.transition_reticks
+    );
+    assert!(fig.transition_runs > 300, "{}", fig.transition_runs);
+    assert!(fig.transition_reticks > 100, "{}", fig.transition_reticks);
+    assert!(
+        fig.atoms_retick_exact > 10_000,
+        "{}",
+        fig.atoms_retick_exact
+    );
 }
 
-/// A last pass that reads the state at the start of the instant is caught
-/// on those children.
+/// On those children, a last pass that reads the state at the start of the
+/// instant is caught, and so is one that reads them as if they reset on
+/// completion (the rule for `retick_safe` children, wrong here).
 #[test]
-fn transition_rule_from_the_start_is_caught() {
+fn transition_rule_mutants_are_caught() {
     use crate::lower::state::{Mutant, set_mutant};
-    set_mutant(Some(Mutant::RetickFromStart));
-    let fig = check_trees(400, 59, &[], random_transition_xml);
-    set_mutant(None);
-    let caught = fig.state_broken + fig.mismatched + fig.not_logical + fig.atoms_broken;
-    eprintln!(
-        "RetickFromStart (transition rule): caught in {caught} of {} runs",
-        fig.checked
-    );
-    assert!(caught > 0, "unnoticed over {} runs", fig.checked);
+    for m in [Mutant::RetickFromStart, Mutant::TransitionReadAsReset] {
+        set_mutant(Some(m));
+        let fig = check_trees(400, 59, &[], random_transition_xml);
+        set_mutant(None);
+        let caught = fig.state_broken + fig.mismatched + fig.not_logical + fig.atoms_broken;
+        eprintln!(
+            "{m:?} (transition rule): caught in {caught} of {} runs",
+            fig.checked
+        );
+        assert!(caught > 0, "{m:?} unnoticed over {} runs", fig.checked);
+    }
 }
 
 /// Status atoms below a child ticked twice that read only the last pass (a
