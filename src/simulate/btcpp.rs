@@ -1594,6 +1594,47 @@ struct Figures {
     example: Option<String>,
 }
 
+impl Figures {
+    /// Print what a whole-run check of children ticked twice saw, and fail
+    /// unless every run was logical, every claim, tick, state and exact
+    /// status atom the simulator's, on more than `lassos` lassos and
+    /// `reticks` second ticks, with more than 10,000 exact atoms below a
+    /// child ticked twice.
+    fn assert_exact_reticks(&self, what: &str, lassos: usize, reticks: usize) {
+        eprintln!(
+            "{what}: {} runs, {} lassos, {} second ticks, {} not logical, {} mismatched, {} \
+             breaking the state constraint, {} of {} ticks wrong; status atoms: {} exact ones \
+             checked ({} below a child ticked twice), {} over-approximated below a child \
+             ticked twice, {} lassos breaking a definition; hidden state used: {:?}",
+            self.checked,
+            self.lassos,
+            self.reticks,
+            self.not_logical,
+            self.mismatched,
+            self.state_broken,
+            self.ticks_wrong,
+            self.ticks_checked,
+            self.atoms_checked,
+            self.atoms_retick_exact,
+            self.atoms_retick_loose,
+            self.atoms_broken,
+            self.hidden
+        );
+        assert_eq!(self.not_logical, 0, "{:?}", self.example);
+        assert_eq!(self.mismatched, 0, "{:?}", self.example);
+        assert_eq!(self.ticks_wrong, 0, "{:?}", self.example);
+        assert_eq!(self.state_broken, 0, "{:?}", self.example);
+        assert_eq!(self.atoms_broken, 0, "{:?}", self.example);
+        assert!(self.lassos > lassos, "only {} lassos", self.lassos);
+        assert!(self.reticks > reticks, "only {} second ticks", self.reticks);
+        assert!(
+            self.atoms_retick_exact > 10_000,
+            "{}",
+            self.atoms_retick_exact
+        );
+    }
+}
+
 /// Run `trials` random trees; `rename` maps a node tag to the tag lowered in
 /// its place (to test a deliberately wrong lowering).
 fn check(trials: usize, seed: u64, rename: &[(&str, &str)]) -> Figures {
@@ -2181,37 +2222,7 @@ fn renamed(name: &str, rename: &[(&str, &str)]) -> String {
 #[test]
 fn exact_recovery_holds_on_whole_runs() {
     let fig = check_trees(600, 23, &[], random_recovery_xml);
-    eprintln!(
-        "exact RecoveryNode: {} runs, {} lassos, {} second ticks of a first child, {} not \
-         logical, {} mismatched, {} breaking the state constraint, {} of {} ticks wrong; \
-         hidden state used: {:?}",
-        fig.checked,
-        fig.lassos,
-        fig.reticks,
-        fig.not_logical,
-        fig.mismatched,
-        fig.state_broken,
-        fig.ticks_wrong,
-        fig.ticks_checked,
-        fig.hidden
-    );
-    eprintln!(
-        "status atoms: {} exact ones checked ({} below a child ticked twice), {} \
-         over-approximated below a child ticked twice, {} lassos breaking a definition",
-        fig.atoms_checked, fig.atoms_retick_exact, fig.atoms_retick_loose, fig.atoms_broken
-    );
-    assert!(
-        fig.atoms_retick_exact > 10_000,
-        "{}",
-        fig.atoms_retick_exact
-    );
-    assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
-    assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
-    assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
-    assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
-    assert_eq!(fig.atoms_broken, 0, "{:?}", fig.example);
-    assert!(fig.lassos > 1000, "only {} lassos", fig.lassos);
-    assert!(fig.reticks > 500, "only {} second ticks", fig.reticks);
+    fig.assert_exact_reticks("exact RecoveryNode", 1000, 500);
     for kind in ["recovering", "retries>=1", "retries>=2", "done", "pipe"] {
         assert!(
             fig.hidden.get(kind).copied().unwrap_or(0) > 10,
@@ -2261,37 +2272,7 @@ fn recovery_mutants_are_caught() {
 #[test]
 fn exact_retry_and_repeat_hold_on_whole_runs() {
     let fig = check_trees(600, 41, &[], random_counted_xml);
-    eprintln!(
-        "exact Retry/Repeat: {} runs, {} lassos, {} second ticks, {} not logical, {} \
-         mismatched, {} breaking the state constraint, {} of {} ticks wrong; hidden state \
-         used: {:?}",
-        fig.checked,
-        fig.lassos,
-        fig.reticks,
-        fig.not_logical,
-        fig.mismatched,
-        fig.state_broken,
-        fig.ticks_wrong,
-        fig.ticks_checked,
-        fig.hidden
-    );
-    eprintln!(
-        "status atoms: {} exact ones checked ({} below a child ticked twice), {} \
-         over-approximated below a child ticked twice, {} lassos breaking a definition",
-        fig.atoms_checked, fig.atoms_retick_exact, fig.atoms_retick_loose, fig.atoms_broken
-    );
-    assert!(
-        fig.atoms_retick_exact > 10_000,
-        "{}",
-        fig.atoms_retick_exact
-    );
-    assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
-    assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
-    assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
-    assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
-    assert_eq!(fig.atoms_broken, 0, "{:?}", fig.example);
-    assert!(fig.lassos > 1000, "only {} lassos", fig.lassos);
-    assert!(fig.reticks > 300, "only {} second ticks", fig.reticks);
+    fig.assert_exact_reticks("exact Retry/Repeat", 1000, 300);
     for kind in ["child-running", "tries>=1", "tries>=2", "again", "done"] {
         assert!(
             fig.hidden.get(kind).copied().unwrap_or(0) > 10,
@@ -2342,41 +2323,13 @@ fn retry_and_repeat_mutants_are_caught() {
 #[test]
 fn transition_rule_holds_on_whole_runs() {
     let fig = check_trees(700, 53, &[], random_transition_xml);
-    eprintln!(
-        "transition rule: {} runs, {} lassos, {} second ticks, {} not logical, {} mismatched, \
-         {} breaking the state constraint, {} of {} ticks wrong; status atoms: {} exact ones \
-         ({} below a child ticked twice), {} lassos breaking one; hidden state used: {:?}",
-        fig.checked,
-        fig.lassos,
-        fig.reticks,
-        fig.not_logical,
-        fig.mismatched,
-        fig.state_broken,
-        fig.ticks_wrong,
-        fig.ticks_checked,
-        fig.atoms_checked,
-        fig.atoms_retick_exact,
-        fig.atoms_broken,
-        fig.hidden
-    );
-    assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
-    assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
-    assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
-    assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
-    assert_eq!(fig.atoms_broken, 0, "{:?}", fig.example);
-    assert!(fig.lassos > 1000, "only {} lassos", fig.lassos);
-    assert!(fig.reticks > 300, "only {} second ticks", fig.reticks);
+    fig.assert_exact_reticks("transition rule", 1000, 300);
     eprintln!(
         "of which {} runs with the transition rule, {} of their second ticks",
         fig.transition_runs, fig.transition_reticks
     );
     assert!(fig.transition_runs > 300, "{}", fig.transition_runs);
     assert!(fig.transition_reticks > 100, "{}", fig.transition_reticks);
-    assert!(
-        fig.atoms_retick_exact > 10_000,
-        "{}",
-        fig.atoms_retick_exact
-    );
 }
 
 /// On those children, a last pass that reads the state at the start of the
