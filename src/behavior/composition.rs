@@ -31,6 +31,10 @@ pub enum Operator {
     /// BehaviorTree.CPP's `ParallelAll`: done when every child is, FAILURE
     /// at `max_failures` failures; at least one child.
     ParallelAll { max_failures: usize },
+    /// BehaviorTree.CPP's `Parallel` over children each ticked or recalled:
+    /// SUCCESS at `m` successes, else FAILURE at `failures` failures or
+    /// when success is out of reach; `1 <= m <= n`.
+    ParallelThresholds { m: usize, failures: usize },
     /// BehaviorTree.CPP 4's wake-up in a memory sequence (`on_success`) or
     /// fallback: the child's SUCCESS (FAILURE) is the parent's "go on" only
     /// when `was_running` holds (the child was RUNNING before this tick);
@@ -108,6 +112,9 @@ impl Operator {
             Operator::ParallelAll { max_failures } => {
                 super::parallel_all(store, children, max_failures)
             }
+            Operator::ParallelThresholds { m, failures } => {
+                super::parallel_thresholds(store, children, m, failures)
+            }
             Operator::Wake {
                 was_running,
                 on_success,
@@ -137,6 +144,7 @@ impl Operator {
             Operator::ParallelFallback => "parallel fallback",
             Operator::ParallelMOfN { .. } => "parallel M-of-N",
             Operator::ParallelAll { .. } => "parallel all",
+            Operator::ParallelThresholds { .. } => "parallel thresholds",
             Operator::Wake { .. } => "wake-up",
             Operator::ForceSuccess => "force success",
             Operator::ForceFailure => "force failure",

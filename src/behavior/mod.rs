@@ -283,6 +283,46 @@ pub fn parallel_all(
     ))
 }
 
+/// BehaviorTree.CPP 4's `Parallel` on one tick, over children that are
+/// each ticked or recalled (`parallel_node.cpp`; the caller wraps the
+/// finished children, recalled with their results, and the ones its early
+/// return leaves unticked, recalled as RUNNING): SUCCESS at `m` successes;
+/// else FAILURE at exactly `failures` failures (the code compares with
+/// `==`, which matters for 0), or once more than `N - m` failed (success is
+/// out of reach); else RUNNING, with every running child's guarantee. `s =
+/// S`, `f = !S & (K | L)`, `g = ⋀ (Cs | Cf | Cg)`, with `S` = "at least `m`
+/// of the `Cs`", `K` = "exactly `failures` of the `Cf`", `L` = "at least `N
+/// - m + 1` of the `Cf`". `None` unless `1 <= m <= N`.
+pub fn parallel_thresholds(
+    store: &mut Store,
+    children: &[Behavior],
+    m: usize,
+    failures: usize,
+) -> Option<Behavior> {
+    let n = children.len();
+    if m == 0 || m > n {
+        return None;
+    }
+    let successes: Vec<F> = children.iter().map(|c| c.success).collect();
+    let fails: Vec<F> = children.iter().map(|c| c.failure).collect();
+    let success = at_least(store, m, &successes);
+    let threshold = exactly(store, failures, &fails);
+    let hopeless = at_least(store, n - m + 1, &fails);
+    let not_success = store.not(success);
+    let failed = store.or([threshold, hopeless]);
+    let failure = store.and([not_success, failed]);
+    let each: Vec<F> = children
+        .iter()
+        .map(|c| store.or([c.success, c.failure, c.guarantee]))
+        .collect();
+    let guarantee = store.and(each);
+    Some(keeping(
+        store,
+        Behavior::new(success, failure, guarantee),
+        children,
+    ))
+}
+
 /// BehaviorTree.CPP 4's wake-up (`sequence_node.cpp` with `asynch_`,
 /// `sequence_with_memory_node.cpp`, `fallback_node.cpp`): in a sequence
 /// (`on_success`), a child that succeeded lets the parent go on only if it
@@ -324,6 +364,14 @@ pub fn at_least(store: &mut Store, k: usize, xs: &[F]) -> F {
         }
     }
     at[k]
+}
+
+/// "Exactly `k` of `xs` hold".
+pub fn exactly(store: &mut Store, k: usize, xs: &[F]) -> F {
+    let enough = at_least(store, k, xs);
+    let more = at_least(store, k + 1, xs);
+    let not_more = store.not(more);
+    store.and2(enough, not_more)
 }
 
 /// ForceSuccess: `(Bs | Bf, false, Bg)`.

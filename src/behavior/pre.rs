@@ -67,6 +67,7 @@ pub fn pre(store: &mut Store, comp: &Composition, target: PartId) -> F {
             | Operator::ParallelFallback
             | Operator::ParallelMOfN { .. }
             | Operator::ParallelAll { .. }
+            | Operator::ParallelThresholds { .. }
             | Operator::Wake { .. }
             | Operator::ForceSuccess
             | Operator::ForceFailure

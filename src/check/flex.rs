@@ -78,6 +78,10 @@ fn operator_hash(store: &Store, kind: &PartKind) -> [u8; 32] {
                 Operator::ParallelAll { max_failures } => {
                     h.update(&(max_failures as u64).to_le_bytes());
                 }
+                Operator::ParallelThresholds { m, failures } => {
+                    h.update(&(m as u64).to_le_bytes());
+                    h.update(&(failures as u64).to_le_bytes());
+                }
                 Operator::Wake {
                     was_running,
                     on_success,

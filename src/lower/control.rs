@@ -35,6 +35,9 @@ pub(super) struct Plans {
     pub wake: bool,
     /// A `RetryUntilSuccessful`/`Repeat` lowered exactly, with its count.
     pub counted: Option<(super::retry::Count, super::retick::Rule)>,
+    /// A `Parallel` lowered exactly: its ticks are exact, and no child may
+    /// answer SKIPPED.
+    pub parallel: bool,
 }
 
 impl Lowerer<'_> {
@@ -89,7 +92,7 @@ impl Lowerer<'_> {
             Control::IfThenElse | Control::WhileDoElse => {
                 self.branch(tree, node, path, c, kids, fresh)
             }
-            Control::Parallel => self.parallel(tree, node, path, kids, fresh),
+            Control::Parallel => self.parallel(tree, node, path, kids, plans.parallel, fresh),
             Control::ParallelAll => self.parallel_all(tree, node, path, kids, fresh),
             Control::Switch => self.switch(tree, node, path, kids, fresh),
             Control::ManualSelector => self.manual_selector(tree, node, path, kids, fresh),
@@ -489,13 +492,16 @@ impl Lowerer<'_> {
 
     /// BehaviorTree.CPP's Parallel: thresholds as integer literals (negative
     /// counts from the number of children; defaults: all must succeed, one
-    /// failure fails), finished children remembered.
+    /// failure fails), finished children remembered; exactly
+    /// ([`Self::exact_parallel`]) where `exact`, else with the remembered
+    /// results and the early return left free.
     pub(super) fn parallel(
         &mut self,
         tree: &Tree,
         node: NodeId,
         path: &str,
         kids: Children,
+        exact: bool,
         fresh: &mut Vec<String>,
     ) -> Result<Made, InputErrors> {
         let all_skip = kids.all_skip();
@@ -517,8 +523,9 @@ impl Lowerer<'_> {
                     ))
                 })?,
             };
-            // (The default success threshold, -1, is "all of them" too.)
-            Ok(if t < 0 { count + t + 1 } else { t })
+            // (The default success threshold, -1, is "all of them" too;
+            // `successThreshold()`/`failureThreshold()` clamp at 0.)
+            Ok(if t < 0 { (count + t + 1).max(0) } else { t })
         };
         let m = threshold(&["success_count", "success_threshold", "threshold"], -1)?;
         let ft = threshold(&["failure_count", "failure_threshold"], 1)?;
@@ -526,6 +533,25 @@ impl Lowerer<'_> {
             return Err(err(format!(
                 "Parallel at {path}: success threshold {m} is outside 1..={count}"
             )));
+        }
+        if ft > count {
+            return Err(err(format!(
+                "Parallel at {path}: failure threshold {ft} is more than its {count} children \
+                 (BehaviorTree.CPP throws: it could never fail)"
+            )));
+        }
+        if exact {
+            let (m, ft) = (m as usize, ft as usize);
+            self.exact_parallel(
+                tree,
+                node,
+                path.to_string(),
+                kids,
+                &kid_paths,
+                (m, ft),
+                fresh,
+            );
+            return Ok(Made::plain(self.nodes.len() - 1, false));
         }
         let subsets = binomial(count as u64, m as u64);
         if subsets > MAX_PARALLEL_SUBSETS {
@@ -578,7 +604,7 @@ impl Lowerer<'_> {
              child@done.s) instead of ticked; SUCCESS at {m} successes"
         );
         let mut p = p;
-        if ft >= 1 && ft < count - m as i64 + 1 {
+        if ft < count - m as i64 + 1 {
             let name = format!("{path}@fail");
             p = self.wrap(tree, node, p, &name, Recall::Failure);
             fresh.push(name);
@@ -1025,6 +1051,150 @@ impl Lowerer<'_> {
             "finished children and their results (child@done, child@done.s); cleared on \
                   completion and on halt"
                 .to_string(),
+            propositions,
+            p,
+            transitions,
+        );
+    }
+
+    /// BehaviorTree.CPP 4's `Parallel`, exactly (`src/controls/parallel_node.cpp`).
+    ///
+    /// The code: a tick goes through the children in order; one not in
+    /// `completed_list_` is ticked, and its SUCCESS or FAILURE adds it to
+    /// the list and counts it. After every child, ticked or not, the node
+    /// returns SUCCESS if `success_count_ >= M`, else FAILURE if
+    /// `N - failure_count_ < M` or `failure_count_ == FT`, clearing the
+    /// list and the counts and halting its running children; the children
+    /// after it are not ticked. Past the last child it returns RUNNING.
+    /// `halt()` clears the list and the counts.
+    ///
+    /// So child `i` is `Wi = done_i ? (done_i.s ? SUCCESS : FAILURE) : Vi`,
+    /// `Vi = stopped_i ? RUNNING : Ci` (unticked), with `stopped_i` defined
+    /// as "ticked, and a check before child `i` returned": after child `j` the
+    /// successes are `Ws_k` for `k <= j` and `done_k & done_k.s` for `k >
+    /// j` (likewise failures). The children after the check that returned
+    /// are RUNNING, so the counts over all the `Wi` are the counts at that
+    /// check, and the result is [`Operator::ParallelThresholds`] of the
+    /// `Wi`. (`failure_count_ == FT` is read as written: with FT = 0 a
+    /// first child that fails disables the rule.) The state:
+    /// `X done_i <-> tick & running & kept & (Ws_i | Wf_i)`, `X done_i.s
+    /// <-> tick & running & kept & Ws_i`; a child is kept running only
+    /// while the node returns RUNNING (`resetChildren`).
+    #[allow(clippy::too_many_arguments)]
+    fn exact_parallel(
+        &mut self,
+        tree: &Tree,
+        node: NodeId,
+        path: String,
+        mut kids: Vec<PartId>,
+        kid_paths: &[String],
+        (m, ft): (usize, usize),
+        fresh: &mut Vec<String>,
+    ) {
+        let n = kids.len();
+        let children = tree.node(node).children.clone();
+        let early = !state::mutant(state::Mutant::ParallelTicksPastItsResult);
+        let mut stopped = Vec::new();
+        for i in (1..n).filter(|_| early) {
+            let name = format!("{}@stopped", kid_paths[i]);
+            kids[i] = self.wrap(tree, children[i], kids[i], &name, Recall::Running);
+            stopped.push(self.store.ap(&name));
+            fresh.push(name);
+        }
+        let mut dones = Vec::new();
+        let mut propositions = Vec::new();
+        for i in 0..n {
+            let name = format!("{}@done", kid_paths[i]);
+            let s_name = format!("{name}.s");
+            let success = self.store.ap(&s_name);
+            kids[i] = self.wrap(
+                tree,
+                children[i],
+                kids[i],
+                &name,
+                Recall::Outcome { success },
+            );
+            dones.push((self.store.ap(&name), success));
+            propositions.extend([name, s_name]);
+        }
+        let op = Operator::ParallelThresholds { m, failures: ft };
+        let p = self
+            .composition
+            .apply(self.store, op, kids.clone())
+            .expect("1 <= m <= n");
+        let running = self.composition.part(p).behavior.running(self.store);
+        for &w in &kids {
+            self.custom_kept.insert(w, running);
+        }
+        self.record(
+            tree,
+            node,
+            path.clone(),
+            Origin::Exact { how: "parallel" },
+            p,
+        );
+        let ws: Vec<crate::behavior::Behavior> = kids
+            .iter()
+            .map(|&w| self.composition.part(w).behavior)
+            .collect();
+        // Whether the check after child `j` returns, from the counts then.
+        let mut fires = Vec::new();
+        for j in 0..stopped.len() {
+            let (mut successes, mut failures) = (Vec::new(), Vec::new());
+            for (k, w) in ws.iter().enumerate() {
+                if k <= j {
+                    successes.push(w.success);
+                    failures.push(w.failure);
+                } else {
+                    let (done, s) = dones[k];
+                    let f = self.store.not(s);
+                    successes.push(self.store.and2(done, s));
+                    failures.push(self.store.and2(done, f));
+                }
+            }
+            let won = crate::behavior::at_least(self.store, m, &successes);
+            let threshold = crate::behavior::exactly(self.store, ft, &failures);
+            let hopeless = crate::behavior::at_least(self.store, n - m + 1, &failures);
+            fires.push(self.store.or([won, threshold, hopeless]));
+        }
+        // `stopped` of child i + 1: the node is ticked and a check at 0..=i
+        // returned (false when it is not ticked, so that it is defined at
+        // every instant by what the code does).
+        let tick = self.store.ap(&tick_name(&path));
+        let mut definitions = Vec::new();
+        for (i, &stop) in stopped.iter().enumerate() {
+            let fired = self.store.or(fires[..=i].to_vec());
+            let before = self.store.and2(tick, fired);
+            let iff = self.store.equiv(stop, before);
+            definitions.push(self.store.globally(iff));
+        }
+        let defined = self.store.and(definitions);
+        self.composition.constrain(self.store, p, defined);
+        let kept = self.store.ap(&kept_name(&path));
+        let on = self.store.and([tick, running, kept]);
+        let mut transitions = Vec::new();
+        for (w, &(done, success)) in ws.iter().zip(&dones) {
+            let finished = self.store.or2(w.success, w.failure);
+            let mut done_next = self.store.and2(on, finished);
+            let mut success_next = self.store.and2(on, w.success);
+            if state::mutant(state::Mutant::ParallelKeepsOnHalt) {
+                let not_ticked = self.store.not(tick);
+                let kept_done = self.store.and2(not_ticked, done);
+                let kept_success = self.store.and2(not_ticked, success);
+                done_next = self.store.or2(done_next, kept_done);
+                success_next = self.store.or2(success_next, kept_success);
+            }
+            transitions.extend([(done, done_next), (success, success_next)]);
+        }
+        self.exact_node(
+            path,
+            "Parallel",
+            format!(
+                "finished children and their results (child@done, child@done.s), cleared on \
+                 completion and on halt; the children after the one its result was decided at \
+                 are not ticked (child@stopped); SUCCESS at {m} successes, FAILURE at {ft} \
+                 failures or when success is out of reach"
+            ),
             propositions,
             p,
             transitions,

@@ -937,6 +937,9 @@ impl Lowerer<'_> {
                 )
             ) && self.exact_here()
                 && !n.children.iter().any(|&c| self.may_skip(tree, c)),
+            parallel: inner == Inner::Control(Control::Parallel)
+                && self.exact_here()
+                && !n.children.iter().any(|&c| self.may_skip(tree, c)),
         };
         // (An IfThenElse lowered exactly states when it ticks its children.)
         let exact_branch = inner == Inner::Control(Control::IfThenElse) && self.exact_here();
@@ -944,6 +947,7 @@ impl Lowerer<'_> {
             || plans.round_robin
             || plans.wake
             || plans.counted.is_some()
+            || plans.parallel
             || exact_branch;
         // A ParallelAll ticks a child that answers SKIPPED, which the
         // composition reads as not ticked.

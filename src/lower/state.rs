@@ -99,6 +99,11 @@ pub enum Mutant {
     RunOnceForgetsUnticked,
     /// `ParallelAll` keeps its finished children when halted.
     ParallelAllKeepsOnHalt,
+    /// `Parallel` ticks every unfinished child, past the one its result
+    /// was decided at (no early return).
+    ParallelTicksPastItsResult,
+    /// `Parallel` keeps its finished children when halted.
+    ParallelKeepsOnHalt,
     /// `SequenceWithMemory` resets its index on failure and halt (as the
     /// plain `Sequence` does).
     SequenceWithMemoryResetsOnFailure,

@@ -337,16 +337,6 @@ fn stateful_nodes_are_abstracted_never_reactive() {
     // (xml, the abstraction's fresh propositions)
     let cases: &[(&str, &[&str])] = &[
         (
-            "<Parallel success_count=\"1\"><A/><B/></Parallel>",
-            &[
-                "M/ReactiveSequence/Parallel/A@done",
-                "M/ReactiveSequence/Parallel/A@done.s",
-                "M/ReactiveSequence/Parallel/B@done",
-                "M/ReactiveSequence/Parallel/B@done.s",
-                "M/ReactiveSequence/Parallel@fail",
-            ],
-        ),
-        (
             "<RetryUntilSuccessful num_attempts=\"2\"><A/></RetryUntilSuccessful>",
             &["M/ReactiveSequence/RetryUntilSuccessful@wait"],
         ),
@@ -788,6 +778,84 @@ fn retry_and_repeat_count_their_attempts() {
     };
     let (r2, r3) = (behavior(&mut s, "R2"), behavior(&mut s, "R3"));
     assert_ne!(s.to_text(r2), s.to_text(r3));
+}
+
+/// The exact `Parallel` (`parallel_node.cpp`): the check after each child
+/// returns before the children after it are ticked, it reads the
+/// remembered results, and `failure_count_ == FT` is an equality.
+#[test]
+fn parallel_returns_at_its_thresholds_in_child_order() {
+    use crate::decide::{Limits, Verdict, entails};
+    let tree = |id: &str, body: &str| format!("<BehaviorTree ID=\"{id}\">{body}</BehaviorTree>");
+    let text = [
+        tree(
+            "P",
+            "<Parallel success_count=\"1\" failure_count=\"2\"><A/><B/><C/></Parallel>",
+        ),
+        tree(
+            "Z",
+            "<Parallel success_count=\"2\" failure_count=\"0\"><A/><B/></Parallel>",
+        ),
+        tree(
+            "H",
+            "<Parallel success_count=\"2\" failure_count=\"2\"><A/><B/></Parallel>",
+        ),
+    ]
+    .concat();
+    let f = forest(&[("p.xml", &format!("<root>{text}</root>"))]);
+    let mut s = Store::new();
+    let c = contracts(
+        &mut s,
+        &[
+            ("A", "a", "!a & fa", "true"),
+            ("B", "b", "!b & fb", "true"),
+            ("C", "c", "!c & fc", "true"),
+        ],
+    );
+    let holds = |s: &mut Store, id: &str, claim: &str| -> bool {
+        let l = lower(s, &f, &c, id, &Options::default()).unwrap();
+        assert_eq!(l.exact.len(), 1, "{id}: one exact node");
+        let b = l.behavior();
+        let runs = b.logical_runs(s);
+        let (succ, fail) = (s.to_text(b.success), s.to_text(b.failure));
+        let claim = claim
+            .replace("SUCC", &format!("({succ})"))
+            .replace("FAIL", &format!("({fail})"));
+        let claim = p(s, &claim);
+        let ok = entails(s, runs, claim, &Limits::default()).unwrap().verdict;
+        matches!(ok, Verdict::Unsat)
+    };
+    let fresh = "!\"P/Parallel/A@done\" & !\"P/Parallel/B@done\" & !\"P/Parallel/C@done\"";
+    // Two failures fail it before C is ticked, whatever C would answer.
+    let first = format!("G(({fresh} & !a & fa & !b & fb & c) -> FAIL)");
+    assert!(holds(&mut s, "P", &first));
+    // A's failure is remembered while B and C run: B's failure at the
+    // next instant is the second.
+    let remembered =
+        format!("G(({fresh} & !a & fa & !b & !fb & !c & !fc) -> X((!b & fb & c) -> FAIL))");
+    assert!(holds(&mut s, "P", &remembered));
+    // A success returns at once; it is not the only way to SUCCESS.
+    assert!(holds(&mut s, "P", &format!("G(({fresh} & a) -> SUCC)")));
+    assert!(!holds(&mut s, "P", "G(SUCC -> a)"));
+    // FT = 0: after the first child, its failure count is 0 (FAILURE) or
+    // 1 (the second cannot make two successes): it always fails.
+    assert!(holds(&mut s, "Z", "G FAIL"));
+    // FT = 2 of 2 with M = 2: one failure makes success unreachable.
+    let fresh = "!\"H/Parallel/A@done\" & !\"H/Parallel/B@done\"";
+    assert!(holds(
+        &mut s,
+        "H",
+        &format!("G(({fresh} & !a & fa) -> FAIL)")
+    ));
+    assert!(!holds(&mut s, "H", "G((!a & fa) -> FAIL)"));
+    // BehaviorTree.CPP throws on a failure threshold above N.
+    let body = "<Parallel failure_count=\"3\"><A/><B/></Parallel>";
+    let f = forest(&[("e.xml", &format!("<root>{}</root>", tree("E", body)))]);
+    let e = lower_err(&f, &c, "E");
+    assert!(
+        e.contains("failure threshold 3 is more than its 2 children") && e.contains("e.xml:1:"),
+        "{e}"
+    );
 }
 
 /// The catalogue's newer rows: a `Parallel` without thresholds (all must

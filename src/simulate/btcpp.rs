@@ -248,7 +248,7 @@ impl<'a> Sim<'a> {
                 self.mark_start(format!("{c}@done"), k > 0);
                 self.mark_start(format!("{c}@done.s"), k == 1);
             }
-            Control::ParallelAll => {
+            Control::ParallelAll | Control::Parallel => {
                 for (i, &c) in kids.iter().enumerate() {
                     let p = self.path(c);
                     let done = self.state[id].done.get(&i).copied();
@@ -258,7 +258,6 @@ impl<'a> Sim<'a> {
             }
             Control::ReactiveSequence
             | Control::ReactiveFallback
-            | Control::Parallel
             | Control::WhileDoElse
             | Control::Switch
             | Control::ManualSelector => panic!("no state propositions known for {c:?}"),
@@ -1136,6 +1135,8 @@ impl<'a> Sim<'a> {
         let mut result = None;
         for (i, &c) in kids.iter().enumerate() {
             let p = self.path(c);
+            // (Read by the exact lowering: reached, so not stopped.)
+            self.mark(format!("{p}@stopped"), false);
             if let Some(&s) = self.state[id].done.get(&i) {
                 self.mark(format!("{p}@done"), true);
                 self.mark(format!("{p}@done.s"), s);
@@ -1173,9 +1174,11 @@ impl<'a> Sim<'a> {
         }
         match result {
             Some((i, st)) => {
-                // Children not reached: recalled with the winning result.
+                // Children not reached: recalled with the winning result
+                // (in the exact lowering: stopped).
                 for &c in &kids[i + 1..] {
                     let p = self.path(c);
+                    self.mark(format!("{p}@stopped"), true);
                     self.mark(format!("{p}@done"), true);
                     self.mark(format!("{p}@done.s"), st == St::Success);
                 }
@@ -1595,6 +1598,56 @@ struct Figures {
 }
 
 impl Figures {
+    /// Add the figures of another check to these (the first example kept).
+    fn add(&mut self, other: Figures) {
+        let Figures {
+            checked,
+            not_logical,
+            mismatched,
+            ticked,
+            hidden,
+            skipped,
+            rejected,
+            ticks_wrong,
+            ticks_checked,
+            lassos,
+            state_broken,
+            reticks,
+            atoms_checked,
+            atoms_broken,
+            atoms_retick_exact,
+            atoms_retick_loose,
+            transition_runs,
+            transition_reticks,
+            example,
+        } = other;
+        self.checked += checked;
+        self.not_logical += not_logical;
+        self.mismatched += mismatched;
+        for (k, v) in ticked {
+            *self.ticked.entry(k).or_default() += v;
+        }
+        for (k, v) in hidden {
+            *self.hidden.entry(k).or_default() += v;
+        }
+        self.skipped += skipped;
+        self.rejected += rejected;
+        self.ticks_wrong += ticks_wrong;
+        self.ticks_checked += ticks_checked;
+        self.lassos += lassos;
+        self.state_broken += state_broken;
+        self.reticks += reticks;
+        self.atoms_checked += atoms_checked;
+        self.atoms_broken += atoms_broken;
+        self.atoms_retick_exact += atoms_retick_exact;
+        self.atoms_retick_loose += atoms_retick_loose;
+        self.transition_runs += transition_runs;
+        self.transition_reticks += transition_reticks;
+        if self.example.is_none() {
+            self.example = example;
+        }
+    }
+
     /// Print what a whole-run check of children ticked twice saw, and fail
     /// unless every run was logical, every claim, tick, state and exact
     /// status atom the simulator's, on more than `lassos` lassos and
@@ -2593,6 +2646,99 @@ fn catalogue_nodes_hold_on_whole_runs() {
     assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
     assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
     assert_eq!(fig.atoms_broken, 0, "{:?}", fig.example);
+}
+
+/// The nodes of [`exact_parallel_holds_on_whole_runs`]: `Parallel`
+/// (thresholds drawn by [`attributes`]) over and under the exact nodes.
+const PARALLEL_TAGS: &[(&str, usize)] = &[
+    ("Parallel", 2),
+    ("Parallel", 3),
+    ("Parallel", 3),
+    ("Sequence", 2),
+    ("Fallback", 2),
+    ("ReactiveSequence", 2),
+    ("ReactiveFallback", 2),
+    ("Inverter", 1),
+    ("KeepRunningUntilFailure", 1),
+    ("PipelineSequence", 2),
+    ("RoundRobin", 2),
+    ("IfThenElse", 2),
+    ("ParallelAll", 2),
+];
+
+/// The exact `Parallel`: whole runs are logical runs, with its finished
+/// children, its early return (the children it leaves unticked) and every
+/// status atom as the simulator's; the failure threshold 0 (FAILURE right
+/// after the first child, unless it already made the success threshold)
+/// too.
+#[test]
+fn exact_parallel_holds_on_whole_runs() {
+    let mut fig = check_trees(700, 43, &[], |rng, out| {
+        random_exact_of(rng, 4, PARALLEL_TAGS, out)
+    });
+    for body in [
+        "<Parallel success_count=\"1\" failure_count=\"0\"><A/><B/></Parallel>",
+        "<Parallel success_count=\"2\" failure_count=\"0\"><A/><B/><C/></Parallel>",
+        "<Sequence><Parallel success_count=\"-2\" failure_count=\"-4\"><A/><B/><C/>\
+         </Parallel><B/></Sequence>",
+    ] {
+        let f = check_trees(100, 47, &[], |_, out| out.push_str(body));
+        assert!(f.lassos > 200, "{body}: only {} lassos", f.lassos);
+        fig.add(f);
+    }
+    let exact = fig.ticked.get("Parallel").copied().unwrap_or(0);
+    eprintln!(
+        "exact Parallel: {} runs, {} lassos, {} not logical, {} mismatched, {} breaking the \
+         state constraint, {} of {} ticks wrong, {} Parallel ticks, {} instants with a child \
+         stopped, {} with a finished child remembered; atoms {} exact",
+        fig.checked,
+        fig.lassos,
+        fig.not_logical,
+        fig.mismatched,
+        fig.state_broken,
+        fig.ticks_wrong,
+        fig.ticks_checked,
+        exact,
+        fig.hidden.get("stopped").copied().unwrap_or(0),
+        fig.hidden.get("done").copied().unwrap_or(0),
+        fig.atoms_checked,
+    );
+    assert!(fig.lassos > 2000, "only {} lassos", fig.lassos);
+    assert!(exact > 3000, "Parallel ticked {exact} times");
+    for (kind, floor) in [("stopped", 500), ("done", 1000)] {
+        let n = fig.hidden.get(kind).copied().unwrap_or(0);
+        assert!(n > floor, "{kind}: {n}");
+    }
+    assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
+    assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
+    assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
+    assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
+    assert_eq!(fig.atoms_broken, 0, "{:?}", fig.example);
+}
+
+/// The exact `Parallel` mutants are caught on whole runs: one that ticks
+/// every unfinished child past the one its result was decided at, and one
+/// that keeps its finished children when halted.
+#[test]
+fn exact_parallel_mutants_are_caught() {
+    use crate::lower::state::{Mutant, set_mutant};
+    for m in [
+        Mutant::ParallelTicksPastItsResult,
+        Mutant::ParallelKeepsOnHalt,
+    ] {
+        set_mutant(Some(m));
+        let fig = check_trees(300, 53, &[], |rng, out| {
+            random_exact_of(rng, 4, PARALLEL_TAGS, out)
+        });
+        set_mutant(None);
+        let caught = fig.state_broken + fig.mismatched + fig.ticks_wrong + fig.not_logical;
+        eprintln!(
+            "{m:?}: {} runs, {} lassos, {} breaking the state constraint, {} mismatched, {} \
+             ticks wrong",
+            fig.checked, fig.lassos, fig.state_broken, fig.mismatched, fig.ticks_wrong
+        );
+        assert!(caught > 0, "{m:?} unnoticed over {} runs", fig.checked);
+    }
 }
 
 /// The `RoundRobin` mutants are caught on whole runs: one that stays on

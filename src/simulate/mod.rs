@@ -239,6 +239,19 @@ impl Tick<'_> {
                     Status::Running
                 }
             }
+            Operator::ParallelThresholds { m, failures: k } => {
+                let results: Vec<Status> = children.iter().map(|&c| self.tick(c)).collect();
+                let n = results.len();
+                let successes = results.iter().filter(|&&r| r == Status::Success).count();
+                let failures = results.iter().filter(|&&r| r == Status::Failure).count();
+                if successes >= m {
+                    Status::Success
+                } else if failures == k || failures > n - m {
+                    Status::Failure
+                } else {
+                    Status::Running
+                }
+            }
             Operator::ParallelAll { max_failures } => {
                 let results: Vec<Status> = children.iter().map(|&c| self.tick(c)).collect();
                 let failures = results.iter().filter(|&&r| r == Status::Failure).count();
