@@ -192,14 +192,39 @@ fn fold_left(
     Some(rest.iter().fold(first, |acc, &b| op(store, acc, b)))
 }
 
-/// `C1 -> C2 -> ... -> Cn`, folded left; `None` for no children.
-pub fn sequence_all(store: &mut Store, children: &[Behavior]) -> Option<Behavior> {
-    fold_left(store, children, sequence)
+/// `op` over `children` bracketed as a balanced tree: for an associative
+/// operator the same behavior as the left fold, but each child's formulas
+/// enter O(log n) junctions instead of O(n) (a left fold of n children
+/// builds junctions of 1, 2, ..., n operands, which the store flattens,
+/// hashes and sorts: quadratic, 5 s of lowering a 3,000-leaf
+/// ReactiveFallback), and the formulas stay O(log n) deep.
+fn fold_balanced(
+    store: &mut Store,
+    children: &[Behavior],
+    op: fn(&mut Store, Behavior, Behavior) -> Behavior,
+) -> Option<Behavior> {
+    match children {
+        [] => None,
+        [one] => Some(*one),
+        _ => {
+            let (left, right) = children.split_at(children.len() / 2);
+            let l = fold_balanced(store, left, op)?;
+            let r = fold_balanced(store, right, op)?;
+            Some(op(store, l, r))
+        }
+    }
 }
 
-/// `C1 ? C2 ? ... ? Cn`, folded left; `None` for no children.
+/// `C1 -> C2 -> ... -> Cn` (associative: bracketed as a balanced tree);
+/// `None` for no children.
+pub fn sequence_all(store: &mut Store, children: &[Behavior]) -> Option<Behavior> {
+    fold_balanced(store, children, sequence)
+}
+
+/// `C1 ? C2 ? ... ? Cn` (associative: bracketed as a balanced tree); `None`
+/// for no children.
 pub fn fallback_all(store: &mut Store, children: &[Behavior]) -> Option<Behavior> {
-    fold_left(store, children, fallback)
+    fold_balanced(store, children, fallback)
 }
 
 /// `C1 => C2 => ... => Cn`, folded left; `None` for no children.

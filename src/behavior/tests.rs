@@ -100,26 +100,63 @@ fn parallel_operators_match_the_table() {
     );
 }
 
+/// The parallel n-ary nodes fold left; `Sequence` and `Fallback` are
+/// bracketed as a balanced tree (linear-logarithmic in the number of
+/// children), which is the left fold's behavior by associativity: checked
+/// on random lassos for five children.
 #[test]
-fn n_ary_nodes_fold_left() {
+fn n_ary_nodes_fold_left_or_balanced() {
     let mut s = Store::new();
     let a = abstract_behavior(&mut s, "a");
     let b = abstract_behavior(&mut s, "b");
     let c = abstract_behavior(&mut s, "c");
     type Op = fn(&mut Store, Behavior, Behavior) -> Behavior;
     type All = fn(&mut Store, &[Behavior]) -> Option<Behavior>;
-    let ops: [(Op, All); 4] = [
-        (sequence, sequence_all),
-        (fallback, fallback_all),
-        (parallel_sequence, parallel_sequence_all),
-        (parallel_fallback, parallel_fallback_all),
+    let ops: [(Op, All, bool); 4] = [
+        (sequence, sequence_all, true),
+        (fallback, fallback_all, true),
+        (parallel_sequence, parallel_sequence_all, false),
+        (parallel_fallback, parallel_fallback_all, false),
     ];
-    for (op, all) in ops {
-        let ab = op(&mut s, a, b);
-        let left = op(&mut s, ab, c);
-        assert_eq!(all(&mut s, &[a, b, c]), Some(left));
+    // (Success and failure exclusive, as behaviors must be.)
+    let kids: Vec<Behavior> = ["a", "b", "c", "d", "e"]
+        .iter()
+        .map(|x| {
+            let success = p(&mut s, &format!("{x}_s & !{x}_f"));
+            let failure = s.ap(&format!("{x}_f"));
+            let guarantee = p(&mut s, &format!("X {x}_g"));
+            Behavior::new(success, failure, guarantee)
+        })
+        .collect();
+    let aps: Vec<u32> = ["a", "b", "c", "d", "e"]
+        .iter()
+        .flat_map(|x| ["s", "f", "g"].map(|k| format!("{x}_{k}")))
+        .map(|n| testing::ap_index(&mut s, &n))
+        .collect();
+    let mut rng = Rng::new(5);
+    for (op, all, balanced) in ops {
+        let want = if balanced {
+            let bc = op(&mut s, b, c);
+            op(&mut s, a, bc)
+        } else {
+            let ab = op(&mut s, a, b);
+            op(&mut s, ab, c)
+        };
+        assert_eq!(all(&mut s, &[a, b, c]), Some(want));
         assert_eq!(all(&mut s, &[a]), Some(a));
         assert_eq!(all(&mut s, &[]), None);
+        let left = kids[1..].iter().fold(kids[0], |acc, &k| op(&mut s, acc, k));
+        let got = all(&mut s, &kids).unwrap();
+        for _ in 0..300 {
+            let word = testing::lasso(&mut rng, &aps, 2, 3);
+            for (x, y) in [
+                (got.success, left.success),
+                (got.failure, left.failure),
+                (got.guarantee, left.guarantee),
+            ] {
+                assert!(testing::agree_on(&s, x, y, &word), "{word:?}");
+            }
+        }
     }
 }
 
