@@ -8,7 +8,8 @@
 //! `bdd` Boolean functions) → `report` (text and JSON). `simulate` replays a word
 //! on a lowered tree tick by tick; `check` runs the whole pipeline for a
 //! project (with `store`, the content-addressed cache beside it); `cli` is the
-//! command line over all of it. `synth` generates synthetic repositories for
+//! command line over all of it; `memory` counts the heap for the budget all
+//! decisions share. `synth` generates synthetic repositories for
 //! tests and benchmarks.
 
 /// This build of btltl: a blake3 of its sources and locked dependencies (see
@@ -24,6 +25,7 @@ pub mod cli;
 pub mod decide;
 pub mod lower;
 pub mod ltl;
+pub mod memory;
 pub mod obligation;
 pub mod read;
 pub mod report;

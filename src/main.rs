@@ -4,8 +4,10 @@ use clap::Parser;
 
 // Lowering and planning allocate many small formulas; mimalloc makes a warm
 // `check` of a large repository markedly faster than the system allocator.
+// Counted, for the memory budget that all decisions share (`btltl::memory`).
 #[global_allocator]
-static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+static ALLOCATOR: btltl::memory::Counting<mimalloc::MiMalloc> =
+    btltl::memory::Counting(mimalloc::MiMalloc);
 
 /// No transparent huge pages for this process. mimalloc asks for them, and
 /// then the first touch of each 2 MiB region is a page fault that zeroes all

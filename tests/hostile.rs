@@ -865,3 +865,41 @@ fn patterns_that_leave_the_project_are_refused() {
         );
     }
 }
+
+/// The memory budget is the whole process's (`--max-memory`, in MiB): a
+/// decision that finds it passed stops with exit 3 naming it, in text and
+/// JSON; `--max-memory 0` is no budget.
+#[test]
+fn a_memory_budget_stops_a_decision_with_exit_3_naming_it() {
+    let leaves: String = (0..1000).map(|i| format!("<L{i}/>")).collect();
+    let body = format!("<ReactiveFallback>{leaves}</ReactiveFallback>");
+    let dir = project("memory", &[("trees/main.xml", tree("", &body).as_bytes())]);
+    let file = dir.join("trees/main.xml");
+    let file = file.to_str().unwrap();
+    let args = ["verify", file, "--spec", "G true", "--timeout", "60"];
+    let (code, text) = btltl(&[&args[..], &["--max-memory", "40"]].concat());
+    assert_eq!(code, Some(3), "{text}");
+    assert!(text.contains("memory budget of 40 MiB reached"), "{text}");
+    let json = [&args[..], &["--max-memory", "40", "--format", "json"]].concat();
+    let (code, text) = btltl(&json);
+    assert_eq!(code, Some(3), "{text}");
+    let v: serde_json::Value = serde_json::from_str(&text).expect("one JSON document");
+    let ob = &v["obligations"][0];
+    assert_eq!(ob["status"], "timeout", "{text}");
+    assert!(
+        ob["message"].as_str().unwrap().contains("--max-memory"),
+        "{text}"
+    );
+    // A small tree stays far inside the same budget.
+    let small = project("memory-small", &[]);
+    let small = small.join("trees/main.xml");
+    let (code, text) = btltl(&[
+        "verify",
+        small.to_str().unwrap(),
+        "--spec",
+        "G true",
+        "--max-memory",
+        "40",
+    ]);
+    assert_eq!(code, Some(0), "{text}");
+}

@@ -170,14 +170,16 @@ impl Manager {
         self.cancel = cancel;
     }
 
-    /// Whether the last `NodeLimit` came from the deadline or the cancel flag
+    /// Whether the last `NodeLimit` came from the deadline, the cancel flag
+    /// or the process's memory budget ([`crate::memory::take_trip`] tells)
     /// rather than from the node ceiling.
     pub fn interrupted(&self) -> bool {
         self.interrupted
     }
 
     fn check_interrupt(&mut self) -> Result<(), NodeLimit> {
-        let late = self.deadline.is_some_and(|d| Instant::now() >= d);
+        let over_memory = crate::memory::over_budget().inspect(|&b| crate::memory::note_trip(b));
+        let late = self.deadline.is_some_and(|d| Instant::now() >= d) || over_memory.is_some();
         let cancelled = self
             .cancel
             .as_ref()

@@ -150,7 +150,16 @@ pub struct Global {
     /// Most BDD nodes one decision may allocate (a memory ceiling).
     #[arg(long, global = true, value_name = "N")]
     pub max_bdd_nodes: Option<usize>,
+    /// Most heap the whole process may use while deciding, in MiB, shared
+    /// by all jobs (default: 1536); a decision that finds it passed stops
+    /// with exit 3 naming it. 0: no budget.
+    #[arg(long, global = true, value_name = "MIB")]
+    pub max_memory: Option<usize>,
 }
+
+/// The default of `--max-memory`, in MiB: with the allocator's own overhead
+/// the process stays under 2 GiB of resident memory.
+pub const DEFAULT_MAX_MEMORY_MIB: usize = 1536;
 
 impl Global {
     /// The resource limits the flags ask for; `default_timeout` when no
@@ -321,6 +330,8 @@ pub fn run(cli: Cli) -> i32 {
             return exit::BAD_INPUT;
         }
     };
+    let budget = cli.global.max_memory.unwrap_or(DEFAULT_MAX_MEMORY_MIB);
+    crate::memory::set_budget((budget > 0).then(|| budget.saturating_mul(1 << 20)));
     // Deciding recurses as deep as a formula has propositions (a BDD is a
     // chain of them): the workers get the stack the main thread has
     // (`DECISION_STACK`). Ignore the error when a pool already exists (tests

@@ -265,7 +265,9 @@ fn answer_json(answer: &Answer, is_entails: bool) -> Value {
         Answer::NoVerdict(e) => {
             let result = match e {
                 DecideError::Timeout => "timeout",
-                DecideError::StateLimit(_) | DecideError::NodeLimit => "limit",
+                DecideError::StateLimit(_)
+                | DecideError::NodeLimit
+                | DecideError::MemoryLimit(_) => "limit",
                 _ => "error",
             };
             json!({"result": result, "error": e.to_string()})

@@ -59,10 +59,14 @@ impl Budget {
         }
     }
 
-    /// Timeout or cancellation, checked by engines at regular points.
+    /// Timeout, cancellation or the process's memory budget
+    /// ([`crate::memory`]), checked by engines at regular points.
     pub fn check_time(&self) -> Result<(), DecideError> {
         if self.cancel.load(Ordering::Relaxed) {
             return Err(DecideError::Cancelled);
+        }
+        if let Some(bytes) = crate::memory::over_budget() {
+            return Err(DecideError::MemoryLimit(bytes));
         }
         match self.deadline {
             Some(d) if Instant::now() >= d => Err(DecideError::Timeout),

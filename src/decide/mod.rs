@@ -44,6 +44,9 @@ pub enum DecideError {
     TooManyPropositions(usize),
     StateLimit(usize),
     NodeLimit,
+    /// The heap of the whole process passed the budget (bytes) that all
+    /// decisions share.
+    MemoryLimit(usize),
     /// Another engine answered first.
     Cancelled,
     /// A witness did not satisfy the formula: a bug, reported, never a verdict.
@@ -61,6 +64,11 @@ impl fmt::Display for DecideError {
             ),
             DecideError::StateLimit(n) => write!(f, "state limit of {n} reached"),
             DecideError::NodeLimit => write!(f, "BDD node limit reached"),
+            DecideError::MemoryLimit(n) => write!(
+                f,
+                "memory budget of {} MiB reached (the whole process's heap; --max-memory)",
+                crate::memory::mib(*n)
+            ),
             DecideError::Cancelled => write!(f, "cancelled"),
             DecideError::WitnessRejected(m) => {
                 write!(
@@ -138,10 +146,14 @@ impl Engine for Explicit {
         budget: &Budget,
         stats: &mut Stats,
     ) -> Result<Option<Lasso>, DecideError> {
+        crate::memory::take_trip();
         let mut tableau = tableau::Tableau::new(store, f, budget)?;
         let mut result = emptiness::check(&mut tableau);
         if matches!(result, Err(DecideError::NodeLimit)) && tableau.interrupted() {
-            result = Err(budget.check_time().err().unwrap_or(DecideError::Timeout));
+            result = Err(match crate::memory::take_trip() {
+                Some(bytes) => DecideError::MemoryLimit(bytes),
+                None => budget.check_time().err().unwrap_or(DecideError::Timeout),
+            });
         }
         stats.states = automaton::OnTheFly::state_count(&tableau);
         stats.edges = tableau.edges_seen();

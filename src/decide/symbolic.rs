@@ -312,12 +312,20 @@ fn decide_one(
 ) -> Result<Option<Lasso>, DecideError> {
     let mut mgr = Manager::new(budget.max_bdd_nodes);
     mgr.set_interrupt(budget.deadline, Some(budget.cancel.clone()));
-    let mut model = Model::build(config, store, f, budget, mgr)?;
-    let result = model.decide();
-    stats.states = stats.states.saturating_add(model.reachable_states);
-    stats.edges += model.steps;
-    stats.bdd_nodes = stats.bdd_nodes.max(model.mgr.node_count());
-    result
+    crate::memory::take_trip();
+    let built = Model::build(config, store, f, budget, mgr);
+    let outcome = built.and_then(|mut model| {
+        let result = model.decide();
+        stats.states = stats.states.saturating_add(model.reachable_states);
+        stats.edges += model.steps;
+        stats.bdd_nodes = stats.bdd_nodes.max(model.mgr.node_count());
+        result
+    });
+    // (An interrupt by the memory budget reaches here as a node limit.)
+    match (outcome, crate::memory::take_trip()) {
+        (Err(DecideError::NodeLimit), Some(bytes)) => Err(DecideError::MemoryLimit(bytes)),
+        (outcome, _) => outcome,
+    }
 }
 
 /// What a BDD variable stands for.

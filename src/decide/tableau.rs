@@ -270,6 +270,11 @@ impl<'a> Tableau<'a> {
         let id = StateId::try_from(self.states.len())
             .map_err(|_| DecideError::StateLimit(self.states.len()))?;
         self.budget.check_states(self.states.len() + 1)?;
+        // (Between two expansions a state's edges can create thousands of
+        // states: the process's memory budget is checked at each.)
+        if let Some(bytes) = crate::memory::over_budget() {
+            return Err(DecideError::MemoryLimit(bytes));
+        }
         self.states.push(key.clone());
         self.state_index.insert(key, id);
         Ok(id)

@@ -262,7 +262,10 @@ fn no_verdict(e: &DecideError, context: &str) -> Outcome {
     Outcome::NoVerdict {
         timeout: matches!(
             e,
-            DecideError::Timeout | DecideError::StateLimit(_) | DecideError::NodeLimit
+            DecideError::Timeout
+                | DecideError::StateLimit(_)
+                | DecideError::NodeLimit
+                | DecideError::MemoryLimit(_)
         ),
         message: format!("{context}: no verdict: {e}"),
     }
