@@ -75,7 +75,9 @@ pub fn xml_read(data: &[u8]) {
                     let _ = store.to_text(f);
                 }
             }
-            Err(e) => assert_errors_inside(&text, &e),
+            Err(btltl::lower::LowerError::Input(e)) => assert_errors_inside(&text, &e),
+            // (No timeout is set.)
+            Err(e @ btltl::lower::LowerError::Timeout(_)) => panic!("{e}"),
         }
     }
 }

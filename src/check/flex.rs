@@ -361,6 +361,7 @@ pub fn carry_obligation(
         notes: Vec::new(),
         tree_notes: Default::default(),
         planning_error: None,
+        planning_timeout: None,
         spec: None,
     }
 }

@@ -174,6 +174,7 @@ fn check_with(
         &Options {
             strict: options.strict,
             tick: project.manifest.tick,
+            timeout: options.limits.timeout,
         },
         &|u| remembered.contains_key(u),
     );

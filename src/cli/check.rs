@@ -4,11 +4,11 @@ use super::{Format, Global, errln, jsonln, out, outln};
 use crate::behavior::Behavior;
 use crate::check::{CheckOptions, check_project};
 use crate::decide::Limits;
-use crate::lower::{self, Options};
+use crate::lower::{self, LowerError, Options};
 use crate::ltl::print::SharedText;
 use crate::ltl::{Store, parse};
 use crate::obligation::run::run_all_with_progress;
-use crate::obligation::{ObligationResult, plan_verify};
+use crate::obligation::{Kind, Obligation, ObligationResult, plan_verify};
 use crate::read::manifest::{ContractSet, Manifest, Project};
 use crate::report::{self, exit};
 use crate::source::{InputError, InputErrors};
@@ -200,14 +200,23 @@ fn verify(global: &Global, limits: &Limits, args: &VerifyArgs<'_>) -> Result<i32
     };
     let options = Options {
         strict: args.strict,
+        timeout: limits.timeout,
         ..Default::default()
     };
-    let lowered = lower::lower(&mut store, &forest, &behaviors, &tree, &options)?;
+    let obligations = match lower::lower(&mut store, &forest, &behaviors, &tree, &options) {
+        Ok(lowered) => plan_verify(&mut store, lowered, phi, env).obligations,
+        Err(LowerError::Input(e)) => return Err(e),
+        Err(e @ LowerError::Timeout(_)) => vec![Obligation::timed_out(
+            "spec:verify".into(),
+            Kind::Spec,
+            None,
+            e.to_string(),
+        )],
+    };
     let tree_pos = forest.tree(&tree).map(|t| t.pos.clone());
-    let plan = plan_verify(&mut store, lowered, phi, env);
     let progress = super::progress::Progress::new(global);
-    progress.start(plan.obligations.len());
-    let results = run_all_with_progress(&store, &plan.obligations, limits, &|| progress.done());
+    progress.start(obligations.len());
+    let results = run_all_with_progress(&store, &obligations, limits, &|| progress.done());
     progress.finish();
     let ctx = report::sarif::Context {
         root: Path::new("."),
@@ -273,7 +282,11 @@ pub fn run_behavior(
         },
     ) {
         Ok(l) => l,
-        Err(e) => return print_input_errors(&e),
+        Err(LowerError::Input(e)) => return print_input_errors(&e),
+        Err(e @ LowerError::Timeout(_)) => {
+            errln!("error: {e}");
+            return exit::NO_VERDICT;
+        }
     };
     let b = lowered.behavior();
     // Printed simplified: lowering leaves `p | !p` and the like behind.

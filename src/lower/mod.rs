@@ -72,7 +72,40 @@ pub struct Options {
     pub strict: bool,
     /// What one instant is (SEMANTICS.md, "Time").
     pub tick: Tick,
+    /// Stop lowering (with [`LowerError::Timeout`]) after this long: the
+    /// `--timeout` of the obligations that need the tree.
+    pub timeout: Option<std::time::Duration>,
 }
+
+/// Why a tree was not lowered.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum LowerError {
+    /// Bad input, at its positions.
+    Input(InputErrors),
+    /// Lowering ran past [`Options::timeout`]: no verdict, not bad input.
+    Timeout(std::time::Duration),
+}
+
+impl From<InputErrors> for LowerError {
+    fn from(e: InputErrors) -> Self {
+        LowerError::Input(e)
+    }
+}
+
+impl std::fmt::Display for LowerError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LowerError::Input(e) => e.fmt(f),
+            LowerError::Timeout(d) => write!(
+                f,
+                "lowering the tree took longer than the timeout ({:.1} s)",
+                d.as_secs_f64()
+            ),
+        }
+    }
+}
+
+impl std::error::Error for LowerError {}
 
 /// What one instant of a run is.
 #[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash)]
@@ -380,7 +413,7 @@ pub fn lower(
     contracts: &BTreeMap<String, Behavior>,
     tree_id: &str,
     options: &Options,
-) -> Result<Lowered, InputErrors> {
+) -> Result<Lowered, LowerError> {
     let general = |e: String| InputErrors::from(InputError::general(e));
     let name = forest.resolve(tree_id).map_err(general)?;
     let tree_id = name.as_str();
@@ -392,15 +425,22 @@ pub fn lower(
     // completed in it; the exact transitions assume one tick per instant, so
     // such a tree is lowered with the per-instant abstractions throughout,
     // and no tick proposition below its root is its physical tick.
-    let first = lower_with(store, forest, contracts, tree, tree_id, options, true)?;
+    let deadline = options.timeout.map(|t| std::time::Instant::now() + t);
+    let first = lower_with(
+        store, forest, contracts, tree, tree_id, options, true, deadline,
+    )?;
     if options.tick == Tick::Once && first.1 {
-        return Ok(lower_with(store, forest, contracts, tree, tree_id, options, false)?.0);
+        let again = lower_with(
+            store, forest, contracts, tree, tree_id, options, false, deadline,
+        );
+        return Ok(again?.0);
     }
     Ok(first.0)
 }
 
-/// [`lower`], exactly where `exact_allowed`; also whether a wake-up emitter
-/// was lowered.
+/// [`lower`], exactly where `exact_allowed`, stopping at `deadline`; also
+/// whether a wake-up emitter was lowered.
+#[allow(clippy::too_many_arguments)]
 fn lower_with(
     store: &mut Store,
     forest: &Forest,
@@ -409,7 +449,8 @@ fn lower_with(
     tree_id: &str,
     options: &Options,
     exact_allowed: bool,
-) -> Result<(Lowered, bool), InputErrors> {
+    deadline: Option<std::time::Instant>,
+) -> Result<(Lowered, bool), LowerError> {
     let mut l = Lowerer {
         store,
         forest,
@@ -441,13 +482,20 @@ fn lower_with(
         first_local: Vec::new(),
         tick_last: Vec::new(),
         pass_props: Vec::new(),
+        deadline,
+        timed_out: false,
     };
     l.reads.trees.insert(tree_id.to_string());
     let root = tree.root();
     let path = tree.node(root).path.clone();
-    let (top, _) = l.node(tree, root, path, 1)?;
+    let lowered = l.node(tree, root, path, 1);
+    if l.timed_out {
+        let limit = options.timeout.unwrap_or_default();
+        return Err(LowerError::Timeout(limit));
+    }
+    let (top, _) = lowered?;
     if !l.deferred_errors.is_empty() {
-        return Err(l.deferred_errors);
+        return Err(l.deferred_errors.into());
     }
     // The root is ticked at every instant.
     let root_tick = l.store.ap(&tick_name(&l.nodes[top].path));
@@ -550,9 +598,24 @@ struct Lowerer<'a> {
     /// their node (`owner path`, name): a node ticked twice in one instant
     /// gets a copy of them for its second tick.
     pass_props: Vec<(String, String)>,
+    /// When to stop ([`Options::timeout`]); `timed_out` once past it (the
+    /// error that unwinds the lowering is then not bad input).
+    deadline: Option<std::time::Instant>,
+    timed_out: bool,
 }
 
 impl Lowerer<'_> {
+    /// Whether the deadline has passed (remembered in `timed_out`).
+    fn out_of_time(&mut self) -> bool {
+        if self
+            .deadline
+            .is_some_and(|d| std::time::Instant::now() >= d)
+        {
+            self.timed_out = true;
+        }
+        self.timed_out
+    }
+
     /// A contract lookup, recorded.
     fn contract(&mut self, key: &str) -> Option<Behavior> {
         self.reads.contracts.insert(key.to_string());
@@ -621,7 +684,19 @@ impl Lowerer<'_> {
         // this part holds.
         // A stateful child's transitions read its tick, so the definition
         // becomes part of this part's state.
-        for c in self.composition.part(part).children.clone() {
+        for (i, c) in self
+            .composition
+            .part(part)
+            .children
+            .clone()
+            .into_iter()
+            .enumerate()
+        {
+            // (A node of many children is the slow case: each child's tick
+            // condition names its left siblings.)
+            if i % 64 == 63 && self.out_of_time() {
+                break;
+            }
             let local = crate::behavior::pre::pre(self.store, &self.composition, c);
             let kept_local = self.custom_kept.remove(&c).unwrap_or(crate::ltl::TRUE);
             let [tick, kept] = self.define_child(&path, part, c, local, kept_local);
@@ -706,6 +781,10 @@ impl Lowerer<'_> {
         depth: usize,
     ) -> Result<(PartId, bool), InputErrors> {
         let n = tree.node(node);
+        if self.out_of_time() {
+            // (Read as a timeout by `lower_with`, not as bad input.)
+            return Err(InputError::at(n.pos.clone(), "out of time").into());
+        }
         let unreset = std::mem::take(&mut self.unreset_child);
         // Ten SubTree references per tree, ten trees deep, would inline 10^10
         // nodes from a file of a few hundred bytes: the count is bounded too.

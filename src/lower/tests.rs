@@ -188,7 +188,10 @@ fn leaves_without_contracts_get_fresh_propositions() {
             .all(|d| l.node(&d.path).unwrap().origin == Origin::Default)
     );
     // Strict: every such leaf is an error.
-    let e = lower(&mut s, &f, &BTreeMap::new(), "Main", &strict()).unwrap_err();
+    let e = match lower(&mut s, &f, &BTreeMap::new(), "Main", &strict()) {
+        Err(crate::lower::LowerError::Input(e)) => e,
+        other => panic!("bad input expected: {other:?}"),
+    };
     assert_eq!(e.0.len(), 4);
     assert_eq!(
         e.0[0].to_string(),

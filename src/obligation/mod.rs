@@ -93,6 +93,9 @@ pub struct Obligation {
     /// Set when planning already found the obligation ill-formed: reported as
     /// an error without running anything.
     pub planning_error: Option<String>,
+    /// Set when planning ran out of time (lowering the tree took longer than
+    /// the timeout): reported as no verdict, never cached.
+    pub planning_timeout: Option<String>,
     /// For a spec: its formula and the environment's runs, the parts of the
     /// question that do not depend on the tree.
     pub spec: Option<SpecQuestion>,
@@ -118,8 +121,16 @@ impl Obligation {
             notes: Vec::new(),
             tree_notes: TreeNotes::default(),
             planning_error: None,
+            planning_timeout: None,
             spec: None,
         }
+    }
+
+    /// An obligation whose planning ran out of time (`message` says how).
+    pub fn timed_out(id: String, kind: Kind, pos: Option<SourcePos>, message: String) -> Self {
+        let mut ob = Obligation::new(id, kind, pos);
+        ob.planning_timeout = Some(message);
+        ob
     }
 }
 

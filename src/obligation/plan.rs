@@ -2,7 +2,7 @@
 
 use super::{Check, Expect, Kind, Obligation, Severity};
 use crate::behavior::Behavior;
-use crate::lower::{self, Lowered, Options, Origin};
+use crate::lower::{self, LowerError, Lowered, Options, Origin};
 use crate::ltl::{F, Store};
 use crate::read::manifest::{Project, RefinementKind};
 use crate::source::SourcePos;
@@ -306,6 +306,15 @@ fn planning_error(id: String, kind: Kind, pos: Option<SourcePos>, message: Strin
     ob
 }
 
+/// The obligation of a tree that was not lowered: ill-formed on bad input,
+/// no verdict when lowering ran out of time.
+fn lowering_failed(id: String, kind: Kind, pos: Option<SourcePos>, e: LowerError) -> Obligation {
+    match e {
+        LowerError::Input(e) => planning_error(id, kind, pos, e.to_string()),
+        LowerError::Timeout(_) => Obligation::timed_out(id, kind, pos, e.to_string()),
+    }
+}
+
 /// Every obligation a manifest declares: contract sanity, interface
 /// refinements, explicit refinements, specs, and the `F G pre` obligations of
 /// weak interfaces.
@@ -374,11 +383,11 @@ pub fn plan_project_skipping(
                 env.as_ref(),
                 kind,
             )),
-            Err(e) => obligations.push(planning_error(
+            Err(e) => obligations.push(lowering_failed(
                 id,
                 Kind::Refinement,
                 Some(c.pos.clone()),
-                e.to_string(),
+                e,
             )),
         }
         unit_of.resize(obligations.len(), Some(unit));
@@ -421,11 +430,11 @@ pub fn plan_project_skipping(
                 env.as_ref(),
                 r.kind,
             )),
-            Err(e) => obligations.push(planning_error(
+            Err(e) => obligations.push(lowering_failed(
                 id,
                 Kind::Refinement,
                 Some(r.pos.clone()),
-                e.to_string(),
+                e,
             )),
         }
     }
@@ -479,12 +488,7 @@ pub fn plan_project_skipping(
                 obligations.push(ob);
                 obligations.extend(pres);
             }
-            Err(e) => obligations.push(planning_error(
-                id,
-                Kind::Spec,
-                Some(spec.pos.clone()),
-                e.to_string(),
-            )),
+            Err(e) => obligations.push(lowering_failed(id, Kind::Spec, Some(spec.pos.clone()), e)),
         }
         unit_of.resize(obligations.len(), Some(Unit::Spec(index)));
     }

@@ -276,6 +276,12 @@ pub fn decide(store: &Store, ob: &Obligation, limits: &Limits) -> Outcome {
     if let Some(e) = &ob.planning_error {
         return Outcome::IllFormed(e.clone());
     }
+    if let Some(m) = &ob.planning_timeout {
+        return Outcome::NoVerdict {
+            timeout: true,
+            message: format!("no verdict: {m}"),
+        };
+    }
     for (i, check) in ob.checks.iter().enumerate() {
         match decide_isolated(store, check.formula, limits) {
             Err(e) => return no_verdict(&e, &check.what),

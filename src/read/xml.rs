@@ -178,7 +178,13 @@ fn parse_strict(text: &str, file: &Arc<str>) -> Result<Document, InputError> {
             format!("malformed XML: {message}"),
         )
     })?;
-    let mut doc = Reader { xml: &xml, file }.document()?;
+    let positions = Positions::new(xml.input_text());
+    let mut doc = Reader {
+        xml: &xml,
+        file,
+        positions,
+    }
+    .document()?;
     doc.content = content_hash(file, text);
     Ok(doc)
 }
@@ -195,6 +201,50 @@ pub fn content_hash(file: &str, text: &str) -> [u8; 32] {
 struct Reader<'a, 'input> {
     xml: &'a roxmltree::Document<'input>,
     file: &'a Arc<str>,
+    positions: Positions<'input>,
+}
+
+/// Line and column (1-based, the column in characters) of byte offsets of
+/// a text, as roxmltree's `text_pos_at` gives them, but resumed from the
+/// last offset asked for: a pass in document order costs one scan of the
+/// text. (`text_pos_at` scans from the start at every call: quadratic, 5.9
+/// s to read a one-line file of 40,000 leaves.)
+struct Positions<'t> {
+    text: &'t str,
+    /// The last offset asked for, with its line and column.
+    last: std::cell::Cell<(usize, usize, usize)>,
+}
+
+impl<'t> Positions<'t> {
+    fn new(text: &'t str) -> Self {
+        Positions {
+            text,
+            last: std::cell::Cell::new((0, 1, 1)),
+        }
+    }
+
+    fn at(&self, offset: usize) -> (usize, usize) {
+        let offset = offset.min(self.text.len());
+        let (mut from, mut line, mut column) = self.last.get();
+        if offset < from || !self.text.is_char_boundary(offset) {
+            (from, line, column) = (0, 1, 1);
+        }
+        // (Not a boundary: counted up to the character it falls in.)
+        let end = (0..=offset)
+            .rev()
+            .find(|&i| self.text.is_char_boundary(i))
+            .unwrap_or(0);
+        for c in self.text[from..end].chars() {
+            if c == '\n' {
+                line += 1;
+                column = 1;
+            } else {
+                column += 1;
+            }
+        }
+        self.last.set((end, line, column));
+        (line, column)
+    }
 }
 
 fn elements<'a, 'input>(
@@ -225,8 +275,8 @@ fn integer(node: roxmltree::Node, names: &[&str]) -> Option<i64> {
 
 impl Reader<'_, '_> {
     fn pos(&self, node: roxmltree::Node) -> SourcePos {
-        let p = self.xml.text_pos_at(node.range().start);
-        SourcePos::new(self.file, p.row as usize, p.col as usize)
+        let (line, column) = self.positions.at(node.range().start);
+        SourcePos::new(self.file, line, column)
     }
 
     fn error(&self, node: roxmltree::Node, message: impl Into<String>) -> InputError {

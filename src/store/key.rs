@@ -32,7 +32,7 @@ impl Key {
 /// The key of an obligation, or `None` when it is not a question at all (it
 /// failed in planning).
 pub fn obligation_key(store: &Store, ob: &Obligation) -> Option<Key> {
-    if ob.planning_error.is_some() {
+    if ob.planning_error.is_some() || ob.planning_timeout.is_some() {
         return None;
     }
     let mut h = blake3::Hasher::new();

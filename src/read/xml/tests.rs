@@ -366,3 +366,27 @@ fn raw_less_than_in_an_attribute_is_read_as_tinyxml2_does_with_a_note() {
         .to_string();
     assert!(err.starts_with("bad.xml:1:"), "{err}");
 }
+
+/// The positions the reader computes are roxmltree's (`text_pos_at`), asked
+/// in document order and out of it, on text with several lines, multi-byte
+/// characters and tabs, and past the end.
+#[test]
+fn positions_are_roxmltree_s() {
+    let text = "<root>\n\t<A é=\"ü\"/><B/>\n  <C>\u{1F600}<D/></C>\r\n<E/>\n</root>\n";
+    let doc = roxmltree::Document::parse(text).unwrap();
+    let positions = Positions::new(doc.input_text());
+    let mut offsets: Vec<usize> = doc.descendants().map(|n| n.range().start).collect();
+    offsets.extend([text.len(), text.len() + 10, 3]);
+    for round in 0..2 {
+        for &o in &offsets {
+            let want = doc.text_pos_at(o);
+            let got = positions.at(o);
+            assert_eq!(
+                got,
+                (want.row as usize, want.col as usize),
+                "offset {o}, round {round}"
+            );
+        }
+        offsets.reverse();
+    }
+}
