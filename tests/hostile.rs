@@ -903,3 +903,86 @@ fn a_memory_budget_stops_a_decision_with_exit_3_naming_it() {
     ]);
     assert_eq!(code, Some(0), "{text}");
 }
+
+/// Run btltl with `args`, killed after `secs` seconds (then `None`): the
+/// exit code and stdout + stderr.
+fn btltl_within(args: &[&str], secs: u64) -> (Option<i32>, String) {
+    use std::io::Read;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_btltl"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run btltl");
+    let (mut out, mut err) = (child.stdout.take().unwrap(), child.stderr.take().unwrap());
+    let reader = std::thread::spawn(move || {
+        let mut text = String::new();
+        let _ = out.read_to_string(&mut text);
+        let _ = err.read_to_string(&mut text);
+        text
+    });
+    let start = std::time::Instant::now();
+    let code = loop {
+        if let Some(status) = child.try_wait().expect("wait") {
+            break status.code();
+        }
+        if start.elapsed().as_secs() >= secs {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    (code, reader.join().unwrap_or_default())
+}
+
+/// `--timeout` bounds lowering too: a one-line ReactiveFallback of 40,000
+/// leaves (lowering is quadratic in the children of one node: each child's
+/// tick condition names its left siblings) gives no verdict, exit 3, in
+/// `verify` and `check`, with nothing cached for it. (It ran past two
+/// minutes: reading its positions was quadratic too.)
+#[test]
+fn timeout_bounds_lowering() {
+    let leaves: String = (0..40_000).map(|i| format!("<L{i}/>")).collect();
+    let body = format!("<ReactiveFallback>{leaves}</ReactiveFallback>");
+    let dir = project(
+        "lowering-timeout",
+        &[("trees/main.xml", tree("", &body).as_bytes())],
+    );
+    let file = dir.join("trees/main.xml");
+    let (code, text) = btltl_within(
+        &[
+            "verify",
+            file.to_str().unwrap(),
+            "--spec",
+            "G true",
+            "--timeout",
+            "1",
+            "--quiet",
+        ],
+        60,
+    );
+    assert_eq!(code, Some(3), "{text}");
+    assert!(
+        text.contains("lowering the tree took longer than the timeout (1.0 s)"),
+        "{text}"
+    );
+    let check = [
+        "check",
+        dir.to_str().unwrap(),
+        "--timeout",
+        "1",
+        "--format",
+        "json",
+    ];
+    for _ in 0..2 {
+        let (code, text) = btltl_within(&check, 60);
+        assert_eq!(code, Some(3), "{text}");
+        // (The JSON document is the first line; a warning follows on stderr.)
+        let json = text.lines().next().unwrap_or_default();
+        let v: serde_json::Value = serde_json::from_str(json).expect("one JSON document");
+        let ob = &v["obligations"][0];
+        assert_eq!(ob["status"], "timeout", "{text}");
+        assert_eq!(ob["cached"], false, "{text}");
+    }
+}
