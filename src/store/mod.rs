@@ -48,6 +48,11 @@ const LEGACY_TABLES: [&str; 1] = ["behaviors"];
 impl Table {
     pub const ALL: [Table; 4] = [Table::Verdicts, Table::Proofs, Table::Plans, Table::Parsed];
 
+    /// The position in [`Table::ALL`].
+    fn index(self) -> usize {
+        self as usize
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Table::Verdicts => "verdicts",
@@ -60,7 +65,37 @@ impl Table {
     fn definition(self) -> TableDefinition<'static, &'static [u8], &'static [u8]> {
         TableDefinition::new(self.name())
     }
+
+    /// The previous generation of the table (see [`GENERATION_BYTES`]).
+    fn old_definition(self) -> TableDefinition<'static, &'static [u8], &'static [u8]> {
+        TableDefinition::new(match self {
+            Table::Verdicts => "verdicts.old",
+            Table::Proofs => "proofs.old",
+            Table::Plans => "plans.old",
+            Table::Parsed => "parsed.old",
+        })
+    }
 }
+
+/// The cache's size bound. Each table keeps two generations: entries are
+/// written to the current one. A lookup reads the current generation, then
+/// the previous one, and an entry found there is copied into the current
+/// one by the run's next write: what runs use survives, what no run asked
+/// for within two generations goes. Once what was written to the current
+/// generation (keys, MACs and payloads actually inserted) passes twice
+/// what was copied into it, and at least this many bytes, the next write
+/// drops the previous generation and the current one becomes it. So with a
+/// live set of L bytes (what the runs ask for), a table holds about 2L in
+/// each generation at most (the copies and as many new bytes), plus one
+/// run's writes, or twice this minimum; each entry is copied once per
+/// generation, after at least L new bytes were written. The file is
+/// compacted when a generation goes or it is mostly free space.
+pub const GENERATION_BYTES: u64 = 8 << 20;
+
+/// Compact the file when it is larger than this many times what its live
+/// generations hold (plus [`COMPACT_SLACK`]).
+const COMPACT_RATIO: u64 = 2;
+const COMPACT_SLACK: u64 = 4 << 20;
 
 /// Entries for one table: key and (un-MAC'd) payload.
 pub type Batch = (Table, Vec<([u8; 32], Vec<u8>)>);
@@ -79,6 +114,12 @@ pub struct Cache {
     /// Set when a read failed or the file was replaced in this run: then what
     /// the file held is gone, and the run writes back everything it knows.
     damaged: std::sync::atomic::AtomicBool,
+    /// [`GENERATION_BYTES`], smaller in tests.
+    generation_bytes: u64,
+    /// Entries this run found in a previous generation (table, key, the
+    /// stored bytes as found): written into the current one by the next
+    /// write.
+    promoted: std::sync::Mutex<Vec<(Table, [u8; 32], Vec<u8>)>>,
 }
 
 /// A read-only handle, or a writable one where the file needed repair.
@@ -101,6 +142,12 @@ impl<T> std::ops::Deref for Quiet<T> {
     type Target = T;
     fn deref(&self) -> &T {
         self.0.as_ref().expect("present until dropped")
+    }
+}
+
+impl<T> std::ops::DerefMut for Quiet<T> {
+    fn deref_mut(&mut self) -> &mut T {
+        self.0.as_mut().expect("present until dropped")
     }
 }
 
@@ -269,6 +316,8 @@ impl Cache {
             build: crate::BUILD_ID.to_string(),
             reader: std::sync::Mutex::new(None),
             damaged: std::sync::atomic::AtomicBool::new(false),
+            generation_bytes: GENERATION_BYTES,
+            promoted: std::sync::Mutex::new(Vec::new()),
         })
     }
 
@@ -364,20 +413,39 @@ impl Cache {
         // Read-only first: it neither writes nor syncs. A file that was not
         // closed cleanly (a killed run) needs the repair a writable open does.
         let lookup = |tx: redb::ReadTransaction| -> Result<Read, String> {
-            let table = match tx.open_table(table.definition()) {
-                Ok(t) => t,
-                Err(redb::TableError::TableDoesNotExist(_)) => return Ok(Read::Empty),
-                Err(e) => return Err(e.to_string()),
+            let open = |d| match tx.open_table(d) {
+                Ok(t) => Ok(Some(t)),
+                Err(redb::TableError::TableDoesNotExist(_)) => Ok(None),
+                Err(e) => Err(e.to_string()),
             };
-            keys.iter()
-                .map(|k| {
-                    table
-                        .get(k.as_slice())
-                        .map(|v| v.map(|v| v.value().to_vec()))
-                        .map_err(|e| e.to_string())
-                })
-                .collect::<Result<Vec<Option<Vec<u8>>>, String>>()
-                .map(Read::Values)
+            let (current, old) = (open(table.definition())?, open(table.old_definition())?);
+            if current.is_none() && old.is_none() {
+                return Ok(Read::Empty);
+            }
+            let get = |t: &Option<redb::ReadOnlyTable<&[u8], &[u8]>>, k: &[u8; 32]| match t {
+                Some(t) => t
+                    .get(k.as_slice())
+                    .map(|v| v.map(|v| v.value().to_vec()))
+                    .map_err(|e| e.to_string()),
+                None => Ok(None),
+            };
+            let mut promoted = Vec::new();
+            let mut values = Vec::with_capacity(keys.len());
+            for k in keys {
+                let mut v = get(&current, k)?;
+                if v.is_none() {
+                    v = get(&old, k)?;
+                    if let Some(bytes) = &v {
+                        promoted.push((table, *k, bytes.clone()));
+                    }
+                }
+                values.push(v);
+            }
+            self.promoted
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .extend(promoted);
+            Ok(Read::Values(values))
         };
         let mut reader = self.reader.lock().unwrap_or_else(|e| e.into_inner());
         if reader.is_none() {
@@ -564,9 +632,15 @@ impl Cache {
             return Ok(());
         }
         meta.insert("build", ours)?;
+        for t in Table::ALL {
+            meta.remove(generation_key(t))?;
+            meta.remove(old_generation_key(t))?;
+            meta.remove(copied_key(t))?;
+        }
         drop(meta);
         for t in Table::ALL {
             tx.delete_table(t.definition())?;
+            tx.delete_table(t.old_definition())?;
         }
         for name in LEGACY_TABLES {
             tx.delete_table(TableDefinition::<&[u8], &[u8]>::new(name))?;
@@ -594,14 +668,14 @@ impl Cache {
             Some(Reader::Writable(db)) => Ok(db),
             _ => self.open_writable(warnings),
         };
-        let db = match db {
+        let mut db = match db {
             Ok(db) => db,
             Err(e) => {
                 warnings.push(format!("{}: {e}; verdicts not kept", self.dir.display()));
                 return;
             }
         };
-        match self.write(&db, batches) {
+        match self.write(&mut db, batches) {
             Ok(()) => {}
             Err(Failure::Corrupt(e)) => {
                 // A file that made redb panic: set it aside and write to a
@@ -613,7 +687,7 @@ impl Cache {
                 let again = self
                     .open_writable(warnings)
                     .map_err(Failure::Error)
-                    .and_then(|db| self.write(&db, batches));
+                    .and_then(|mut db| self.write(&mut db, batches));
                 if let Err(e) = again {
                     warnings.push(format!("{}: {e}; verdicts not kept", self.dir.display()));
                 }
@@ -622,11 +696,37 @@ impl Cache {
         }
     }
 
-    /// `batches` in one write transaction.
-    fn write(&self, db: &Database, batches: &[Batch]) -> Result<(), Failure> {
-        guarded("writing the cache", || {
+    /// `batches`, and the entries promoted from a previous generation, in
+    /// one write transaction; then the file compacted if a generation was
+    /// dropped or it is mostly free space.
+    fn write(&self, db: &mut Database, batches: &[Batch]) -> Result<(), Failure> {
+        let promoted =
+            std::mem::take(&mut *self.promoted.lock().unwrap_or_else(|e| e.into_inner()));
+        let path = self.db_path();
+        let compact = guarded("writing the cache", || {
             let tx = db.begin_write().map_err(|e| e.to_string())?;
             self.evict_other_builds(&tx).map_err(|e| e.to_string())?;
+            let rotated = self.rotate(&tx).map_err(|e| e.to_string())?;
+            // Bytes actually written, per table (most content-addressed
+            // entries are there already).
+            let mut written = [0u64; Table::ALL.len()];
+            let mut copied = [0u64; Table::ALL.len()];
+            for (which, key, bytes) in &promoted {
+                let mut table = tx
+                    .open_table(which.definition())
+                    .map_err(|e| e.to_string())?;
+                if table
+                    .get(key.as_slice())
+                    .map_err(|e| e.to_string())?
+                    .is_none()
+                {
+                    table
+                        .insert(key.as_slice(), bytes.as_slice())
+                        .map_err(|e| e.to_string())?;
+                    written[which.index()] += 32 + bytes.len() as u64;
+                    copied[which.index()] += 32 + bytes.len() as u64;
+                }
+            }
             for (which, entries) in batches {
                 let mut table = tx
                     .open_table(which.definition())
@@ -644,11 +744,114 @@ impl Cache {
                         table
                             .insert(k.as_slice(), bytes.as_slice())
                             .map_err(|e| e.to_string())?;
+                        written[which.index()] += 32 + bytes.len() as u64;
                     }
                 }
             }
-            tx.commit().map_err(|e| e.to_string())
-        })
+            let live = account(&tx, &written, &copied).map_err(|e| e.to_string())?;
+            tx.commit().map_err(|e| e.to_string())?;
+            let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+            Ok(rotated || size > COMPACT_RATIO * live + COMPACT_SLACK)
+        })?;
+        if compact {
+            // (Best effort: another process's open transaction makes redb
+            // refuse, and the next write tries again.)
+            let _ = guarded("compacting the cache", || {
+                db.compact(redb::CompactionMode::Balanced)
+                    .map(|_| ())
+                    .map_err(|e| e.to_string())
+            });
+        }
+        Ok(())
+    }
+
+    /// Start a new generation of every table whose current one holds more
+    /// than twice the previous one (and more than the minimum): the
+    /// previous generation is dropped and the current one renamed to it.
+    /// Whether any was.
+    fn rotate(&self, tx: &redb::WriteTransaction) -> Result<bool, redb::Error> {
+        let mut meta = tx.open_table(META)?;
+        let mut rotated = false;
+        for t in Table::ALL {
+            let current = meta_u64(&meta, generation_key(t))?;
+            let copied = meta_u64(&meta, copied_key(t))?;
+            if current > self.generation_bytes.max(copied.saturating_mul(2)) {
+                tx.delete_table(t.old_definition())?;
+                match tx.rename_table(t.definition(), t.old_definition()) {
+                    Ok(()) | Err(redb::TableError::TableDoesNotExist(_)) => {}
+                    Err(e) => return Err(e.into()),
+                }
+                meta.insert(old_generation_key(t), current.to_le_bytes().as_slice())?;
+                meta.insert(generation_key(t), 0u64.to_le_bytes().as_slice())?;
+                meta.insert(copied_key(t), 0u64.to_le_bytes().as_slice())?;
+                rotated = true;
+            }
+        }
+        Ok(rotated)
+    }
+}
+
+/// Add what a write put into each table (`written`, of which `copied`
+/// from the previous generation, in [`Table::ALL`] order) to its current
+/// generation; the bytes the live generations of all tables hold.
+fn account(
+    tx: &redb::WriteTransaction,
+    written: &[u64],
+    copied: &[u64],
+) -> Result<u64, redb::Error> {
+    let mut meta = tx.open_table(META)?;
+    let mut live = 0u64;
+    for (i, t) in Table::ALL.iter().enumerate() {
+        let current = meta_u64(&meta, generation_key(*t))?.saturating_add(written[i]);
+        if written[i] > 0 {
+            meta.insert(generation_key(*t), current.to_le_bytes().as_slice())?;
+        }
+        if copied[i] > 0 {
+            let total = meta_u64(&meta, copied_key(*t))?.saturating_add(copied[i]);
+            meta.insert(copied_key(*t), total.to_le_bytes().as_slice())?;
+        }
+        let old = meta_u64(&meta, old_generation_key(*t))?;
+        live = live.saturating_add(current).saturating_add(old);
+    }
+    Ok(live)
+}
+
+/// A `meta` counter (0 when missing or malformed).
+fn meta_u64(meta: &redb::Table<&str, &[u8]>, key: &str) -> Result<u64, redb::Error> {
+    Ok(meta
+        .get(key)?
+        .and_then(|v| <[u8; 8]>::try_from(v.value()).ok())
+        .map_or(0, u64::from_le_bytes))
+}
+
+/// The `meta` keys of a table's generation sizes (bytes written into its
+/// current and its previous generation).
+fn generation_key(t: Table) -> &'static str {
+    match t {
+        Table::Verdicts => "generation:verdicts",
+        Table::Proofs => "generation:proofs",
+        Table::Plans => "generation:plans",
+        Table::Parsed => "generation:parsed",
+    }
+}
+
+/// The `meta` key of what was copied into a table's current generation
+/// from its previous one.
+fn copied_key(t: Table) -> &'static str {
+    match t {
+        Table::Verdicts => "copied:verdicts",
+        Table::Proofs => "copied:proofs",
+        Table::Plans => "copied:plans",
+        Table::Parsed => "copied:parsed",
+    }
+}
+
+fn old_generation_key(t: Table) -> &'static str {
+    match t {
+        Table::Verdicts => "old generation:verdicts",
+        Table::Proofs => "old generation:proofs",
+        Table::Plans => "old generation:plans",
+        Table::Parsed => "old generation:parsed",
     }
 }
 
@@ -667,6 +870,77 @@ mod tests {
         let v = cache.get_raw(table, &[key], &mut w).remove(0);
         assert!(w.is_empty(), "{w:?}");
         v
+    }
+
+    /// `n` entries of `size` bytes, keys from `first` on.
+    fn entries(first: u32, n: u32, size: usize) -> Vec<([u8; 32], Vec<u8>)> {
+        (first..first + n)
+            .map(|i| {
+                let mut k = [0u8; 32];
+                k[..4].copy_from_slice(&i.to_le_bytes());
+                (k, vec![i as u8; size])
+            })
+            .collect()
+    }
+
+    fn key(i: u32) -> [u8; 32] {
+        entries(i, 1, 0)[0].0
+    }
+
+    /// Writes of 10 new entries of 100 bytes into 1,000-byte generations:
+    /// an entry no run asks for is dropped after a few writes, one that a
+    /// run finds (in either generation) before each write is kept.
+    #[test]
+    fn generations_drop_what_no_run_used() {
+        let dir = scratch("generations");
+        let mut w = Vec::new();
+        let mut gone_at = None;
+        for batch in 0..40 {
+            let mut c = Cache::open_as(&dir, "gen").unwrap();
+            c.generation_bytes = 1000;
+            // Key 1 is asked for by every run; key 0 only once written.
+            assert!(
+                batch == 0 || get(&c, Table::Verdicts, key(1)).is_some(),
+                "{batch}"
+            );
+            c.put_raw(&[(Table::Verdicts, entries(batch * 10, 10, 100))], &mut w);
+            let fresh = Cache::open_as(&dir, "gen").unwrap();
+            if gone_at.is_none() && get(&fresh, Table::Verdicts, key(0)).is_none() {
+                gone_at = Some(batch);
+            }
+        }
+        assert!(gone_at.is_some_and(|b| b > 1), "key 0 gone at {gone_at:?}");
+        let c = Cache::open_as(&dir, "gen").unwrap();
+        assert!(get(&c, Table::Verdicts, key(1)).is_some(), "used, so kept");
+        assert!(get(&c, Table::Verdicts, key(395)).is_some(), "the newest");
+        assert!(w.is_empty(), "{w:?}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// Two hundred writes of 20 KB of new entries, none asked for again:
+    /// with 64 KiB generations the file stays small (compacted as
+    /// generations go); without a bound it holds all 4 MB.
+    #[test]
+    fn the_file_is_bounded_by_its_generations() {
+        let size = |generation: u64, name: &str| {
+            let dir = scratch(name);
+            let mut c = Cache::open_as(&dir, "bound").unwrap();
+            c.generation_bytes = generation;
+            let mut w = Vec::new();
+            let mut largest = 0;
+            for batch in 0..200 {
+                c.put_raw(&[(Table::Proofs, entries(batch * 20, 20, 1000))], &mut w);
+                largest = largest.max(std::fs::metadata(dir.join(DB_FILE)).unwrap().len());
+            }
+            assert!(w.is_empty(), "{w:?}");
+            let _ = std::fs::remove_dir_all(&dir);
+            largest
+        };
+        let bounded = size(64 << 10, "bounded");
+        let unbounded = size(u64::MAX, "unbounded");
+        eprintln!("largest file: {bounded} bytes bounded, {unbounded} unbounded");
+        assert!(unbounded > 4_000_000, "{unbounded}");
+        assert!(bounded < 1_500_000, "{bounded}");
     }
 
     #[test]
