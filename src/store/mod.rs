@@ -97,6 +97,10 @@ pub const GENERATION_BYTES: u64 = 8 << 20;
 const COMPACT_RATIO: u64 = 2;
 const COMPACT_SLACK: u64 = 4 << 20;
 
+/// An entry found in a previous generation: its table, key and the stored
+/// bytes as found (MAC included).
+type Found = (Table, [u8; 32], Vec<u8>);
+
 /// Entries for one table: key and (un-MAC'd) payload.
 pub type Batch = (Table, Vec<([u8; 32], Vec<u8>)>);
 
@@ -119,7 +123,7 @@ pub struct Cache {
     /// Entries this run found in a previous generation (table, key, the
     /// stored bytes as found): written into the current one by the next
     /// write.
-    promoted: std::sync::Mutex<Vec<(Table, [u8; 32], Vec<u8>)>>,
+    promoted: std::sync::Mutex<Vec<Found>>,
 }
 
 /// A read-only handle, or a writable one where the file needed repair.
