@@ -967,6 +967,25 @@ fn timeout_bounds_lowering() {
         text.contains("lowering the tree took longer than the timeout (1.0 s)"),
         "{text}"
     );
+    // A wide Parallel (its exact lowering counts over every child: 200
+    // children took 50 s and 2.8 GB past a 1 s timeout in review) ends
+    // within the limits too.
+    let leaves: String = (0..200).map(|i| format!("<L{i}/>")).collect();
+    let wide = tree("", &format!("<Parallel>{leaves}</Parallel>"));
+    let wide_dir = project("wide-parallel", &[("trees/main.xml", wide.as_bytes())]);
+    let wide_file = wide_dir.join("trees/main.xml");
+    let (code, text) = btltl_within(
+        &[
+            "verify",
+            wide_file.to_str().unwrap(),
+            "--spec",
+            "G true",
+            "--timeout",
+            "1",
+        ],
+        60,
+    );
+    assert!(matches!(code, Some(0 | 3)), "{code:?}: {text}");
     let check = [
         "check",
         dir.to_str().unwrap(),

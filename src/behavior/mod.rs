@@ -8,8 +8,10 @@
 //! behaviors; every function here builds the composed formulas in the caller's
 //! [`Store`] and is exactly the row of SEMANTICS.md's table it is named after.
 //!
-//! The binary operators are associative, so n-ary nodes fold left
-//! ([`sequence_all`] and friends): `A -> B -> C` is `(A -> B) -> C`.
+//! The binary operators are associative, so an n-ary node is any bracketing
+//! of them: the parallel ones fold left (`A => B => C` is `(A => B) => C`),
+//! [`sequence_all`] and [`fallback_all`] bracket as a balanced tree (each
+//! child's formulas then enter O(log n) junctions, not O(n)).
 //!
 //! Submodules: [`composition`] records *how* a behavior was composed (an operator
 //! tree), and [`pre`] computes preconditions of subtrees on that record.

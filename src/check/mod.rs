@@ -482,9 +482,11 @@ fn decide_all(
         && !bad_input
     {
         // Only a run with something to write opens the file for writing (a
-        // writable open syncs): a run answered from the cache stays read-only.
+        // writable open syncs): a run answered from the cache stays
+        // read-only, unless it found entries in the previous generation
+        // (they are copied forward, once per generation).
         let has_records = records.iter().any(|(_, entries)| !entries.is_empty());
-        if !fresh.is_empty() || has_records || cache.damaged() {
+        if !fresh.is_empty() || has_records || cache.damaged() || cache.has_promotions() {
             cache.prepare_write(warnings);
         }
         if cache.damaged() {

@@ -276,7 +276,14 @@ pub fn propositional_model(
         .enumerate()
         .map(|(i, &p)| (p, i as u32))
         .collect();
-    let b = propositional_bdd(store, f, &mut mgr, &var_of)?;
+    crate::memory::take_trip();
+    let b = match (
+        propositional_bdd(store, f, &mut mgr, &var_of),
+        crate::memory::take_trip(),
+    ) {
+        (Err(DecideError::NodeLimit), Some(bytes)) => return Err(DecideError::MemoryLimit(bytes)),
+        (b, _) => b?,
+    };
     Ok(mgr.sat_one(b).map(|path| {
         let mut letter: Vec<u32> = path
             .into_iter()

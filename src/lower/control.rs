@@ -1140,6 +1140,9 @@ impl Lowerer<'_> {
         // Whether the check after child `j` returns, from the counts then.
         let mut fires = Vec::new();
         for j in 0..stopped.len() {
+            if self.out_of_time() {
+                break;
+            }
             let (mut successes, mut failures) = (Vec::new(), Vec::new());
             for (k, w) in ws.iter().enumerate() {
                 if k <= j {
@@ -1162,7 +1165,9 @@ impl Lowerer<'_> {
         // every instant by what the code does).
         let tick = self.store.ap(&tick_name(&path));
         let mut definitions = Vec::new();
-        for (i, &stop) in stopped.iter().enumerate() {
+        // (Fewer fires than children only past the deadline: then the
+        // lowering is thrown away.)
+        for (i, &stop) in stopped.iter().enumerate().take(fires.len()) {
             let fired = self.store.or(fires[..=i].to_vec());
             let before = self.store.and2(tick, fired);
             let iff = self.store.equiv(stop, before);

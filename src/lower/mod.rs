@@ -489,7 +489,9 @@ fn lower_with(
     let root = tree.root();
     let path = tree.node(root).path.clone();
     let lowered = l.node(tree, root, path, 1);
-    if l.timed_out {
+    // (Asked again: the last node may have run past the deadline after its
+    // last check.)
+    if l.out_of_time() {
         let limit = options.timeout.unwrap_or_default();
         return Err(LowerError::Timeout(limit));
     }
@@ -1018,6 +1020,7 @@ impl Lowerer<'_> {
                 && !n.children.iter().any(|&c| self.may_skip(tree, c)),
             parallel: inner == Inner::Control(Control::Parallel)
                 && self.exact_here()
+                && n.children.len() <= MAX_EXACT_PARALLEL
                 && !n.children.iter().any(|&c| self.may_skip(tree, c)),
         };
         // (An IfThenElse lowered exactly states when it ticks its children.)
@@ -1362,6 +1365,13 @@ impl Made {
 
 /// BehaviorTree.CPP v4 pre-condition attributes (any node).
 const PRECONDITIONS: &[&str] = &["_skipIf", "_successIf", "_failureIf", "_while"];
+
+/// The most children of a `Parallel` lowered exactly: its checks after each
+/// child count over every child (O(N^2 M) formula nodes; 100 children took
+/// 7 s to lower), and deciding grows fast with them (`verify --spec "G
+/// true"`: 8 children with M = 4, FT = 2, 2.4 s; 16 with M = 8, FT = 3, past
+/// 5 s). The corpus's have 2 or 3; a wider one keeps the abstraction.
+pub const MAX_EXACT_PARALLEL: usize = 8;
 
 /// A Parallel's M-of-N behavior grows with the binomial coefficient.
 pub const MAX_PARALLEL_SUBSETS: u64 = 1024;

@@ -519,6 +519,16 @@ impl Cache {
         &self.dir
     }
 
+    /// Whether this run found entries in a previous generation, which its
+    /// next write copies forward.
+    pub fn has_promotions(&self) -> bool {
+        !self
+            .promoted
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .is_empty()
+    }
+
     /// Look every key of `table` up in one read transaction; the payloads
     /// whose MAC verifies. An entry that fails is reported and treated as
     /// missing.
@@ -636,6 +646,7 @@ impl Cache {
             return Ok(());
         }
         meta.insert("build", ours)?;
+        meta.remove(COMPACTED_KEY)?;
         for t in Table::ALL {
             meta.remove(generation_key(t))?;
             meta.remove(old_generation_key(t))?;
@@ -662,7 +673,7 @@ impl Cache {
     /// Record payloads in several tables in one write transaction (durable
     /// when it returns).
     pub fn put_raw(&self, batches: &[Batch], warnings: &mut Vec<String>) {
-        if batches.iter().all(|(_, b)| b.is_empty()) {
+        if batches.iter().all(|(_, b)| b.is_empty()) && !self.has_promotions() {
             return;
         }
         // A read handle of this process is let go first: the write must see
@@ -753,17 +764,35 @@ impl Cache {
                 }
             }
             let live = account(&tx, &written, &copied).map_err(|e| e.to_string())?;
+            let compacted = {
+                let meta = tx.open_table(META).map_err(|e| e.to_string())?;
+                meta_u64(&meta, COMPACTED_KEY).map_err(|e| e.to_string())?
+            };
             tx.commit().map_err(|e| e.to_string())?;
             let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
-            Ok(rotated || size > COMPACT_RATIO * live + COMPACT_SLACK)
+            // (Mostly free space, and grown since the last compaction: a
+            // compacted file can stay above the ratio, as pages keep their
+            // free room.)
+            let free =
+                size > COMPACT_RATIO * live + COMPACT_SLACK && size > COMPACT_RATIO * compacted;
+            Ok(rotated || free)
         })?;
         if compact {
             // (Best effort: another process's open transaction makes redb
             // refuse, and the next write tries again.)
             let _ = guarded("compacting the cache", || {
                 db.compact(redb::CompactionMode::Balanced)
-                    .map(|_| ())
-                    .map_err(|e| e.to_string())
+                    .map_err(|e| e.to_string())?;
+                let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+                let tx = db.begin_write().map_err(|e| e.to_string())?;
+                tx.open_table(META)
+                    .and_then(|mut meta| {
+                        meta.insert(COMPACTED_KEY, size.to_le_bytes().as_slice())
+                            .map(|_| ())
+                            .map_err(Into::into)
+                    })
+                    .map_err(|e| e.to_string())?;
+                tx.commit().map_err(|e| e.to_string())
             });
         }
         Ok(())
@@ -838,6 +867,9 @@ fn generation_key(t: Table) -> &'static str {
         Table::Parsed => "generation:parsed",
     }
 }
+
+/// The `meta` key of the file's size after its last compaction.
+const COMPACTED_KEY: &str = "compacted size";
 
 /// The `meta` key of what was copied into a table's current generation
 /// from its previous one.

@@ -99,7 +99,7 @@ pub fn formula_keys(manifest: &std::path::Path) -> Result<BTreeMap<String, Strin
         if let Some(r) = ob.runs {
             key.push_str(&store.hash(r).to_hex());
         }
-        if let Some(e) = &ob.planning_error {
+        if let Some(e) = ob.planning_error.as_ref().or(ob.planning_timeout.as_ref()) {
             key.push_str(e);
         }
         keys.insert(ob.id.clone(), key);
