@@ -983,7 +983,7 @@ fn timeout_bounds_lowering() {
             "--timeout",
             "1",
         ],
-        60,
+        30,
     );
     assert!(matches!(code, Some(0 | 3)), "{code:?}: {text}");
     let check = [
