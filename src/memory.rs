@@ -20,6 +20,43 @@ static BUDGET: AtomicUsize = AtomicUsize::new(usize::MAX);
 /// A global allocator that counts the bytes in use, over `A`.
 pub struct Counting<A>(pub A);
 
+/// How far a thread's own count may drift before it is added to
+/// [`IN_USE`]: one shared counter updated at every allocation made the
+/// 500-tree repository's cold check 30 % slower on two threads (its cache
+/// line moving between cores); batched, the budget is exact to within this
+/// much per thread.
+const BATCH: isize = 1 << 20;
+
+thread_local! {
+    /// Bytes this thread allocated minus freed, not yet in [`IN_USE`].
+    static PENDING: std::cell::Cell<isize> = const { std::cell::Cell::new(0) };
+}
+
+/// Count `delta` bytes on this thread, flushing to [`IN_USE`] in batches.
+fn count(delta: isize) {
+    // (`try_with`: a thread being torn down counts directly.)
+    let flushed = PENDING.try_with(|p| {
+        let v = p.get() + delta;
+        if v.abs() >= BATCH {
+            p.set(0);
+            v
+        } else {
+            p.set(v);
+            0
+        }
+    });
+    let v = flushed.unwrap_or(delta);
+    if v > 0 {
+        IN_USE.fetch_add(v as usize, Ordering::Relaxed);
+    } else if v < 0 {
+        // (Freed on another thread than allocated: the shared count may
+        // dip below this thread's share, never below zero.)
+        let _ = IN_USE.fetch_update(Ordering::Relaxed, Ordering::Relaxed, |u| {
+            Some(u.saturating_sub(v.unsigned_abs()))
+        });
+    }
+}
+
 // SAFETY: every call is forwarded to `A` unchanged; the counter is only
 // arithmetic on the sizes of successful calls.
 unsafe impl<A: GlobalAlloc> GlobalAlloc for Counting<A> {
@@ -27,7 +64,7 @@ unsafe impl<A: GlobalAlloc> GlobalAlloc for Counting<A> {
         // SAFETY: forwarded with the caller's guarantees.
         let p = unsafe { self.0.alloc(layout) };
         if !p.is_null() {
-            IN_USE.fetch_add(layout.size(), Ordering::Relaxed);
+            count(layout.size() as isize);
         }
         p
     }
@@ -36,7 +73,7 @@ unsafe impl<A: GlobalAlloc> GlobalAlloc for Counting<A> {
         // SAFETY: forwarded with the caller's guarantees.
         let p = unsafe { self.0.alloc_zeroed(layout) };
         if !p.is_null() {
-            IN_USE.fetch_add(layout.size(), Ordering::Relaxed);
+            count(layout.size() as isize);
         }
         p
     }
@@ -44,18 +81,14 @@ unsafe impl<A: GlobalAlloc> GlobalAlloc for Counting<A> {
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         // SAFETY: forwarded with the caller's guarantees.
         unsafe { self.0.dealloc(ptr, layout) };
-        IN_USE.fetch_sub(layout.size(), Ordering::Relaxed);
+        count(-(layout.size() as isize));
     }
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
         // SAFETY: forwarded with the caller's guarantees.
         let p = unsafe { self.0.realloc(ptr, layout, new_size) };
         if !p.is_null() {
-            if new_size >= layout.size() {
-                IN_USE.fetch_add(new_size - layout.size(), Ordering::Relaxed);
-            } else {
-                IN_USE.fetch_sub(layout.size() - new_size, Ordering::Relaxed);
-            }
+            count(new_size as isize - layout.size() as isize);
         }
         p
     }

@@ -422,10 +422,11 @@ impl Cache {
                 Err(redb::TableError::TableDoesNotExist(_)) => Ok(None),
                 Err(e) => Err(e.to_string()),
             };
-            let (current, old) = (open(table.definition())?, open(table.old_definition())?);
-            if current.is_none() && old.is_none() {
-                return Ok(Read::Empty);
-            }
+            // (The previous generation is opened only for a key the current
+            // one lacks: a warm run finds everything in the current one.)
+            let current = open(table.definition())?;
+            let mut old = None;
+            let mut old_opened = false;
             let get = |t: &Option<redb::ReadOnlyTable<&[u8], &[u8]>>, k: &[u8; 32]| match t {
                 Some(t) => t
                     .get(k.as_slice())
@@ -438,6 +439,10 @@ impl Cache {
             for k in keys {
                 let mut v = get(&current, k)?;
                 if v.is_none() {
+                    if !old_opened {
+                        old = open(table.old_definition())?;
+                        old_opened = true;
+                    }
                     v = get(&old, k)?;
                     if let Some(bytes) = &v {
                         promoted.push((table, *k, bytes.clone()));
