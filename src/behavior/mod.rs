@@ -298,11 +298,7 @@ pub fn parallel_all(
     let not_enough = store.not(enough);
     let success = store.and([all_done, not_enough]);
     let failure = store.and([all_done, enough]);
-    let each: Vec<F> = children
-        .iter()
-        .map(|c| store.or([c.success, c.failure, c.guarantee]))
-        .collect();
-    let guarantee = store.and(each);
+    let guarantee = running_guarantees(store, children);
     Some(keeping(
         store,
         Behavior::new(success, failure, guarantee),
@@ -338,11 +334,7 @@ pub fn parallel_thresholds(
     let not_success = store.not(success);
     let failed = store.or([threshold, hopeless]);
     let failure = store.and([not_success, failed]);
-    let each: Vec<F> = children
-        .iter()
-        .map(|c| store.or([c.success, c.failure, c.guarantee]))
-        .collect();
-    let guarantee = store.and(each);
+    let guarantee = running_guarantees(store, children);
     Some(keeping(
         store,
         Behavior::new(success, failure, guarantee),
@@ -377,6 +369,16 @@ pub fn wake(store: &mut Store, c: Behavior, was_running: F, on_success: bool) ->
         guarantee,
         state: c.state,
     }
+}
+
+/// Every running child's guarantee: `⋀ (Cs | Cf | Cg)` (the guarantee of a
+/// parallel node whose children are all ticked or recalled).
+fn running_guarantees(store: &mut Store, children: &[Behavior]) -> F {
+    let each: Vec<F> = children
+        .iter()
+        .map(|c| store.or([c.success, c.failure, c.guarantee]))
+        .collect();
+    store.and(each)
 }
 
 /// "At least `k` of `xs` hold", as a formula of size `O(k * xs.len())`

@@ -1598,6 +1598,16 @@ struct Figures {
 }
 
 impl Figures {
+    /// Fail unless every run was logical and every claim, tick, state and
+    /// exact status atom the simulator's (the first mismatch in the message).
+    fn assert_sound(&self) {
+        assert_eq!(self.not_logical, 0, "{:?}", self.example);
+        assert_eq!(self.mismatched, 0, "{:?}", self.example);
+        assert_eq!(self.ticks_wrong, 0, "{:?}", self.example);
+        assert_eq!(self.state_broken, 0, "{:?}", self.example);
+        assert_eq!(self.atoms_broken, 0, "{:?}", self.example);
+    }
+
     /// Add the figures of another check to these (the first example kept).
     fn add(&mut self, other: Figures) {
         let Figures {
@@ -1673,11 +1683,7 @@ impl Figures {
             self.atoms_broken,
             self.hidden
         );
-        assert_eq!(self.not_logical, 0, "{:?}", self.example);
-        assert_eq!(self.mismatched, 0, "{:?}", self.example);
-        assert_eq!(self.ticks_wrong, 0, "{:?}", self.example);
-        assert_eq!(self.state_broken, 0, "{:?}", self.example);
-        assert_eq!(self.atoms_broken, 0, "{:?}", self.example);
+        self.assert_sound();
         assert!(self.lassos > lassos, "only {} lassos", self.lassos);
         assert!(self.reticks > reticks, "only {} second ticks", self.reticks);
         assert!(
@@ -2586,11 +2592,7 @@ fn exact_state_holds_on_whole_runs() {
             fig.hidden
         );
     }
-    assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
-    assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
-    assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
-    assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
-    assert_eq!(fig.atoms_broken, 0, "{:?}", fig.example);
+    fig.assert_sound();
 }
 
 /// `Switch2`, `ParallelAll` and `Loop*` (their children's ticks are
@@ -2641,11 +2643,7 @@ fn catalogue_nodes_hold_on_whole_runs() {
             fig.hidden
         );
     }
-    assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
-    assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
-    assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
-    assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
-    assert_eq!(fig.atoms_broken, 0, "{:?}", fig.example);
+    fig.assert_sound();
 }
 
 /// The nodes of [`exact_parallel_holds_on_whole_runs`]: `Parallel`
@@ -2709,11 +2707,7 @@ fn exact_parallel_holds_on_whole_runs() {
         let n = fig.hidden.get(kind).copied().unwrap_or(0);
         assert!(n > floor, "{kind}: {n}");
     }
-    assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
-    assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
-    assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
-    assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
-    assert_eq!(fig.atoms_broken, 0, "{:?}", fig.example);
+    fig.assert_sound();
 }
 
 /// The exact `Parallel` mutants are caught on whole runs: one that ticks
@@ -2905,12 +2899,7 @@ fn a_child_never_reset_may_answer_skipped() {
             fig.checked, fig.lassos, fig.skipped
         );
         assert!(fig.checked > 1000, "only {} runs", fig.checked);
-        assert_eq!(fig.not_logical, 0, "{:?}", fig.example);
-        assert_eq!(fig.mismatched, 0, "{:?}", fig.example);
-        assert_eq!(fig.ticks_wrong, 0, "{:?}", fig.example);
-        assert_eq!(fig.state_broken, 0, "{:?}", fig.example);
-        assert_eq!(fig.atoms_broken, 0, "{:?}", fig.example);
-        assert_eq!(fig.atoms_broken, 0, "{:?}", fig.example);
+        fig.assert_sound();
     }
 }
 

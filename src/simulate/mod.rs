@@ -226,27 +226,17 @@ impl Tick<'_> {
                     Status::Running
                 }
             }
-            Operator::ParallelMOfN { m } => {
+            Operator::ParallelMOfN { m } | Operator::ParallelThresholds { m, .. } => {
                 let results: Vec<Status> = children.iter().map(|&c| self.tick(c)).collect();
                 let n = results.len();
                 let successes = results.iter().filter(|&&r| r == Status::Success).count();
                 let failures = results.iter().filter(|&&r| r == Status::Failure).count();
+                // (BT.CPP's failure threshold, compared with `==`.)
+                let at_threshold = matches!(op, Operator::ParallelThresholds { failures: k, .. }
+                    if failures == k);
                 if successes >= m {
                     Status::Success
-                } else if failures > n - m {
-                    Status::Failure
-                } else {
-                    Status::Running
-                }
-            }
-            Operator::ParallelThresholds { m, failures: k } => {
-                let results: Vec<Status> = children.iter().map(|&c| self.tick(c)).collect();
-                let n = results.len();
-                let successes = results.iter().filter(|&&r| r == Status::Success).count();
-                let failures = results.iter().filter(|&&r| r == Status::Failure).count();
-                if successes >= m {
-                    Status::Success
-                } else if failures == k || failures > n - m {
+                } else if at_threshold || failures > n - m {
                     Status::Failure
                 } else {
                     Status::Running
