@@ -76,8 +76,11 @@ pub fn xml_read(data: &[u8]) {
                 }
             }
             Err(btltl::lower::LowerError::Input(e)) => assert_errors_inside(&text, &e),
-            // (No timeout is set.)
-            Err(e @ btltl::lower::LowerError::Timeout(_)) => panic!("{e}"),
+            // (No timeout is set, and no memory budget.)
+            Err(
+                e @ (btltl::lower::LowerError::Timeout(_)
+                | btltl::lower::LowerError::MemoryLimit(_)),
+            ) => panic!("{e}"),
         }
     }
 }

@@ -904,6 +904,39 @@ fn a_memory_budget_stops_a_decision_with_exit_3_naming_it() {
     assert_eq!(code, Some(0), "{text}");
 }
 
+/// The budget holds while a tree is lowered, too: 40,000 leaves of one
+/// ReactiveFallback under `--max-memory 80` (before, lowering went on to
+/// its 20 s timeout and 1.1 GB of RSS; now it stops in well under a
+/// second).
+#[test]
+fn a_memory_budget_stops_lowering_too() {
+    let leaves: String = (0..40_000).map(|i| format!("<L{i}/>")).collect();
+    let body = format!("<ReactiveFallback>{leaves}</ReactiveFallback>");
+    let dir = project(
+        "memory-lowering",
+        &[("trees/main.xml", tree("", &body).as_bytes())],
+    );
+    let file = dir.join("trees/main.xml");
+    let (code, text) = btltl_within(
+        &[
+            "verify",
+            file.to_str().unwrap(),
+            "--spec",
+            "G true",
+            "--timeout",
+            "600",
+            "--max-memory",
+            "80",
+        ],
+        300,
+    );
+    assert_eq!(code, Some(3), "{text}");
+    assert!(
+        text.contains("memory budget of 80 MiB reached while lowering the tree"),
+        "{text}"
+    );
+}
+
 /// Run btltl with `args`, killed after `secs` seconds (then `None`): the
 /// exit code and stdout + stderr.
 fn btltl_within(args: &[&str], secs: u64) -> (Option<i32>, String) {

@@ -206,12 +206,14 @@ fn verify(global: &Global, limits: &Limits, args: &VerifyArgs<'_>) -> Result<i32
     let obligations = match lower::lower(&mut store, &forest, &behaviors, &tree, &options) {
         Ok(lowered) => plan_verify(&mut store, lowered, phi, env).obligations,
         Err(LowerError::Input(e)) => return Err(e),
-        Err(e @ LowerError::Timeout(_)) => vec![Obligation::timed_out(
-            "spec:verify".into(),
-            Kind::Spec,
-            None,
-            e.to_string(),
-        )],
+        Err(e @ (LowerError::Timeout(_) | LowerError::MemoryLimit(_))) => {
+            vec![Obligation::timed_out(
+                "spec:verify".into(),
+                Kind::Spec,
+                None,
+                e.to_string(),
+            )]
+        }
     };
     let tree_pos = forest.tree(&tree).map(|t| t.pos.clone());
     let progress = super::progress::Progress::new(global);
@@ -283,7 +285,7 @@ pub fn run_behavior(
     ) {
         Ok(l) => l,
         Err(LowerError::Input(e)) => return print_input_errors(&e),
-        Err(e @ LowerError::Timeout(_)) => {
+        Err(e @ (LowerError::Timeout(_) | LowerError::MemoryLimit(_))) => {
             errln!("error: {e}");
             return exit::NO_VERDICT;
         }

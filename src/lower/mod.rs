@@ -84,6 +84,9 @@ pub enum LowerError {
     Input(InputErrors),
     /// Lowering ran past [`Options::timeout`]: no verdict, not bad input.
     Timeout(std::time::Duration),
+    /// The process's heap passed its budget (`--max-memory`, in bytes)
+    /// while lowering: no verdict, not bad input.
+    MemoryLimit(usize),
 }
 
 impl From<InputErrors> for LowerError {
@@ -100,6 +103,11 @@ impl std::fmt::Display for LowerError {
                 f,
                 "lowering the tree took longer than the timeout ({:.1} s)",
                 d.as_secs_f64()
+            ),
+            LowerError::MemoryLimit(bytes) => write!(
+                f,
+                "memory budget of {} MiB reached while lowering the tree (the whole process's heap; --max-memory)",
+                crate::memory::mib(*bytes)
             ),
         }
     }
@@ -484,6 +492,7 @@ fn lower_with(
         pass_props: Vec::new(),
         deadline,
         timed_out: false,
+        over_memory: None,
     };
     l.reads.trees.insert(tree_id.to_string());
     let root = tree.root();
@@ -492,6 +501,9 @@ fn lower_with(
     // (Asked again: the last node may have run past the deadline after its
     // last check.)
     if l.out_of_time() {
+        if let Some(bytes) = l.over_memory {
+            return Err(LowerError::MemoryLimit(bytes));
+        }
         let limit = options.timeout.unwrap_or_default();
         return Err(LowerError::Timeout(limit));
     }
@@ -600,10 +612,13 @@ struct Lowerer<'a> {
     /// their node (`owner path`, name): a node ticked twice in one instant
     /// gets a copy of them for its second tick.
     pass_props: Vec<(String, String)>,
-    /// When to stop ([`Options::timeout`]); `timed_out` once past it (the
-    /// error that unwinds the lowering is then not bad input).
+    /// When to stop ([`Options::timeout`]); `timed_out` once past it or
+    /// past the memory budget (the error that unwinds the lowering is then
+    /// not bad input).
     deadline: Option<std::time::Instant>,
     timed_out: bool,
+    /// The memory budget (bytes) found passed.
+    over_memory: Option<usize>,
 }
 
 impl Lowerer<'_> {
@@ -613,6 +628,10 @@ impl Lowerer<'_> {
             .deadline
             .is_some_and(|d| std::time::Instant::now() >= d)
         {
+            self.timed_out = true;
+        }
+        if let Some(bytes) = crate::memory::over_budget() {
+            self.over_memory = Some(bytes);
             self.timed_out = true;
         }
         self.timed_out

@@ -226,10 +226,12 @@ impl Simplifier {
             if self.memo.contains_key(&g) {
                 continue;
             }
+            // (Past the memory budget too: the caller's budget check names it.)
             if visited % 64 == 0
-                && self
+                && (self
                     .deadline
                     .is_some_and(|d| std::time::Instant::now() >= d)
+                    || crate::memory::over_budget().is_some())
             {
                 return f;
             }

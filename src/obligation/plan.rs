@@ -311,7 +311,9 @@ fn planning_error(id: String, kind: Kind, pos: Option<SourcePos>, message: Strin
 fn lowering_failed(id: String, kind: Kind, pos: Option<SourcePos>, e: LowerError) -> Obligation {
     match e {
         LowerError::Input(e) => planning_error(id, kind, pos, e.to_string()),
-        LowerError::Timeout(_) => Obligation::timed_out(id, kind, pos, e.to_string()),
+        LowerError::Timeout(_) | LowerError::MemoryLimit(_) => {
+            Obligation::timed_out(id, kind, pos, e.to_string())
+        }
     }
 }
 
