@@ -12,8 +12,8 @@ use crate::decide::Limits;
 use crate::lower::{Options, Origin};
 use crate::ltl::{Store, evaluate};
 use crate::obligation::{
-    Expect, Kind, Obligation, ObligationResult, Outcome, Plan, Source, Status, Unit, decide,
-    explain, plan_project_skipping,
+    Answers, Expect, Kind, Obligation, ObligationResult, Outcome, Plan, Source, Status, Unit,
+    decide, explain, plan_project_skipping,
 };
 use crate::read::manifest::Project;
 use crate::read::memo::{Memo, Recall};
@@ -378,6 +378,9 @@ fn decide_all(
     }
     // Specs whose question changed: try to carry their old proof.
     let mut carried: Vec<Option<(String, f64)>> = vec![None; n];
+    // One decision per question in this run: a carry's vacuity check is the
+    // new tree's, and so is every spec's on that tree and environment.
+    let answers = Answers::new();
     if let Some(cache) = cache {
         let carries = plan_carries(store, obligations, &known, cache, warnings);
         let store_ref: &Store = store;
@@ -385,7 +388,7 @@ fn decide_all(
             .par_iter()
             .map(|(i, carry)| {
                 let start = Instant::now();
-                let outcome = decide(store_ref, carry, &options.limits);
+                let outcome = decide(store_ref, carry, &options.limits, &answers);
                 (
                     *i,
                     carry.id.clone(),
@@ -423,7 +426,7 @@ fn decide_all(
         .par_iter()
         .map(|&i| {
             let start = Instant::now();
-            let outcome = decide(store, &obligations[i], &options.limits);
+            let outcome = decide(store, &obligations[i], &options.limits, &answers);
             let millis = start.elapsed().as_secs_f64() * 1e3;
             if let Some(report) = &options.progress {
                 report(done.fetch_add(1, Ordering::Relaxed) + 1, todo.len());

@@ -11,7 +11,8 @@ pub mod run;
 
 pub use plan::{Plan, Unit, plan_project, plan_project_skipping, plan_verify};
 pub use run::{
-    Counterexample, Outcome, Result as ObligationResult, Source, Status, decide, explain, run_all,
+    Answers, Counterexample, Outcome, Result as ObligationResult, Source, Status, decide, explain,
+    run_all,
 };
 
 use crate::lower::Lowered;

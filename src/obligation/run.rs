@@ -7,11 +7,13 @@
 
 use super::{Expect, Kind, Obligation, Severity};
 use crate::decide::{DecideError, Limits, Verdict, satisfiable};
-use crate::ltl::{F, Lasso, Store};
+use crate::ltl::{ContentHash, F, Lasso, Store};
 use crate::report::exit;
 use crate::simulate::{Status as Tick, Trace, running_paths, simulate};
 use crate::source::SourcePos;
 use rayon::prelude::*;
+use rustc_hash::FxHashMap;
+use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Instant;
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -100,6 +102,43 @@ pub struct Result {
     pub source: Source,
     /// The cache key of the question (hex), when the run used a store.
     pub key: Option<String>,
+}
+
+/// The formulas decided in one run, by content: obligations that ask the
+/// same question share one decision. Every spec on one tree and environment
+/// has the same vacuity check (Nav2's navigator: five specs under `nominal`,
+/// 0.3 s each), and a leaf's contract check recurs in every tree that uses
+/// it. Another thread asking for a formula being decided waits for that
+/// decision instead of starting its own.
+#[derive(Default)]
+pub struct Answers {
+    decided: Mutex<FxHashMap<ContentHash, Arc<Answer>>>,
+}
+
+type Answer = OnceLock<std::result::Result<Verdict, DecideError>>;
+
+impl Answers {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The verdict on `f` (a formula of `store`), decided at most once per
+    /// run. Every obligation of a run is decided under the same limits, so
+    /// the formula alone is the question.
+    fn decide(
+        &self,
+        store: &Store,
+        f: F,
+        limits: &Limits,
+    ) -> std::result::Result<Verdict, DecideError> {
+        let answer = {
+            let mut decided = self.decided.lock().unwrap_or_else(|e| e.into_inner());
+            decided.entry(store.hash(f)).or_default().clone()
+        };
+        answer
+            .get_or_init(|| decide_isolated(store, f, limits))
+            .clone()
+    }
 }
 
 /// Decide `f` in a fresh store; a witness comes back over `store`'s
@@ -272,7 +311,8 @@ fn no_verdict(e: &DecideError, context: &str) -> Outcome {
 }
 
 /// Decide one obligation: its checks in order, then (for specs) vacuity.
-pub fn decide(store: &Store, ob: &Obligation, limits: &Limits) -> Outcome {
+/// Questions already answered in `answers` are not decided again.
+pub fn decide(store: &Store, ob: &Obligation, limits: &Limits, answers: &Answers) -> Outcome {
     if let Some(e) = &ob.planning_error {
         return Outcome::IllFormed(e.clone());
     }
@@ -283,7 +323,7 @@ pub fn decide(store: &Store, ob: &Obligation, limits: &Limits) -> Outcome {
         };
     }
     for (i, check) in ob.checks.iter().enumerate() {
-        match decide_isolated(store, check.formula, limits) {
+        match answers.decide(store, check.formula, limits) {
             Err(e) => return no_verdict(&e, &check.what),
             Ok(verdict) => {
                 let violated = matches!(
@@ -301,7 +341,7 @@ pub fn decide(store: &Store, ob: &Obligation, limits: &Limits) -> Outcome {
         }
     }
     if let Some(runs) = ob.runs {
-        match decide_isolated(store, runs, limits) {
+        match answers.decide(store, runs, limits) {
             Err(e) => return no_verdict(&e, "vacuity check"),
             Ok(Verdict::Unsat) => return Outcome::Vacuous,
             Ok(Verdict::Sat(_)) => {}
@@ -375,8 +415,13 @@ pub fn explain(store: &Store, ob: &Obligation, outcome: &Outcome, millis: f64) -
 
 /// Decide one obligation and explain the outcome.
 pub fn run_one(store: &Store, ob: &Obligation, limits: &Limits) -> Result {
+    run_sharing(store, ob, limits, &Answers::new())
+}
+
+/// [`run_one`], sharing decisions with the other obligations of a run.
+fn run_sharing(store: &Store, ob: &Obligation, limits: &Limits, answers: &Answers) -> Result {
     let start = Instant::now();
-    let outcome = decide(store, ob, limits);
+    let outcome = decide(store, ob, limits, answers);
     explain(store, ob, &outcome, start.elapsed().as_secs_f64() * 1e3)
 }
 
@@ -393,10 +438,11 @@ pub fn run_all_with_progress(
     limits: &Limits,
     on_done: &(dyn Fn() + Sync),
 ) -> Vec<Result> {
+    let answers = Answers::new();
     obligations
         .par_iter()
         .map(|ob| {
-            let r = run_one(store, ob, limits);
+            let r = run_sharing(store, ob, limits, &answers);
             on_done();
             r
         })
