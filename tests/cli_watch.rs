@@ -378,3 +378,62 @@ fn a_project_folder_deleted_and_made_again_or_moved_away_and_back_is_still_watch
     until_status(&w, "spec:rover-fixed", "holds");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `git checkout` of another branch replaces the manifest (git unlinks and
+/// writes it anew) and adds a file the first branch lacks: the next report
+/// has the other branch's verdicts, and checking the first branch out again
+/// (which deletes that file) brings its verdicts back.
+#[test]
+fn a_git_checkout_of_another_branch_is_rechecked() {
+    let git_found = Command::new("git").arg("--version").output().is_ok();
+    if !git_found {
+        eprintln!("SKIPPED a_git_checkout_of_another_branch_is_rechecked: no `git` on PATH");
+        return;
+    }
+    let dir = rover_copy("checkout");
+    let git = |args: &[&str]| {
+        let out = Command::new("git")
+            .args([
+                "-c",
+                "user.name=btltl",
+                "-c",
+                "user.email=btltl@example.invalid",
+            ])
+            .args([
+                "-c",
+                "init.defaultBranch=main",
+                "-c",
+                "commit.gpgsign=false",
+            ])
+            .args(args)
+            .current_dir(&dir)
+            .output()
+            .expect("git runs");
+        assert!(out.status.success(), "git {args:?}: {out:?}");
+    };
+    git(&["init", "-q"]);
+    git(&["add", "-A"]);
+    git(&["commit", "-q", "-m", "rover"]);
+    git(&["checkout", "-q", "-b", "broken"]);
+    edit(
+        &dir.join("btltl.toml"),
+        "guarantee = \"F(sent & !data)\"",
+        "guarantee = \"G !sent\"",
+    );
+    std::fs::write(dir.join("NOTES.txt"), "only on this branch\n").unwrap();
+    git(&["add", "-A"]);
+    git(&["commit", "-q", "-m", "broken"]);
+    git(&["checkout", "-q", "main"]);
+
+    let w = Watch::start(&dir, &["--format", "json"]);
+    let first: Value = serde_json::from_str(&w.line()).unwrap();
+    assert_eq!(
+        changed_status(&first, "spec:rover-fixed").as_deref(),
+        Some("holds")
+    );
+    git(&["checkout", "-q", "broken"]);
+    until_status(&w, "spec:rover-fixed", "fails");
+    git(&["checkout", "-q", "main"]);
+    until_status(&w, "spec:rover-fixed", "holds");
+    let _ = std::fs::remove_dir_all(&dir);
+}
