@@ -356,6 +356,8 @@ pub fn carry_obligation(
         pos: spec.pos.clone(),
         checks,
         runs: spec.runs,
+        shared_runs: None,
+        runs_parts: None,
         tree: spec.tree.clone(),
         shown: vec![new.success, new.failure, new.guarantee],
         notes: Vec::new(),

@@ -80,6 +80,14 @@ pub struct Obligation {
     /// For specs: the logical runs of tree and environment. When the proof holds
     /// and this is unsatisfiable, the spec is *vacuous*.
     pub runs: Option<F>,
+    /// For specs: `runs` and the status-atom definitions of the other specs
+    /// on the same tree and environment (`plan::share_vacuity`). It has every
+    /// conjunct of `runs`, so when it is satisfiable so is `runs`: one
+    /// decision answers the vacuity check of every spec of the group.
+    pub shared_runs: Option<F>,
+    /// For specs: `runs` without the status-atom definitions, and those
+    /// definitions (what `plan::share_vacuity` groups by and conjoins).
+    pub runs_parts: Option<(F, F)>,
     /// The lowered tree a counterexample is explained on.
     pub tree: Option<Arc<Lowered>>,
     /// Formulas whose propositions a counterexample shows (spec, behaviors).
@@ -117,6 +125,8 @@ impl Obligation {
             pos,
             checks: Vec::new(),
             runs: None,
+            shared_runs: None,
+            runs_parts: None,
             tree: None,
             shown: Vec::new(),
             notes: Vec::new(),

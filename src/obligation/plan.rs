@@ -65,8 +65,8 @@ fn spec_obligation(
             return ob;
         }
     };
-    let tree_runs = store.and2(tree_runs, atoms.formula);
-    let runs = store.and2(tree_runs, env_runs);
+    let base = store.and2(tree_runs, env_runs);
+    let runs = store.and2(base, atoms.formula);
     let not_phi = store.not(phi);
     let query = store.and2(runs, not_phi);
     ob.checks.push(Check {
@@ -76,6 +76,7 @@ fn spec_obligation(
         severity: Severity::Fails,
     });
     ob.runs = Some(runs);
+    ob.runs_parts = Some((base, atoms.formula));
     // A proof carried across an edit (Theorem 5.7) says nothing of the
     // statuses of nodes inside the edited subtree: specs over status atoms
     // are always decided.
@@ -494,10 +495,46 @@ pub fn plan_project_skipping(
         }
         unit_of.resize(obligations.len(), Some(Unit::Spec(index)));
     }
+    share_vacuity(store, &mut obligations);
     Plan {
         obligations,
         skipped,
         unit_of,
+    }
+}
+
+/// Give the specs on one tree and environment one vacuity question: their
+/// runs differ only in the definitions of the status atoms each spec names,
+/// so the runs with all those definitions (`shared_runs`) have a run when
+/// any spec's do, unless the definitions of different specs' atoms
+/// contradict each other, and then each spec's own check decides. On Nav2's
+/// navigator five specs under `nominal` named nine atoms between them: one
+/// decision instead of five, each about 0.3 s.
+pub fn share_vacuity(store: &mut Store, obligations: &mut [Obligation]) {
+    let mut groups: BTreeMap<F, Vec<usize>> = BTreeMap::new();
+    for (i, ob) in obligations.iter().enumerate() {
+        if let Some((base, _)) = ob.runs_parts {
+            groups.entry(base).or_default().push(i);
+        }
+    }
+    for (base, members) in groups {
+        let mut atoms: Vec<F> = members
+            .iter()
+            .filter_map(|&i| obligations[i].runs_parts.map(|(_, a)| a))
+            .collect();
+        atoms.sort_unstable();
+        atoms.dedup();
+        if atoms.len() < 2 {
+            // (Equal runs: the run's shared answers already decide them once.)
+            continue;
+        }
+        let all = store.and(atoms);
+        let shared = store.and2(base, all);
+        for i in members {
+            if obligations[i].runs != Some(shared) {
+                obligations[i].shared_runs = Some(shared);
+            }
+        }
     }
 }
 

@@ -341,6 +341,13 @@ pub fn decide(store: &Store, ob: &Obligation, limits: &Limits, answers: &Answers
         }
     }
     if let Some(runs) = ob.runs {
+        // (A satisfiable superset of its conjuncts shows that `runs` has a
+        // run; anything else, and `runs` itself decides.)
+        if let Some(shared) = ob.shared_runs
+            && let Ok(Verdict::Sat(_)) = answers.decide(store, shared, limits)
+        {
+            return Outcome::Holds;
+        }
         match answers.decide(store, runs, limits) {
             Err(e) => return no_verdict(&e, "vacuity check"),
             Ok(Verdict::Unsat) => return Outcome::Vacuous,
@@ -447,4 +454,78 @@ pub fn run_all_with_progress(
             r
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ltl::parse;
+    use crate::obligation::plan::share_vacuity;
+    use crate::obligation::{Check, Expect, Kind, Obligation, Severity};
+
+    fn spec(store: &mut Store, query: &str, base: &str, atoms: &str) -> Obligation {
+        let mut ob = Obligation::new("spec:s".into(), Kind::Spec, None);
+        let formula = parse(store, query).unwrap();
+        ob.checks.push(Check {
+            what: "the spec".into(),
+            formula,
+            expect: Expect::Unsat,
+            severity: Severity::Fails,
+        });
+        let (base, atoms) = (parse(store, base).unwrap(), parse(store, atoms).unwrap());
+        ob.runs = Some(store.and2(base, atoms));
+        ob.runs_parts = Some((base, atoms));
+        ob
+    }
+
+    #[test]
+    fn a_shared_vacuity_question_decides_only_when_it_has_runs() {
+        let mut store = Store::new();
+        let limits = Limits::default();
+        let decide_it =
+            |store: &Store, ob: &Obligation| decide(store, ob, &limits, &Answers::new());
+        // Runs, and a shared question with none: the spec's own runs decide.
+        let mut ob = spec(&mut store, "G a & F !a", "G a", "true");
+        ob.shared_runs = Some(parse(&mut store, "G a & G !a").unwrap());
+        assert!(matches!(decide_it(&store, &ob), Outcome::Holds));
+        // No runs: vacuous, whatever the shared question says.
+        let mut ob = spec(&mut store, "G a & F !a", "G a & F !a", "true");
+        ob.shared_runs = Some(parse(&mut store, "G a & F !a & G b").unwrap());
+        assert!(matches!(decide_it(&store, &ob), Outcome::Vacuous));
+        // A shared question with runs answers for the spec.
+        let mut ob = spec(&mut store, "G a & F !a", "G a", "G b");
+        ob.shared_runs = Some(parse(&mut store, "G a & G b & G c").unwrap());
+        assert!(matches!(decide_it(&store, &ob), Outcome::Holds));
+    }
+
+    #[test]
+    fn specs_share_vacuity_only_on_equal_runs_and_only_with_more_conjuncts() {
+        let mut store = Store::new();
+        let mut obs = vec![
+            spec(&mut store, "false", "G a", "G(x <-> a)"),
+            spec(&mut store, "false", "G a", "G(y <-> !a)"),
+            spec(&mut store, "false", "G a", "true"),
+            // Another tree or environment: a group of its own, with one
+            // kind of atoms (equal runs share through `Answers` instead).
+            spec(&mut store, "false", "F a", "G(x <-> a)"),
+            spec(&mut store, "false", "F a", "G(x <-> a)"),
+        ];
+        share_vacuity(&mut store, &mut obs);
+        let limits = Limits::default();
+        for ob in &obs[..3] {
+            let shared = ob.shared_runs.expect("a group of three kinds of runs");
+            // Every conjunct of the spec's runs is one of the shared
+            // question's: its runs are the spec's runs, and more.
+            let runs = ob.runs.unwrap();
+            let entailed = crate::decide::entails(&mut store, shared, runs, &limits).unwrap();
+            assert!(
+                matches!(entailed.verdict, Verdict::Unsat),
+                "{}",
+                store.to_text(shared)
+            );
+            let text = store.to_text(shared);
+            assert!(text.contains('x') && text.contains('y'), "{text}");
+        }
+        assert!(obs[3].shared_runs.is_none() && obs[4].shared_runs.is_none());
+    }
 }
