@@ -937,6 +937,31 @@ fn a_memory_budget_stops_lowering_too() {
     );
 }
 
+/// Symbolic links back up the tree under a `**` pattern: two links to the
+/// parent and one to the folder itself walked 2^32 paths (`check` ran past
+/// a minute); each folder is now walked once, and the tree is read once.
+#[cfg(unix)]
+#[test]
+fn symbolic_link_loops_under_a_double_star_pattern_end() {
+    let dir = project("link-loops", &[]);
+    let manifest = std::fs::read_to_string(dir.join("btltl.toml")).unwrap();
+    let starred = manifest.replace("trees/*.xml", "trees/**/*.xml");
+    assert_ne!(manifest, starred, "the manifest names trees/*.xml");
+    std::fs::write(dir.join("btltl.toml"), starred).unwrap();
+    for (link, to) in [
+        ("trees/up1", ".."),
+        ("trees/up2", ".."),
+        ("trees/here", "."),
+    ] {
+        std::os::unix::fs::symlink(to, dir.join(link)).unwrap();
+    }
+    let (code, text) = btltl_within(&["check", dir.to_str().unwrap(), "--no-cache"], 60);
+    // A verdict (its leaf has no contract, so `G F a` fails), not a tree
+    // defined twice by one file seen through a link.
+    assert_eq!(code, Some(1), "{text}");
+    assert!(text.contains("FAILS    spec:s"), "{text}");
+}
+
 /// Run btltl with `args`, killed after `secs` seconds (then `None`): the
 /// exit code and stdout + stderr.
 fn btltl_within(args: &[&str], secs: u64) -> (Option<i32>, String) {

@@ -8,9 +8,12 @@
 //! Wildcards do not match a leading `.` (hidden files and folders, such as
 //! `.git` or the `.btltl` cache, are skipped unless the pattern spells the dot),
 //! and `**` does not descend more than [`MAX_DEPTH`] folders (symbolic links
-//! are followed). Matches are files only, returned sorted and without
-//! duplicates.
+//! are followed, but no folder is walked twice for the same rest of the
+//! pattern: a link back up the tree, or two links to one folder, would
+//! otherwise walk 2^32 paths). Matches are files only, returned sorted and
+//! without duplicates.
 
+use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
 /// How deep `**` descends below the folder where it starts.
@@ -59,7 +62,8 @@ pub fn expand(base: &Path, pattern: &str) -> Vec<PathBuf> {
     let segments: Vec<&str> = rest.split('/').filter(|s| !s.is_empty()).collect();
     let mut out = Vec::new();
     if !segments.is_empty() {
-        walk(&start, &segments, 0, &mut out);
+        let mut walked = HashSet::new();
+        walk(&start, &segments, 0, &mut walked, &mut out);
     }
     out.sort();
     out.dedup();
@@ -102,22 +106,32 @@ fn sorted_entries(dir: &Path) -> Vec<(String, PathBuf, Kind)> {
     v
 }
 
-fn walk(dir: &Path, segments: &[&str], depth: usize, out: &mut Vec<PathBuf>) {
+/// Folders already walked (by their canonical path) with the rest of the
+/// pattern they were walked for.
+type Walked = HashSet<(PathBuf, String)>;
+
+fn walk(dir: &Path, segments: &[&str], depth: usize, walked: &mut Walked, out: &mut Vec<PathBuf>) {
     let Some((&seg, rest)) = segments.split_first() else {
         return;
     };
+    let Ok(real) = std::fs::canonicalize(dir) else {
+        return;
+    };
+    if !walked.insert((real, segments.join("/"))) {
+        return;
+    }
     let last = rest.is_empty();
     if seg == "**" {
         if last {
             // `dir/**` means every file below `dir`.
-            walk(dir, &["*"], depth, out);
+            walk(dir, &["*"], depth, walked, out);
         } else {
-            walk(dir, rest, depth, out);
+            walk(dir, rest, depth, walked, out);
         }
         if depth < MAX_DEPTH {
             for (name, path, kind) in sorted_entries(dir) {
                 if !name.starts_with('.') && kind == Kind::Dir {
-                    walk(&path, segments, depth + 1, out);
+                    walk(&path, segments, depth + 1, walked, out);
                 }
             }
         }
@@ -130,7 +144,7 @@ fn walk(dir: &Path, segments: &[&str], depth: usize, out: &mut Vec<PathBuf>) {
                 out.push(path);
             }
         } else if path.is_dir() {
-            walk(&path, rest, depth, out);
+            walk(&path, rest, depth, walked, out);
         }
         return;
     }
@@ -143,7 +157,7 @@ fn walk(dir: &Path, segments: &[&str], depth: usize, out: &mut Vec<PathBuf>) {
                 out.push(path);
             }
         } else if kind == Kind::Dir {
-            walk(&path, rest, depth, out);
+            walk(&path, rest, depth, walked, out);
         }
     }
 }
@@ -224,6 +238,34 @@ mod tests {
             ["trees/.hidden/e.xml"]
         );
         assert!(expand(&root, "missing/*.xml").is_empty());
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+
+    /// Links back up the tree and two links to one folder: each folder is
+    /// walked once per rest of the pattern (this took over a minute before,
+    /// 2^32 paths), and a file seen through a link is matched once.
+    #[cfg(unix)]
+    #[test]
+    fn symbolic_link_loops_are_walked_once() {
+        let root = std::env::temp_dir().join(format!("btltl-glob-loop-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        std::fs::create_dir_all(root.join("trees/sub")).unwrap();
+        std::fs::write(root.join("trees/a.xml"), "x").unwrap();
+        std::fs::write(root.join("trees/sub/b.xml"), "x").unwrap();
+        for (link, to) in [
+            ("trees/up1", ".."),
+            ("trees/up2", ".."),
+            ("trees/here", "."),
+        ] {
+            std::os::unix::fs::symlink(to, root.join(link)).unwrap();
+        }
+        std::os::unix::fs::symlink("sub", root.join("trees/same")).unwrap();
+        let found = expand(&root, "trees/**/*.xml");
+        let names: Vec<String> = found
+            .iter()
+            .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(names, ["a.xml", "b.xml"], "{found:?}");
         std::fs::remove_dir_all(&root).unwrap();
     }
 }
