@@ -1,6 +1,6 @@
 //! Times one engine over a `label<TAB>formula` file and lists the slowest:
 //! `cargo run --release --example corpus -- FILE [explicit|symbolic] [--timeout S] [--top N]
-//!  [--order groups|last|dfs] [--relation iff|implies] [--no-invariants] [--cluster NODES] [--no-split]`.
+//!  [--order groups|last|dfs] [--relation iff|implies] [--no-invariants] [--cluster NODES] [--reach NODES] [--no-split]`.
 
 use btltl::decide::symbolic::{Config, Order, Relation, SymbolicWith};
 use btltl::decide::{Engine, Explicit, Limits, satisfiable_with};
@@ -37,6 +37,9 @@ fn main() {
     }
     if args.iter().any(|a| a == "--no-split") {
         config.split_disjunctions = false;
+    }
+    if let Some(r) = flag("--reach") {
+        config.reach_nodes = r as usize;
     }
     if let Some(c) = flag("--cluster") {
         config.cluster_nodes = c as usize;

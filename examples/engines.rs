@@ -2,7 +2,7 @@
 //!
 //! `cargo run --release --example engines -- FAMILY N... [--explicit] [--timeout S]
 //!  [--repeat K] [--order groups|last|dfs] [--relation iff|implies] [--no-invariants]
-//!  [--cluster NODES] [--no-split]`
+//!  [--cluster NODES] [--reach NODES] [--no-split]`
 //!
 //! FAMILY is `sticky`, `patrol` or `counter`. The symbolic engine always runs
 //! (with its default configuration unless flags change it); `--explicit` adds
@@ -29,6 +29,7 @@ fn main() {
             "--timeout" => timeout = value(i).parse().expect("seconds"),
             "--repeat" => repeat = value(i).parse().expect("count"),
             "--cluster" => config.cluster_nodes = value(i).parse().expect("nodes"),
+            "--reach" => config.reach_nodes = value(i).parse().expect("nodes"),
             "--order" => {
                 config.order = match value(i).as_str() {
                     "groups" => Order::Groups,

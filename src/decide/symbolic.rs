@@ -53,7 +53,13 @@
 //!    (`fixtures/nav2_navigator`, spec `reaches-goal-once-failures-stop`)
 //!    allocated 3.4 million nodes in six images (2.3 s of a 3.2 s decision); abandoned
 //!    after 250,000 nodes the decision takes 0.67 s, its preimages staying
-//!    small. The families and the labelled corpus stay within the budget.
+//!    small. The budget is 25,000 nodes: on that tree the searches that
+//!    finished within 250,000 took 47,000 to 93,000 and paid less than
+//!    they cost, and `check` of the fixture takes 1.5 s instead of 1.9 s
+//!    (`/usr/bin/time`, three runs each, interleaved); sticky(16/64) and
+//!    patrol(8/32) stay within the budget (the same images, preimages and
+//!    node counts), and the labelled corpus takes 0.71-0.73 s instead of
+//!    0.67-0.71 s (`examples/corpus.rs --reach`).
 //! 2. Fair states: the Emerson–Lei greatest fixpoint
 //!    `νZ. ⋀_i EX E[Z U (Z ∧ J_i)]`, from the reachable states (or every
 //!    state). For each
@@ -266,7 +272,7 @@ impl Default for Config {
             cluster_nodes: 5000,
             split_disjunctions: true,
             invariant_nodes: 100_000,
-            reach_nodes: 250_000,
+            reach_nodes: 25_000,
         }
     }
 }
