@@ -268,7 +268,7 @@ fn counterexample_table(
             col.cells
                 .iter()
                 .chain([&col.header])
-                .map(|x| x.chars().count())
+                .map(|x| super::columns(x))
                 .max()
                 .unwrap_or(0)
         })
@@ -277,7 +277,7 @@ fn counterexample_table(
         out.push_str("  ");
         if left {
             out.push_str(text);
-            out.push_str(&" ".repeat(width.saturating_sub(text.chars().count())));
+            out.push_str(&" ".repeat(width.saturating_sub(super::columns(text))));
         } else {
             out.push_str(&super::right(text, width));
         }
@@ -312,14 +312,14 @@ fn counterexample_table(
         // column, one column per step.
         let name_width = columns
             .iter()
-            .map(|c| c.header.chars().count())
+            .map(|c| super::columns(&c.header))
             .max()
             .unwrap_or(0);
         let step_widths: Vec<usize> = (0..len)
             .map(|i| {
                 columns
                     .iter()
-                    .map(|c| c.cells[i].chars().count())
+                    .map(|c| super::columns(&c.cells[i]))
                     .max()
                     .unwrap_or(0)
             })

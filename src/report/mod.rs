@@ -138,10 +138,17 @@ pub fn lasso_json(store: &Store, aps: &[u32], lasso: &Lasso) -> Value {
     json!({"prefix": steps(&lasso.prefix), "cycle": steps(&lasso.cycle)})
 }
 
+/// How many terminal columns `s` takes: a CJK character or an emoji two, a
+/// combining mark none (counting `char`s put the columns of a table after a
+/// name such as `到達` out of line).
+pub(crate) fn columns(s: &str) -> usize {
+    unicode_width::UnicodeWidthStr::width(s)
+}
+
 /// `s` right-aligned in `width` columns. (`format!`'s `{:>w$}` panics on a
 /// width of 65,536 or more, and a proposition's name may be that long.)
 pub(crate) fn right(s: &str, width: usize) -> String {
-    let pad = width.saturating_sub(s.chars().count());
+    let pad = width.saturating_sub(columns(s));
     let mut out = " ".repeat(pad);
     out.push_str(s);
     out
@@ -152,7 +159,7 @@ pub(crate) fn right(s: &str, width: usize) -> String {
 pub fn lasso_table(store: &Store, aps: &[u32], lasso: &Lasso) -> String {
     let names: Vec<std::borrow::Cow<'_, str>> =
         aps.iter().map(|&p| clean(store.ap_name(p))).collect();
-    let width: Vec<usize> = names.iter().map(|n| n.chars().count().max(1)).collect();
+    let width: Vec<usize> = names.iter().map(|n| columns(n).max(1)).collect();
     let mut out = String::new();
     out.push_str("  step  ");
     for (n, w) in names.iter().zip(&width) {
@@ -186,4 +193,31 @@ pub fn lasso_table(store: &Store, aps: &[u32], lasso: &Lasso) -> String {
     }
     out.push_str("  (* the cycle starts here and repeats forever; 1 = true, . = false)\n");
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ltl::parse;
+
+    /// Every row of a lasso's table ends in the same terminal column, with
+    /// names two columns wide (CJK), none wide (a combining accent) and
+    /// plain ASCII.
+    #[test]
+    fn tables_align_by_terminal_columns() {
+        let mut store = Store::new();
+        let f = parse(&mut store, "\"到達\" & \"e\u{301}\" & plain").unwrap();
+        let aps = store.aps_of(f);
+        let lasso = Lasso {
+            prefix: vec![aps.clone()],
+            cycle: vec![vec![]],
+        };
+        let table = lasso_table(&store, &aps, &lasso);
+        // (The header and the two steps; the legend line below is text.)
+        let ends: Vec<usize> = table.lines().take(3).map(columns).collect();
+        assert_eq!(ends.len(), 3, "{table}");
+        assert!(ends.iter().all(|&e| e == ends[0]), "{ends:?}\n{table}");
+        assert_eq!(columns("到達"), 4);
+        assert_eq!(columns("e\u{301}"), 1);
+    }
 }
