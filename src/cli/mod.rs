@@ -334,13 +334,22 @@ pub fn run(cli: Cli) -> i32 {
     crate::memory::set_budget((budget > 0).then(|| budget.saturating_mul(1 << 20)));
     // Deciding recurses as deep as a formula has propositions (a BDD is a
     // chain of them): the workers get the stack the main thread has
-    // (`DECISION_STACK`). Ignore the error when a pool already exists (tests
-    // call `run` twice).
+    // (`DECISION_STACK`). The pool is built once per process (a second
+    // `run` in one process keeps it); a pool that someone else built first,
+    // or threads that could not start, are said, not hidden: `--jobs` and
+    // the stack size may then not hold.
+    static POOL_BUILT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
     let mut pool = rayon::ThreadPoolBuilder::new().stack_size(crate::decide::DECISION_STACK);
     if let Some(jobs) = cli.global.jobs {
         pool = pool.num_threads(jobs.max(1));
     }
-    let _ = pool.build_global();
+    match pool.build_global() {
+        Ok(()) => POOL_BUILT.store(true, std::sync::atomic::Ordering::Relaxed),
+        Err(_) if POOL_BUILT.load(std::sync::atomic::Ordering::Relaxed) => {}
+        Err(e) => errln!(
+            "warning: the worker threads were not set up ({e}); deciding on rayon's existing pool"
+        ),
+    }
     match &cli.command {
         Command::Check { project } => check::run_check(
             &cli.global,
