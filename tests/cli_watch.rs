@@ -399,12 +399,7 @@ fn a_git_checkout_of_another_branch_is_rechecked() {
                 "-c",
                 "user.email=btltl@example.invalid",
             ])
-            .args([
-                "-c",
-                "init.defaultBranch=main",
-                "-c",
-                "commit.gpgsign=false",
-            ])
+            .args(["-c", "commit.gpgsign=false"])
             .args(args)
             .current_dir(&dir)
             .output()
@@ -414,6 +409,8 @@ fn a_git_checkout_of_another_branch_is_rechecked() {
     git(&["init", "-q"]);
     git(&["add", "-A"]);
     git(&["commit", "-q", "-m", "rover"]);
+    // (Whatever this git's default branch is called.)
+    git(&["branch", "-M", "main"]);
     git(&["checkout", "-q", "-b", "broken"]);
     edit(
         &dir.join("btltl.toml"),

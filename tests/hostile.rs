@@ -962,6 +962,30 @@ fn symbolic_link_loops_under_a_double_star_pattern_end() {
     assert!(text.contains("FAILS    spec:s"), "{text}");
 }
 
+/// An exclusion names the file itself, whichever way a pattern reaches it:
+/// `trees/*/old.xml` reached `old.xml` through the link `trees/a -> b`
+/// only, so `trees/b/old.xml` (a second `Main`) was read with the trees and
+/// the check failed as bad input.
+#[cfg(unix)]
+#[test]
+fn an_exclusion_holds_through_a_symbolic_link() {
+    let manifest = "[project]\ntrees = [\"trees/b/*.xml\"]\nexclude = [\"trees/*/old.xml\"]\n\n\
+                    [[specs]]\nname = \"s\"\ntree = \"Main\"\nformula = \"G true\"\n";
+    let main = tree("", "<A/>");
+    let dir = project(
+        "exclude-link",
+        &[
+            ("btltl.toml", manifest.as_bytes()),
+            ("trees/b/main.xml", main.as_bytes()),
+            ("trees/b/old.xml", main.as_bytes()),
+        ],
+    );
+    std::fs::remove_file(dir.join("trees/main.xml")).unwrap();
+    std::os::unix::fs::symlink("b", dir.join("trees/a")).unwrap();
+    let (code, text) = btltl_within(&["check", dir.to_str().unwrap(), "--no-cache"], 60);
+    assert_eq!(code, Some(0), "{text}");
+}
+
 /// Run btltl with `args`, killed after `secs` seconds (then `None`): the
 /// exit code and stdout + stderr.
 fn btltl_within(args: &[&str], secs: u64) -> (Option<i32>, String) {

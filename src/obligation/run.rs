@@ -109,7 +109,8 @@ pub struct Result {
 /// has the same vacuity check (Nav2's navigator: five specs under `nominal`,
 /// 0.3 s each), and a leaf's contract check recurs in every tree that uses
 /// it. Another thread asking for a formula being decided waits for that
-/// decision instead of starting its own.
+/// decision instead of starting its own. One `Answers` serves one store:
+/// its witnesses are over that store's propositions.
 #[derive(Default)]
 pub struct Answers {
     decided: Mutex<FxHashMap<ContentHash, Arc<Answer>>>,
@@ -120,6 +121,15 @@ type Answer = OnceLock<std::result::Result<Verdict, DecideError>>;
 impl Answers {
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// How many distinct formulas were asked.
+    pub fn len(&self) -> usize {
+        self.decided.lock().unwrap_or_else(|e| e.into_inner()).len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
     }
 
     /// The verdict on `f` (a formula of `store`), decided at most once per
@@ -488,7 +498,8 @@ mod tests {
         let mut ob = spec(&mut store, "G a & F !a", "G a", "true");
         ob.shared_runs = Some(parse(&mut store, "G a & G !a").unwrap());
         assert!(matches!(decide_it(&store, &ob), Outcome::Holds));
-        // No runs: vacuous, whatever the shared question says.
+        // No runs: vacuous (the shared question, a superset of the spec's
+        // conjuncts, has none either).
         let mut ob = spec(&mut store, "G a & F !a", "G a & F !a", "true");
         ob.shared_runs = Some(parse(&mut store, "G a & F !a & G b").unwrap());
         assert!(matches!(decide_it(&store, &ob), Outcome::Vacuous));
@@ -496,6 +507,41 @@ mod tests {
         let mut ob = spec(&mut store, "G a & F !a", "G a", "G b");
         ob.shared_runs = Some(parse(&mut store, "G a & G b & G c").unwrap());
         assert!(matches!(decide_it(&store, &ob), Outcome::Holds));
+    }
+
+    /// Equal questions are decided once, different ones each get their own
+    /// verdict.
+    #[test]
+    fn answers_share_equal_questions_only() {
+        let mut store = Store::new();
+        let limits = Limits::default();
+        let answers = Answers::new();
+        let holds = spec(&mut store, "G a & F !a", "G a", "true");
+        let fails = spec(&mut store, "G a", "G a", "true");
+        assert!(matches!(
+            decide(&store, &holds, &limits, &answers),
+            Outcome::Holds
+        ));
+        // (The spec's check and its runs: two questions.)
+        assert_eq!(answers.len(), 2);
+        assert!(matches!(
+            decide(&store, &holds, &limits, &answers),
+            Outcome::Holds
+        ));
+        assert_eq!(answers.len(), 2, "asked again, decided once");
+        let outcome = decide(&store, &fails, &limits, &answers);
+        assert!(
+            matches!(
+                outcome,
+                Outcome::Violated {
+                    witness: Some(_),
+                    ..
+                }
+            ),
+            "{outcome:?}"
+        );
+        // `G a` is also the first spec's runs: no new question.
+        assert_eq!(answers.len(), 2);
     }
 
     #[test]

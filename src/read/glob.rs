@@ -8,12 +8,14 @@
 //! Wildcards do not match a leading `.` (hidden files and folders, such as
 //! `.git` or the `.btltl` cache, are skipped unless the pattern spells the dot),
 //! and `**` does not descend more than [`MAX_DEPTH`] folders (symbolic links
-//! are followed, but no folder is walked twice for the same rest of the
-//! pattern: a link back up the tree, or two links to one folder, would
-//! otherwise walk 2^32 paths). Matches are files only, returned sorted and
-//! without duplicates.
+//! are followed, but no folder is walked again for the same rest of the
+//! pattern unless it is now met less deep, with more of the depth bound
+//! left: a link back up the tree, or two links to one folder, would
+//! otherwise walk 2^32 paths). A file may be matched through whichever way
+//! to it the walk takes first, so callers compare matches by canonical
+//! path. Matches are files only, returned sorted and without duplicates.
 
-use std::collections::HashSet;
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// How deep `**` descends below the folder where it starts.
@@ -62,7 +64,7 @@ pub fn expand(base: &Path, pattern: &str) -> Vec<PathBuf> {
     let segments: Vec<&str> = rest.split('/').filter(|s| !s.is_empty()).collect();
     let mut out = Vec::new();
     if !segments.is_empty() {
-        let mut walked = HashSet::new();
+        let mut walked = HashMap::new();
         walk(&start, &segments, 0, &mut walked, &mut out);
     }
     out.sort();
@@ -106,19 +108,25 @@ fn sorted_entries(dir: &Path) -> Vec<(String, PathBuf, Kind)> {
     v
 }
 
-/// Folders already walked (by their canonical path) with the rest of the
-/// pattern they were walked for.
-type Walked = HashSet<(PathBuf, String)>;
+/// Folders already walked (by their canonical path, or the path itself
+/// where it has none) with the rest of the pattern they were walked for,
+/// and the least depth they were walked at.
+type Walked = HashMap<(PathBuf, String), usize>;
 
 fn walk(dir: &Path, segments: &[&str], depth: usize, walked: &mut Walked, out: &mut Vec<PathBuf>) {
     let Some((&seg, rest)) = segments.split_first() else {
         return;
     };
-    let Ok(real) = std::fs::canonicalize(dir) else {
-        return;
-    };
-    if !walked.insert((real, segments.join("/"))) {
-        return;
+    let real = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf());
+    // (Each key is walked at most MAX_DEPTH + 1 times, each time less deep.)
+    match walked.entry((real, segments.join("/"))) {
+        std::collections::hash_map::Entry::Occupied(e) if *e.get() <= depth => return,
+        std::collections::hash_map::Entry::Occupied(mut e) => {
+            e.insert(depth);
+        }
+        std::collections::hash_map::Entry::Vacant(e) => {
+            e.insert(depth);
+        }
     }
     let last = rest.is_empty();
     if seg == "**" {
@@ -266,6 +274,25 @@ mod tests {
             .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
             .collect();
         assert_eq!(names, ["a.xml", "b.xml"], "{found:?}");
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+
+    /// A folder first met deeper (through a link) is walked again where it
+    /// is met less deep: a file at the depth bound is still found.
+    #[cfg(unix)]
+    #[test]
+    fn a_folder_met_again_less_deep_is_walked_again() {
+        let root = std::env::temp_dir().join(format!("btltl-glob-depth-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let mut deep = root.join("trees/z");
+        for i in 1..MAX_DEPTH {
+            deep.push(format!("d{i}"));
+        }
+        std::fs::create_dir_all(&deep).unwrap();
+        std::fs::write(deep.join("f.xml"), "x").unwrap();
+        std::fs::create_dir_all(root.join("trees/a")).unwrap();
+        std::os::unix::fs::symlink("../z", root.join("trees/a/l")).unwrap();
+        assert_eq!(expand(&root, "trees/**/*.xml"), [deep.join("f.xml")]);
         std::fs::remove_dir_all(&root).unwrap();
     }
 }

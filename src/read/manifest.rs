@@ -433,17 +433,21 @@ impl Manifest {
         // the rest of the manifest and the contract files, which need the one
         // store, are read on the other.
         let mut tree_errors = InputErrors::default();
+        // Excluded files are compared by what they are, not by the way a
+        // pattern reached them: a glob walks a folder once, through
+        // whichever symbolic link it meets first.
+        let real = |f: &PathBuf| std::fs::canonicalize(f).unwrap_or_else(|_| f.clone());
         let mut excluded: std::collections::HashSet<PathBuf> = Default::default();
         for p in &exclude_patterns {
             match leaves_the_project(&p.value) {
                 // (An exclusion that matches nothing is no error.)
-                None => excluded.extend(glob::expand(dir, &p.value)),
+                None => excluded.extend(glob::expand(dir, &p.value).iter().map(real)),
                 Some(why) => tree_errors.push(outside_the_project(p, why)),
             }
         }
         let tree_files: Vec<PathBuf> = expand_patterns(dir, &tree_patterns, &mut tree_errors)
             .into_iter()
-            .filter(|f| !excluded.contains(f))
+            .filter(|f| excluded.is_empty() || !excluded.contains(&real(f)))
             .collect();
         let read_trees = expand == Expand::AndReadTrees && tree_errors.is_empty();
         let own = std::fs::canonicalize(
