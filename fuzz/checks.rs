@@ -238,7 +238,7 @@ pub fn text_output(data: &[u8]) {
     let rows: Vec<usize> = table
         .lines()
         .take(1 + lasso.prefix.len() + lasso.cycle.len())
-        .map(|l| l.chars().count())
+        .map(btltl::report::columns)
         .collect();
     assert!(
         rows.windows(2).all(|w| w[0] == w[1]),

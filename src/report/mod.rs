@@ -141,7 +141,7 @@ pub fn lasso_json(store: &Store, aps: &[u32], lasso: &Lasso) -> Value {
 /// How many terminal columns `s` takes: a CJK character or an emoji two, a
 /// combining mark none (counting `char`s put the columns of a table after a
 /// name such as `到達` out of line).
-pub(crate) fn columns(s: &str) -> usize {
+pub fn columns(s: &str) -> usize {
     unicode_width::UnicodeWidthStr::width(s)
 }
 
