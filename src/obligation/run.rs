@@ -105,10 +105,9 @@ pub struct Result {
 }
 
 /// The formulas decided in one run, by content: obligations that ask the
-/// same question share one decision. Every spec on one tree and environment
-/// has the same vacuity check (Nav2's navigator: five specs under `nominal`,
-/// 0.3 s each), and a leaf's contract check recurs in every tree that uses
-/// it. Another thread asking for a formula being decided waits for that
+/// same question share one decision. The specs on one tree and environment
+/// share a vacuity question (`plan::share_vacuity`), and a leaf's contract
+/// check recurs in every tree that uses it. Another thread asking for a formula being decided waits for that
 /// decision instead of starting its own. One `Answers` serves one store:
 /// its witnesses are over that store's propositions.
 #[derive(Default)]
