@@ -20,6 +20,17 @@ fn tree(before: &str, body: &str) -> String {
     )
 }
 
+/// A project whose `Main` tree is one `ReactiveFallback` of `leaves` leaves
+/// without contracts, on one line: the wide-node reproducer of the limits
+/// tests. Returns the project folder and its tree file.
+fn wide_fallback(name: &str, leaves: usize) -> (PathBuf, String) {
+    let leaves: String = (0..leaves).map(|i| format!("<L{i}/>")).collect();
+    let body = format!("<ReactiveFallback>{leaves}</ReactiveFallback>");
+    let dir = project(name, &[("trees/main.xml", tree("", &body).as_bytes())]);
+    let file = dir.join("trees/main.xml").to_str().unwrap().to_string();
+    (dir, file)
+}
+
 /// A fresh project folder: the default manifest and `trees/main.xml` unless
 /// `files` (relative path, contents) replaces them.
 fn project(name: &str, files: &[(&str, &[u8])]) -> PathBuf {
@@ -871,11 +882,8 @@ fn patterns_that_leave_the_project_are_refused() {
 /// JSON; `--max-memory 0` is no budget.
 #[test]
 fn a_memory_budget_stops_a_decision_with_exit_3_naming_it() {
-    let leaves: String = (0..1000).map(|i| format!("<L{i}/>")).collect();
-    let body = format!("<ReactiveFallback>{leaves}</ReactiveFallback>");
-    let dir = project("memory", &[("trees/main.xml", tree("", &body).as_bytes())]);
-    let file = dir.join("trees/main.xml");
-    let file = file.to_str().unwrap();
+    let (_dir, file) = wide_fallback("memory", 1000);
+    let file = file.as_str();
     let args = ["verify", file, "--spec", "G true", "--timeout", "60"];
     let (code, text) = btltl(&[&args[..], &["--max-memory", "40"]].concat());
     assert_eq!(code, Some(3), "{text}");
@@ -910,17 +918,11 @@ fn a_memory_budget_stops_a_decision_with_exit_3_naming_it() {
 /// second).
 #[test]
 fn a_memory_budget_stops_lowering_too() {
-    let leaves: String = (0..40_000).map(|i| format!("<L{i}/>")).collect();
-    let body = format!("<ReactiveFallback>{leaves}</ReactiveFallback>");
-    let dir = project(
-        "memory-lowering",
-        &[("trees/main.xml", tree("", &body).as_bytes())],
-    );
-    let file = dir.join("trees/main.xml");
+    let (_dir, file) = wide_fallback("memory-lowering", 40_000);
     let (code, text) = btltl_within(
         &[
             "verify",
-            file.to_str().unwrap(),
+            &file,
             "--spec",
             "G true",
             "--timeout",
@@ -1025,17 +1027,11 @@ fn btltl_within(args: &[&str], secs: u64) -> (Option<i32>, String) {
 /// minutes: reading its positions was quadratic too.)
 #[test]
 fn timeout_bounds_lowering() {
-    let leaves: String = (0..40_000).map(|i| format!("<L{i}/>")).collect();
-    let body = format!("<ReactiveFallback>{leaves}</ReactiveFallback>");
-    let dir = project(
-        "lowering-timeout",
-        &[("trees/main.xml", tree("", &body).as_bytes())],
-    );
-    let file = dir.join("trees/main.xml");
+    let (dir, file) = wide_fallback("lowering-timeout", 40_000);
     let (code, text) = btltl_within(
         &[
             "verify",
-            file.to_str().unwrap(),
+            &file,
             "--spec",
             "G true",
             "--timeout",

@@ -174,6 +174,13 @@ fn walk(dir: &Path, segments: &[&str], depth: usize, walked: &mut Walked, out: &
 mod tests {
     use super::*;
 
+    /// An empty folder of this test's own under the system's temporary one.
+    fn scratch(name: &str) -> PathBuf {
+        let root = std::env::temp_dir().join(format!("btltl-glob-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        root
+    }
+
     #[test]
     fn segments() {
         assert!(segment_matches("*.xml", "a.xml"));
@@ -191,8 +198,7 @@ mod tests {
 
     #[test]
     fn expands_patterns_in_a_folder() {
-        let root = std::env::temp_dir().join(format!("btltl-glob-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&root);
+        let root = scratch("patterns");
         for f in [
             "trees/a.xml",
             "trees/b.txt",
@@ -255,8 +261,7 @@ mod tests {
     #[cfg(unix)]
     #[test]
     fn symbolic_link_loops_are_walked_once() {
-        let root = std::env::temp_dir().join(format!("btltl-glob-loop-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&root);
+        let root = scratch("loop");
         std::fs::create_dir_all(root.join("trees/sub")).unwrap();
         std::fs::write(root.join("trees/a.xml"), "x").unwrap();
         std::fs::write(root.join("trees/sub/b.xml"), "x").unwrap();
@@ -282,8 +287,7 @@ mod tests {
     #[cfg(unix)]
     #[test]
     fn a_folder_met_again_less_deep_is_walked_again() {
-        let root = std::env::temp_dir().join(format!("btltl-glob-depth-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&root);
+        let root = scratch("depth");
         let mut deep = root.join("trees/z");
         for i in 1..MAX_DEPTH {
             deep.push(format!("d{i}"));
