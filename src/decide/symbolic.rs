@@ -667,22 +667,8 @@ impl<'a> Model<'a> {
                     }
                     _ => return Err(not_nnf()),
                 },
-                Node::And(xs) => {
-                    let mut acc = Bdd::TRUE;
-                    for &x in xs.iter() {
-                        let s = self.sat(x)?;
-                        acc = self.mgr.and(acc, s)?;
-                    }
-                    acc
-                }
-                Node::Or(xs) => {
-                    let mut acc = Bdd::FALSE;
-                    for &x in xs.iter() {
-                        let s = self.sat(x)?;
-                        acc = self.mgr.or(acc, s)?;
-                    }
-                    acc
-                }
+                Node::And(xs) => self.junction(&xs, true)?,
+                Node::Or(xs) => self.junction(&xs, false)?,
                 Node::Next(a) => self.next_of(a)?,
                 Node::Finally(b) => {
                     let (sb, x) = (self.sat(b)?, self.next_of(g)?);
@@ -707,6 +693,30 @@ impl<'a> Model<'a> {
             self.sat_memo.insert(g, r);
         }
         Ok(())
+    }
+
+    /// The conjunction (`and`) or disjunction of the `sat` of `xs`, joined
+    /// deepest top variable first: the store sorts operands by content hash,
+    /// unrelated to the variable order, and joining a literal below a chain
+    /// rebuilds the chain (a 1,000-leaf ReactiveFallback's junctions of
+    /// hundreds of literals took seconds); joined bottom-up, each operand
+    /// mostly lands above what is built.
+    fn junction(&mut self, xs: &[F], and: bool) -> Result<Bdd, DecideError> {
+        let mut parts = Vec::with_capacity(xs.len());
+        for &x in xs {
+            parts.push(self.sat(x)?);
+        }
+        // (Constants have no variable: they sort first, as the deepest.)
+        parts.sort_by_key(|&b| std::cmp::Reverse(self.mgr.var_of(b).unwrap_or(Var::MAX)));
+        let mut acc = self.mgr.constant(and);
+        for b in parts {
+            acc = if and {
+                self.mgr.and(acc, b)?
+            } else {
+                self.mgr.or(acc, b)?
+            };
+        }
+        Ok(acc)
     }
 
     fn letter_var(&self, ap: u32) -> Result<Var, DecideError> {
