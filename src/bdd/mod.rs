@@ -347,6 +347,43 @@ impl Manager {
         self.apply(Op::Or, a, b)
     }
 
+    /// The conjunction of `parts`, in any order given.
+    pub fn and_all(&mut self, parts: Vec<Bdd>) -> BddResult {
+        self.join_all(true, parts)
+    }
+
+    /// The disjunction of `parts`, in any order given.
+    pub fn or_all(&mut self, parts: Vec<Bdd>) -> BddResult {
+        self.join_all(false, parts)
+    }
+
+    /// `parts` joined deepest top variable first. Formulas list a junction's
+    /// operands in an order unrelated to the variable order (the formula
+    /// store sorts them by content hash), and joining a literal below a
+    /// chain rebuilds the chain: a 1,000-leaf ReactiveFallback's junctions
+    /// of hundreds of literals took seconds. Joined bottom-up, each operand
+    /// mostly lands above what is built. Stops early at the absorbing
+    /// constant.
+    fn join_all(&mut self, and: bool, mut parts: Vec<Bdd>) -> BddResult {
+        let (op, unit, absorbing) = if and {
+            (Op::And, Bdd::TRUE, Bdd::FALSE)
+        } else {
+            (Op::Or, Bdd::FALSE, Bdd::TRUE)
+        };
+        if parts.contains(&absorbing) {
+            return Ok(absorbing);
+        }
+        parts.sort_unstable_by_key(|&b| std::cmp::Reverse(self.level(b)));
+        let mut acc = unit;
+        for b in parts {
+            acc = self.apply(op, acc, b)?;
+            if acc == absorbing {
+                break;
+            }
+        }
+        Ok(acc)
+    }
+
     pub fn xor(&mut self, a: Bdd, b: Bdd) -> BddResult {
         self.apply(Op::Xor, a, b)
     }
@@ -722,6 +759,44 @@ mod tests {
         let e = m.equiv(a, b).unwrap();
         let e2 = m.equiv(b, a).unwrap();
         assert_eq!(e, e2);
+    }
+
+    /// `and_all`/`or_all` are the folds of `and`/`or` whatever the order of
+    /// their parts, constants included (canonical: the same node).
+    #[test]
+    fn joins_of_many_parts_are_the_folds() {
+        let mut m = Manager::default();
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for _ in 0..200 {
+            let mut parts = Vec::new();
+            for _ in 0..(next() % 7) {
+                let r = next();
+                let part = match r % 5 {
+                    0 => m.constant(r & 8 == 0),
+                    1 | 2 => m.literal((r >> 4) as u32 % 6, r & 16 == 0).unwrap(),
+                    _ => {
+                        let a = m.literal((r >> 4) as u32 % 6, r & 16 == 0).unwrap();
+                        let b = m.literal((r >> 8) as u32 % 6, r & 32 == 0).unwrap();
+                        m.xor(a, b).unwrap()
+                    }
+                };
+                parts.push(part);
+            }
+            let and = parts
+                .iter()
+                .fold(Bdd::TRUE, |acc, &p| m.and(acc, p).unwrap());
+            let or = parts
+                .iter()
+                .fold(Bdd::FALSE, |acc, &p| m.or(acc, p).unwrap());
+            assert_eq!(m.and_all(parts.clone()).unwrap(), and);
+            assert_eq!(m.or_all(parts).unwrap(), or);
+        }
     }
 
     #[test]

@@ -325,23 +325,10 @@ pub fn propositional_bdd(
             Node::False => Bdd::FALSE,
             Node::Ap(p) => mgr.var(var_of[p])?,
             Node::Not(a) => mgr.not(kid(&memo, a))?,
-            // Operands are combined last first: with variables numbered in order
-            // of first occurrence, each new operand then sits above the
-            // accumulated diagram, and wide formulas build in linear time.
-            Node::And(xs) => {
-                let mut acc = Bdd::TRUE;
-                for x in xs.iter().rev() {
-                    acc = mgr.and(kid(&memo, x), acc)?;
-                }
-                acc
-            }
-            Node::Or(xs) => {
-                let mut acc = Bdd::FALSE;
-                for x in xs.iter().rev() {
-                    acc = mgr.or(kid(&memo, x), acc)?;
-                }
-                acc
-            }
+            // (Joined deepest variable first: wide formulas build in linear
+            // time.)
+            Node::And(xs) => mgr.and_all(xs.iter().map(|x| kid(&memo, x)).collect())?,
+            Node::Or(xs) => mgr.or_all(xs.iter().map(|x| kid(&memo, x)).collect())?,
             Node::Xor(a, b) => mgr.xor(kid(&memo, a), kid(&memo, b))?,
             Node::Equiv(a, b) => mgr.equiv(kid(&memo, a), kid(&memo, b))?,
             Node::Implies(a, b) => mgr.implies(kid(&memo, a), kid(&memo, b))?,

@@ -695,28 +695,18 @@ impl<'a> Model<'a> {
         Ok(())
     }
 
-    /// The conjunction (`and`) or disjunction of the `sat` of `xs`, joined
-    /// deepest top variable first: the store sorts operands by content hash,
-    /// unrelated to the variable order, and joining a literal below a chain
-    /// rebuilds the chain (a 1,000-leaf ReactiveFallback's junctions of
-    /// hundreds of literals took seconds); joined bottom-up, each operand
-    /// mostly lands above what is built.
+    /// The conjunction (`and`) or disjunction of the `sat` of `xs`
+    /// ([`Manager::and_all`]: joined deepest variable first).
     fn junction(&mut self, xs: &[F], and: bool) -> Result<Bdd, DecideError> {
         let mut parts = Vec::with_capacity(xs.len());
         for &x in xs {
             parts.push(self.sat(x)?);
         }
-        // (Constants have no variable: they sort first, as the deepest.)
-        parts.sort_by_key(|&b| std::cmp::Reverse(self.mgr.var_of(b).unwrap_or(Var::MAX)));
-        let mut acc = self.mgr.constant(and);
-        for b in parts {
-            acc = if and {
-                self.mgr.and(acc, b)?
-            } else {
-                self.mgr.or(acc, b)?
-            };
-        }
-        Ok(acc)
+        Ok(if and {
+            self.mgr.and_all(parts)?
+        } else {
+            self.mgr.or_all(parts)?
+        })
     }
 
     fn letter_var(&self, ap: u32) -> Result<Var, DecideError> {

@@ -182,26 +182,34 @@ impl<'a> Tableau<'a> {
                 _ => return Err(DecideError::Internal("tableau input is not in NNF".into())),
             },
             Node::And(xs) => {
-                let mut acc = Bdd::TRUE;
+                let mut parts = Vec::with_capacity(xs.len());
                 for x in xs.iter() {
                     let t = self.tr(*x)?;
-                    acc = self.mgr.and(acc, t)?;
-                    if acc.is_false() {
+                    if t.is_false() {
                         break;
                     }
+                    parts.push(t);
                 }
-                acc
+                if parts.len() < xs.len() {
+                    Bdd::FALSE
+                } else {
+                    self.mgr.and_all(parts)?
+                }
             }
             Node::Or(xs) => {
-                let mut acc = Bdd::FALSE;
+                let mut parts = Vec::with_capacity(xs.len());
                 for x in xs.iter() {
                     let t = self.tr(*x)?;
-                    acc = self.mgr.or(acc, t)?;
-                    if acc.is_true() {
+                    if t.is_true() {
                         break;
                     }
+                    parts.push(t);
                 }
-                acc
+                if parts.len() < xs.len() {
+                    Bdd::TRUE
+                } else {
+                    self.mgr.or_all(parts)?
+                }
             }
             Node::Next(a) => {
                 let parts = self.split_conjuncts(&[a]);
