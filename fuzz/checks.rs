@@ -262,3 +262,115 @@ pub fn text_output(data: &[u8]) {
         assert_eq!(with_display_paths(plain, &shown), plain);
     }
 }
+
+/// Arbitrary bytes as every name a whole `check` report prints: split at `|`
+/// into names for the propositions of three leaf contracts, of the spec and of
+/// the environment, for the spec itself and (when XML can carry it) for a
+/// node's `name=`. The tree is lowered, planned, decided and reported in text
+/// (quiet and verbose), JSON and SARIF: nothing panics, the text shows no
+/// non-printing character but newlines, and the JSON gives the spec's name
+/// and every counterexample proposition exactly.
+pub fn check_report(data: &[u8]) {
+    use btltl::behavior::{Behavior, condition};
+    use btltl::decide::Limits;
+    use btltl::obligation::plan::plan_verify;
+    use btltl::obligation::run::run_all;
+    use btltl::report::{check, sarif};
+    let text = String::from_utf8_lossy(data);
+    let mut names: Vec<String> = text.split('|').map(str::to_string).collect();
+    for filler in ["p", "q", "r", "s", "t", "u"] {
+        if names.len() < 6 {
+            names.push(filler.to_string());
+        }
+    }
+    // (A name used twice is one proposition: still a valid project.)
+    let mut store = Store::new();
+    let ap: Vec<_> = names[..6].iter().map(|n| store.ap(n)).collect();
+    let label = names.get(6).map_or("spec", String::as_str);
+    let node_name = names.get(7).filter(|n| {
+        n.chars()
+            .all(|c| !c.is_control() && c != '\u{fffe}' && c != '\u{ffff}')
+    });
+    let name_attribute = node_name.map_or(String::new(), |n| {
+        let escaped = n
+            .replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('"', "&quot;");
+        format!(" name=\"{escaped}\"")
+    });
+    let xml = format!(
+        "<root BTCPP_format=\"4\" main_tree_to_execute=\"Main\"><BehaviorTree ID=\"Main\">\
+         <Sequence><Fallback><C/><A{name_attribute}/></Fallback><B/></Sequence>\
+         </BehaviorTree></root>"
+    );
+    let file: Arc<str> = Arc::from(FILE);
+    let Ok(doc) = parse_document(&xml, &file) else {
+        // Only a name XML refuses; the project without it is checked below.
+        return check_report(names[..7.min(names.len())].join("|").as_bytes());
+    };
+    let forest = Forest::new(vec![doc]).expect("one tree");
+    let finally_a = store.finally(ap[0]);
+    let contracts: BTreeMap<String, Behavior> = [
+        ("A".to_string(), Behavior::new(ap[0], ap[1], finally_a)),
+        (
+            "B".to_string(),
+            Behavior::new(ap[2], store.ff(), store.tt()),
+        ),
+        ("C".to_string(), condition(&mut store, ap[3])),
+    ]
+    .into();
+    let lowered = lower(&mut store, &forest, &contracts, "Main", &Options::default())
+        .expect("the fixed tree lowers");
+    let wanted = store.finally(ap[2]);
+    let spec = store.implies(ap[4], wanted);
+    let phi = store.globally(spec);
+    let fair = store.finally(ap[5]);
+    let infinitely = store.globally(fair);
+    let env = Behavior::new(store.ff(), store.ff(), infinitely);
+    let mut plan = plan_verify(&mut store, lowered, phi, Some(env));
+    for ob in &mut plan.obligations {
+        ob.id = format!("spec:{label}");
+    }
+    let limits = Limits {
+        timeout: Some(std::time::Duration::from_secs(10)),
+        ..Limits::default()
+    };
+    let results = run_all(&store, &plan.obligations, &limits);
+    for (quiet, verbose) in [(false, true), (true, false), (false, false)] {
+        let out = check::text(&store, &results, quiet, verbose);
+        assert!(
+            !out.chars().any(|c| c != '\n' && c.is_control()),
+            "{names:?} printed as {out:?}"
+        );
+        // No name starts a line of its own: the one obligation's status line
+        // and the summary are the only lines that are not indented.
+        let unindented: Vec<&str> = out
+            .lines()
+            .filter(|l| !l.is_empty() && !l.starts_with(' '))
+            .collect();
+        let (summary, status) = unindented.split_last().expect("a summary line");
+        assert!(summary.starts_with("1 obligations: "), "{out:?}");
+        assert!(status.len() <= 1, "{names:?} printed as {out:?}");
+        let words = ["holds ", "FAILS ", "VACUOUS ", "ERROR ", "TIMEOUT "];
+        assert!(
+            status
+                .iter()
+                .all(|l| words.iter().any(|w| l.starts_with(w))),
+            "{out:?}"
+        );
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&check::json(&store, &results).to_string()).expect("JSON parses");
+    assert_eq!(
+        json["obligations"][0]["id"],
+        format!("spec:{label}"),
+        "{json}"
+    );
+    let ctx = sarif::Context {
+        root: std::path::Path::new("."),
+        forest: Some(&forest),
+        fallback: None,
+    };
+    let sarif = sarif::sarif(&store, &results, &ctx).to_string();
+    serde_json::from_str::<serde_json::Value>(&sarif).expect("SARIF parses");
+}

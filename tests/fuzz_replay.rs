@@ -57,50 +57,71 @@ fn text_output_seeds() {
     assert!(replay("text_output", checks::text_output) >= 20);
 }
 
-/// Without a fuzzer: 3,000 random inputs through the text-output check,
-/// drawn from the characters that broke text output before (escapes, line
-/// separators, zero-width and tag characters, invalid UTF-8) and plain
-/// ones, some of them long.
+/// The characters that broke text output before (escapes, line separators,
+/// zero-width and tag characters, invalid UTF-8) and plain ones.
+const PIECES: &[&[u8]] = &[
+    b"a",
+    b"Z",
+    b"|",
+    b"/",
+    b"@",
+    b" ",
+    b",",
+    b"(",
+    b"\"",
+    b":",
+    b"\n",
+    b"\r",
+    b"\t",
+    b"\x1b[2K",
+    b"\x00",
+    b"\x7f",
+    b"\xff",
+    b"\xc3",
+    b"<&",
+    "\u{200b}".as_bytes(),
+    "\u{2028}".as_bytes(),
+    "\u{e0041}".as_bytes(),
+    "\u{202e}".as_bytes(),
+    "\u{4e2d}".as_bytes(),
+    "\u{1f600}".as_bytes(),
+    "\u{ad}".as_bytes(),
+];
+
+/// Up to `pieces` random [`PIECES`], and now and then a name of 65,536+
+/// characters.
+fn random_input(rng: &mut btltl::ltl::random::Rng, pieces: usize) -> Vec<u8> {
+    let mut data = Vec::new();
+    for _ in 0..rng.below(pieces) {
+        data.extend_from_slice(PIECES[rng.below(PIECES.len())]);
+    }
+    if rng.below(50) == 0 {
+        data.extend(std::iter::repeat_n(b'x', 65_536 + rng.below(100)));
+    }
+    data
+}
+
+/// Without a fuzzer: 3,000 random inputs through the text-output check.
 #[test]
 fn text_output_on_random_names() {
-    use btltl::ltl::random::Rng;
-    let pieces: &[&[u8]] = &[
-        b"a",
-        b"Z",
-        b"|",
-        b"/",
-        b"@",
-        b" ",
-        b",",
-        b"(",
-        b"\"",
-        b":",
-        b"\n",
-        b"\r",
-        b"\t",
-        b"\x1b[2K",
-        b"\x00",
-        b"\x7f",
-        b"\xff",
-        b"\xc3",
-        "\u{200b}".as_bytes(),
-        "\u{2028}".as_bytes(),
-        "\u{e0041}".as_bytes(),
-        "\u{202e}".as_bytes(),
-        "\u{4e2d}".as_bytes(),
-        "\u{1f600}".as_bytes(),
-        "\u{ad}".as_bytes(),
-    ];
-    let mut rng = Rng::new(17);
+    let mut rng = btltl::ltl::random::Rng::new(17);
     for _ in 0..3000 {
-        let mut data = Vec::new();
-        for _ in 0..rng.below(40) {
-            data.extend_from_slice(pieces[rng.below(pieces.len())]);
-        }
-        if rng.below(50) == 0 {
-            data.extend(std::iter::repeat_n(b'x', 65_536 + rng.below(100)));
-        }
-        checks::text_output(&data);
+        checks::text_output(&random_input(&mut rng, 40));
+    }
+}
+
+#[test]
+fn check_report_seeds() {
+    assert!(replay("check_report", checks::check_report) >= 10);
+}
+
+/// Without a fuzzer: 300 random inputs through the whole report of a check
+/// (each is a tree lowered and decided).
+#[test]
+fn check_report_on_random_names() {
+    let mut rng = btltl::ltl::random::Rng::new(23);
+    for _ in 0..300 {
+        checks::check_report(&random_input(&mut rng, 60));
     }
 }
 
