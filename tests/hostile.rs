@@ -939,6 +939,47 @@ fn a_memory_budget_stops_lowering_too() {
     );
 }
 
+/// `behavior` under budgets from too small to lower the tree to plenty:
+/// each run stops at lowering with exit 3 naming the budget, or prints the
+/// behavior with exit 0, and where the budget ran out while simplifying it
+/// says the formulas are printed as lowered (until review it printed them
+/// without a word). The window where only simplification runs out exists on
+/// a 1,000-leaf ReactiveFallback (about 20-24 MiB on the machine this was
+/// written on); the scan covers it with room either side.
+#[test]
+fn behavior_past_the_memory_budget_says_it_is_not_simplified() {
+    let (_dir, file) = wide_fallback("memory-behavior", 1_000);
+    let (mut stopped, mut unsimplified, mut simplified) = (0, 0, 0);
+    for mib in (2..=60).step_by(2) {
+        let budget = mib.to_string();
+        let (code, text) = btltl(&["--max-memory", &budget, "behavior", &file]);
+        let warned = text.contains(&format!(
+            "warning: memory budget of {mib} MiB reached while simplifying the behavior"
+        ));
+        match code {
+            Some(3) => {
+                assert!(
+                    text.contains(&format!(
+                        "memory budget of {mib} MiB reached while lowering"
+                    )),
+                    "{text}"
+                );
+                stopped += 1;
+            }
+            Some(0) if warned => {
+                assert!(text.contains("success:"), "{text}");
+                unsimplified += 1;
+            }
+            Some(0) => simplified += 1,
+            other => panic!("--max-memory {mib}: {other:?}: {text}"),
+        }
+    }
+    assert!(
+        stopped > 0 && unsimplified > 0 && simplified > 0,
+        "{stopped} stopped, {unsimplified} unsimplified, {simplified} simplified"
+    );
+}
+
 /// Symbolic links back up the tree under a `**` pattern: two links to the
 /// parent and one to the folder itself walked 2^32 paths (`check` ran past
 /// a minute); each folder is now walked once, and the tree is read once.

@@ -293,6 +293,15 @@ pub fn run_behavior(
     let b = lowered.behavior();
     // Printed simplified: lowering leaves `p | !p` and the like behind.
     let simple = [b.success, b.failure, b.guarantee, b.state].map(|x| store.simplify(x));
+    // (The simplifier stops at the memory budget and returns what it was
+    // given: equivalent formulas, printed as lowered.)
+    if let Some(bytes) = crate::memory::over_budget() {
+        errln!(
+            "warning: memory budget of {} MiB reached while simplifying the behavior \
+             (--max-memory): it is printed as lowered, not simplified",
+            crate::memory::mib(bytes)
+        );
+    }
     // Formulas are shared graphs and text is a tree: a deep tree of
     // sequences prints to gigabytes. Small behaviors print plain; larger
     // ones with their shared sub-formulas named once (`$k := ...`).
