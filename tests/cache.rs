@@ -38,12 +38,21 @@ impl Project {
         self.root.join(format!("secret-{user}"))
     }
 
-    /// `check --format json` as `user`; (json, stderr).
+    /// `check --format json` as `user`, without a team key; (json, stderr).
     fn check(&self, user: &str, cache: bool) -> (Value, String) {
+        self.check_with(user, cache, &[])
+    }
+
+    /// [`Project::check`] with `env` set (a team key) after both team key
+    /// variables are cleared.
+    fn check_with(&self, user: &str, cache: bool, env: &[(&str, &str)]) -> (Value, String) {
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_btltl"));
         cmd.args(["--format", "json", "check"])
             .arg(&self.root)
-            .env("BTLTL_SECRET_DIR", self.secret(user));
+            .env("BTLTL_SECRET_DIR", self.secret(user))
+            .env_remove("BTLTL_CACHE_KEY")
+            .env_remove("BTLTL_CACHE_KEY_FILE")
+            .envs(env.iter().copied());
         if cache {
             cmd.arg("--cache").arg(self.cache());
         } else {
@@ -259,6 +268,86 @@ fn a_garbage_or_truncated_file_is_rebuilt() {
         assert_eq!(cached(&j), total(&j), "{damage}: not rebuilt: {err}");
         // Restore a full-size file for the next kind of damage.
         p.check("alice", true);
+    }
+}
+
+/// A team key (`BTLTL_CACHE_KEY`, or the file `BTLTL_CACHE_KEY_FILE` names)
+/// lets machines with different user secrets (CI runners restoring one
+/// `.btltl/`) answer from each other's entries; another key, no key, or a
+/// key that cannot be used (then a warning, and the user's own secret)
+/// answers nothing from them. Every verdict is the `--no-cache` one.
+#[test]
+fn a_team_key_shares_verdicts_between_machines() {
+    let p = Project::new("team-key");
+    let key = "0123456789abcdef-team";
+    let (fresh, _) = p.check("alice", false);
+    let (written, err) = p.check_with("alice", true, &[("BTLTL_CACHE_KEY", key)]);
+    assert_eq!(cached(&written), 0, "{err}");
+    assert_eq!(statuses(&written), statuses(&fresh));
+    let snapshot = p.root.join("cache-snapshot");
+    copy_dir(&p.cache(), &snapshot);
+    let restore = || {
+        std::fs::remove_dir_all(p.cache()).unwrap();
+        copy_dir(&snapshot, &p.cache());
+    };
+    let key_file = p.root.join("team.key");
+    std::fs::write(&key_file, format!("{key}\n")).unwrap();
+    let open_file = p.root.join("open.key");
+    std::fs::write(&open_file, key).unwrap();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let private = std::fs::Permissions::from_mode(0o600);
+        std::fs::set_permissions(&key_file, private).unwrap();
+        let open = std::fs::Permissions::from_mode(0o666);
+        std::fs::set_permissions(&open_file, open).unwrap();
+    }
+    let key_file = key_file.to_str().unwrap();
+    let open_file = open_file.to_str().unwrap();
+    // (env, answered from the cache, a warning that must be printed)
+    type Run<'a> = (Vec<(&'a str, &'a str)>, bool, Option<&'a str>);
+    let runs: Vec<Run> = vec![
+        (vec![("BTLTL_CACHE_KEY", key)], true, None),
+        // The file's trailing newline is not part of the key.
+        (vec![("BTLTL_CACHE_KEY_FILE", key_file)], true, None),
+        (
+            vec![("BTLTL_CACHE_KEY", "0123456789abcdef-other")],
+            false,
+            None,
+        ),
+        (vec![], false, None),
+        (
+            vec![("BTLTL_CACHE_KEY", "short")],
+            false,
+            Some("the team cache key has 5 bytes; at least 16 are needed"),
+        ),
+        (
+            vec![("BTLTL_CACHE_KEY", key), ("BTLTL_CACHE_KEY_FILE", key_file)],
+            false,
+            Some("both BTLTL_CACHE_KEY and BTLTL_CACHE_KEY_FILE are set"),
+        ),
+        #[cfg(unix)]
+        (
+            vec![("BTLTL_CACHE_KEY_FILE", open_file)],
+            false,
+            Some("other users may write it"),
+        ),
+        (
+            vec![("BTLTL_CACHE_KEY_FILE", "/nonexistent/team.key")],
+            false,
+            Some("BTLTL_CACHE_KEY_FILE /nonexistent/team.key"),
+        ),
+    ];
+    for (env, shared, warning) in runs {
+        restore();
+        let (j, err) = p.check_with("bob", true, &env);
+        assert_eq!(statuses(&j), statuses(&fresh), "{env:?}: {err}");
+        let expected = if shared { total(&j) } else { 0 };
+        assert_eq!(cached(&j), expected, "{env:?}: {err}");
+        if let Some(w) = warning {
+            assert!(err.contains(w), "{env:?}: {err}");
+            assert!(err.contains("this user's own secret instead"), "{err}");
+        }
     }
 }
 

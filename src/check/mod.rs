@@ -128,7 +128,9 @@ fn check_with(
     let mut warnings = Vec::new();
     let cache = match cache_dir(manifest, &options.cache) {
         Some(dir) => {
-            match default_folder_is_plain(&dir, &options.cache).and_then(|()| Cache::open(&dir)) {
+            match default_folder_is_plain(&dir, &options.cache)
+                .and_then(|()| Cache::open(&dir, &mut warnings))
+            {
                 Ok(c) => Some(c),
                 Err(e) => {
                     warnings.push(format!("{}: {e}", dir.display()));

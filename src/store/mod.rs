@@ -305,15 +305,26 @@ impl Cache {
     /// The cache in `dir`. The database file is opened only for the moment
     /// it is read or written, never while obligations are decided, so other
     /// processes wait as little as possible. `Err` when no cache can be used
-    /// (no secret to bind entries with).
-    pub fn open(dir: &Path) -> Result<Cache, String> {
+    /// (no secret to bind entries with). A team key that is set but cannot
+    /// be used is a warning, and the user's own secret is used.
+    pub fn open(dir: &Path, warnings: &mut Vec<String>) -> Result<Cache, String> {
         // The database may come with the repository: a symlink would make
         // the cache write wherever it points. (The default folder itself is
         // checked by the caller; a `--cache DIR` that is a symlink is the
         // user's choice.)
         refuse_links(&dir.join(DB_FILE))?;
-        let secret = Secret::load_or_create()
-            .map_err(|e| format!("no cache secret ({e}); running without a cache"))?;
+        let secret = match secret::team_key() {
+            Ok(Some(team)) => team,
+            Ok(None) => Secret::load_or_create()
+                .map_err(|e| format!("no cache secret ({e}); running without a cache"))?,
+            Err(e) => {
+                warnings.push(format!(
+                    "{e}: the cache is kept under this user's own secret instead"
+                ));
+                Secret::load_or_create()
+                    .map_err(|e| format!("no cache secret ({e}); running without a cache"))?
+            }
+        };
         Ok(Cache {
             secret,
             dir: dir.to_path_buf(),
@@ -328,7 +339,7 @@ impl Cache {
     /// [`Cache::open`] as if by another build (for tests of eviction).
     #[cfg(test)]
     fn open_as(dir: &Path, build: &str) -> Result<Cache, String> {
-        let mut c = Cache::open(dir)?;
+        let mut c = Cache::open(dir, &mut Vec::new())?;
         c.build = build.to_string();
         Ok(c)
     }

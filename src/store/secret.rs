@@ -1,10 +1,14 @@
-//! The per-user secret that binds cache entries to this machine and user.
+//! The secret that binds cache entries to whoever may vouch for them.
 //!
 //! A cache directory can come from anywhere: committed to the repository,
 //! copied from another machine, edited by hand. A "holds" cannot be re-checked
 //! cheaply, so every entry carries a keyed blake3 MAC under a secret that lives
-//! outside any repository (in the user's config folder). Entries written under
-//! another secret do not verify and are ignored.
+//! outside any repository: by default this user's, in the user's config
+//! folder; with a *team key* (`BTLTL_CACHE_KEY`, or the file named by
+//! `BTLTL_CACHE_KEY_FILE`: what a CI secret store provides), one shared by
+//! every machine that has it, so CI runners that restore each other's
+//! `.btltl/` reuse each other's verdicts. Entries written under another
+//! secret do not verify and are ignored.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -61,6 +65,76 @@ fn read_secret(path: &std::path::Path) -> std::io::Result<Result<Secret, String>
     Ok(<[u8; 32]>::try_from(bytes.as_slice())
         .map(Secret)
         .map_err(|_| format!("{}: not a 32-byte secret", path.display())))
+}
+
+/// The fewest bytes a team key may have: it is all that stands between a
+/// forged "holds" and a CI run that trusts it.
+pub const MIN_TEAM_KEY_BYTES: usize = 16;
+
+/// The most bytes a team key file is read for.
+const MAX_TEAM_KEY_BYTES: u64 = 4096;
+
+/// The team key, if one is configured: `Ok(None)` when neither variable is
+/// set (or both are empty), `Err` naming the problem when one is set but
+/// cannot be used (then the caller says so and goes on with the user's own
+/// secret: a misconfigured CI loses its cache hits, never its soundness).
+pub fn team_key() -> Result<Option<Secret>, String> {
+    let inline = std::env::var_os("BTLTL_CACHE_KEY").filter(|v| !v.is_empty());
+    let file = std::env::var_os("BTLTL_CACHE_KEY_FILE").filter(|v| !v.is_empty());
+    let bytes = match (inline, file) {
+        (None, None) => return Ok(None),
+        (Some(_), Some(_)) => {
+            return Err("both BTLTL_CACHE_KEY and BTLTL_CACHE_KEY_FILE are set; set one".into());
+        }
+        (Some(v), None) => v.into_encoded_bytes(),
+        (None, Some(path)) => read_key_file(&PathBuf::from(path))?,
+    };
+    // (Trailing newlines from `echo` or a secrets file are not key.)
+    let trimmed = bytes.trim_ascii_end();
+    if trimmed.len() < MIN_TEAM_KEY_BYTES {
+        return Err(format!(
+            "the team cache key has {} bytes; at least {MIN_TEAM_KEY_BYTES} are needed",
+            trimmed.len()
+        ));
+    }
+    // Domain-separated, so the same bytes used as a key elsewhere give
+    // another MAC key here.
+    Ok(Some(Secret(blake3::derive_key(
+        "btltl 2026-12 team cache key",
+        trimmed,
+    ))))
+}
+
+/// A team key file: a regular file (a FIFO would block), that other users
+/// may not write, read up to [`MAX_TEAM_KEY_BYTES`].
+fn read_key_file(path: &std::path::Path) -> Result<Vec<u8>, String> {
+    use std::io::Read;
+    let shown = path.display();
+    let meta = std::fs::metadata(path).map_err(|e| format!("BTLTL_CACHE_KEY_FILE {shown}: {e}"))?;
+    if !meta.is_file() {
+        return Err(format!("BTLTL_CACHE_KEY_FILE {shown}: not a regular file"));
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        if meta.permissions().mode() & 0o022 != 0 {
+            return Err(format!(
+                "BTLTL_CACHE_KEY_FILE {shown}: other users may write it, so it cannot vouch \
+                 for anything (chmod 600 it)"
+            ));
+        }
+    }
+    if meta.len() > MAX_TEAM_KEY_BYTES {
+        return Err(format!(
+            "BTLTL_CACHE_KEY_FILE {shown}: {} bytes; a key file has at most {MAX_TEAM_KEY_BYTES}",
+            meta.len()
+        ));
+    }
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_TEAM_KEY_BYTES).read_to_end(&mut bytes))
+        .map_err(|e| format!("BTLTL_CACHE_KEY_FILE {shown}: {e}"))?;
+    Ok(bytes)
 }
 
 impl Secret {
