@@ -352,3 +352,39 @@ formula = "F true"
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The scalable families as trees (`synth::families`, the benchmarks of the
+/// engines on composed formulas): their flat forms are unsatisfiable, so
+/// each tree's spec holds; without its environment each fails (an alarm
+/// may stay raised, a set flag may be cleared), so the check is not
+/// vacuous either way.
+#[test]
+fn the_families_as_trees_hold_and_fail_without_their_environment() {
+    use btltl::synth::families::{patrol_tree, sticky_tree, write};
+    for (name, files) in [("patrol", patrol_tree(4)), ("sticky", sticky_tree(4))] {
+        let dir =
+            std::env::temp_dir().join(format!("btltl-cli-check-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        write(&dir, &files).unwrap();
+        let out = btltl(&["--format", "json", "check", "--no-cache"], &dir);
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let spec = v["obligations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|o| o["kind"] == "spec")
+            .expect("a spec obligation");
+        assert_eq!(spec["status"], "holds", "{name}: {v}");
+        assert_eq!(out.status.code(), Some(0), "{name}: {v}");
+        let manifest = dir.join("btltl.toml");
+        let text = std::fs::read_to_string(&manifest).unwrap();
+        let without = text
+            .replace("environment = \"settle\"\n", "")
+            .replace("environment = \"sticky\"\n", "");
+        assert_ne!(without, text);
+        std::fs::write(&manifest, without).unwrap();
+        let out = btltl(&["--format", "json", "check", "--no-cache"], &dir);
+        assert_eq!(out.status.code(), Some(1), "{name} without its environment");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

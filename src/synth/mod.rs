@@ -27,6 +27,7 @@
 
 mod deps;
 mod edit;
+pub mod families;
 mod generate;
 mod model;
 pub mod outcome;

@@ -1,0 +1,85 @@
+//! The scalable LTL families of [`crate::ltl::families`] as the behavior
+//! trees they describe, for benchmarks of the engines on composed formulas:
+//! the tree's spec holds exactly when the flat formula is unsatisfiable
+//! (both are unsatisfiable for every `n`, so every spec holds).
+
+/// A project's files: (path relative to the project root, contents).
+pub type Files = Vec<(&'static str, String)>;
+
+/// `patrol(n)` as a tree: a ReactiveFallback of `n` alarm handlers
+/// (`ReactiveSequence(IsAlarm_i, Respond_i)`, the response running until the
+/// alarm is lowered) and then `Patrol`, in an environment where every alarm
+/// eventually stays raised or stays lowered; spec `G F patrolling`.
+pub fn patrol_tree(n: usize) -> Files {
+    let handlers: String = (0..n)
+        .map(|i| format!("<ReactiveSequence><IsAlarm{i}/><Respond{i}/></ReactiveSequence>"))
+        .collect();
+    let xml = tree(&format!(
+        "<ReactiveFallback>{handlers}<Patrol/></ReactiveFallback>"
+    ));
+    let mut toml = String::from("[project]\ntrees = [\"tree.xml\"]\n\n");
+    for i in 0..n {
+        toml += &format!(
+            "[contracts.IsAlarm{i}]\nsuccess = \"a{i}\"\nfailure = \"!a{i}\"\n\n\
+             [contracts.Respond{i}]\nsuccess = \"false\"\nfailure = \"false\"\n\
+             guarantee = \"F !a{i}\"\n\n"
+        );
+    }
+    toml += "[contracts.Patrol]\nsuccess = \"false\"\nfailure = \"false\"\n\
+             guarantee = \"patrolling\"\n\n";
+    let settle: Vec<String> = (0..n).map(|i| format!("(F G a{i} | F G !a{i})")).collect();
+    toml += &format!(
+        "[environments.settle]\nguarantee = \"{}\"\n\n[[specs]]\nname = \"patrols\"\n\
+         tree = \"Main\"\nenvironment = \"settle\"\nformula = \"G F patrolling\"\n",
+        settle.join(" & ")
+    );
+    vec![("tree.xml", xml), ("btltl.toml", toml)]
+}
+
+/// `sticky(n)` as a tree: a ReactiveFallback of `n` tasks
+/// (`ReactiveSequence(Inverter(IsDone_i), Task_i)`, the task running until its
+/// flag is set), in an environment where a set flag stays set; spec: every
+/// flag is eventually set.
+pub fn sticky_tree(n: usize) -> Files {
+    let tasks: String = (0..n)
+        .map(|i| {
+            format!(
+                "<ReactiveSequence><Inverter><IsDone{i}/></Inverter><Task{i}/></ReactiveSequence>"
+            )
+        })
+        .collect();
+    let xml = tree(&format!("<ReactiveFallback>{tasks}</ReactiveFallback>"));
+    let mut toml = String::from("[project]\ntrees = [\"tree.xml\"]\n\n");
+    for i in 0..n {
+        toml += &format!(
+            "[contracts.IsDone{i}]\nsuccess = \"d{i}\"\nfailure = \"!d{i}\"\n\n\
+             [contracts.Task{i}]\nsuccess = \"false\"\nfailure = \"false\"\n\
+             guarantee = \"F d{i}\"\n\n"
+        );
+    }
+    let keep: Vec<String> = (0..n).map(|i| format!("(d{i} -> X d{i})")).collect();
+    let all: Vec<String> = (0..n).map(|i| format!("d{i}")).collect();
+    toml += &format!(
+        "[environments.sticky]\nguarantee = \"G({})\"\n\n[[specs]]\nname = \"all-done\"\n\
+         tree = \"Main\"\nenvironment = \"sticky\"\nformula = \"F({})\"\n",
+        keep.join(" & "),
+        all.join(" & ")
+    );
+    vec![("tree.xml", xml), ("btltl.toml", toml)]
+}
+
+fn tree(body: &str) -> String {
+    format!(
+        "<root BTCPP_format=\"4\" main_tree_to_execute=\"Main\">\
+         <BehaviorTree ID=\"Main\">{body}</BehaviorTree></root>\n"
+    )
+}
+
+/// Write `files` into the folder `dir` (created).
+pub fn write(dir: &std::path::Path, files: &Files) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    for (path, text) in files {
+        std::fs::write(dir.join(path), text)?;
+    }
+    Ok(())
+}
