@@ -473,8 +473,57 @@ impl Store {
 
     /// Copy formula `f` of store `other` into this store.
     pub fn import(&mut self, other: &Store, f: F) -> F {
+        // The propositions first, in the order engines should number their
+        // variables (see `import_order`).
+        for i in other.import_order(f) {
+            self.ap(other.ap_name(i));
+        }
         let mut memo: FxHashMap<F, F> = FxHashMap::default();
         self.import_memo(other, f, &mut memo)
+    }
+
+    /// The propositions of `f` in the order of a depth-first walk that
+    /// visits a node's operands by the smallest proposition index below
+    /// each. The engines number their variables by proposition index, so
+    /// this order decides their BDD sizes. Propositions that occur together
+    /// stay together (as in a plain walk), and where operands are
+    /// independent (a junction, whose operands the store keeps in
+    /// content-hash order) they follow the order the formula's parts were
+    /// made in, which for a composed behavior is the tree's. Measured, whole
+    /// `check --no-cache`: Nav2's navigator 0.55 s with this order, 1.10 s
+    /// with a plain walk in hash order, 19.6 s in proposition-index order;
+    /// the tree-shaped patrol(32) 0.16 s, 2.34 s and 0.21 s.
+    fn import_order(&self, f: F) -> Vec<u32> {
+        let subs = self.subformulas(f);
+        let mut smallest: FxHashMap<F, u32> = FxHashMap::default();
+        for &g in &subs {
+            let m = match self.node(g) {
+                Node::Ap(i) => *i,
+                _ => self
+                    .children(g)
+                    .iter()
+                    .map(|c| smallest[c])
+                    .min()
+                    .unwrap_or(u32::MAX),
+            };
+            smallest.insert(g, m);
+        }
+        let mut order = Vec::new();
+        let mut seen: FxHashSet<F> = FxHashSet::default();
+        let mut stack = vec![f];
+        while let Some(g) = stack.pop() {
+            if !seen.insert(g) {
+                continue;
+            }
+            if let Node::Ap(i) = self.node(g) {
+                order.push(*i);
+            }
+            let mut kids = self.children(g);
+            // (Popped smallest first.)
+            kids.sort_by_key(|c| std::cmp::Reverse(smallest[c]));
+            stack.extend(kids);
+        }
+        order
     }
 
     fn import_memo(&mut self, other: &Store, f: F, memo: &mut FxHashMap<F, F>) -> F {
@@ -613,5 +662,31 @@ mod tests {
         let _ = s2.ap("b");
         let g2 = s2.import(&s1, g);
         assert_eq!(s1.hash(g), s2.hash(g2));
+    }
+
+    /// Independent operands are imported in the order their propositions
+    /// were made (not in the store's content-hash order of a junction), and
+    /// propositions of one operand stay together.
+    #[test]
+    fn import_numbers_propositions_in_the_order_they_were_made() {
+        let mut s1 = Store::new();
+        let n = 12;
+        let clauses: Vec<F> = (0..n)
+            .map(|i| {
+                let p = s1.ap(&format!("p{i}"));
+                let q = s1.ap(&format!("q{i}"));
+                let fp = s1.finally(p);
+                let nq = s1.not(q);
+                s1.or([fp, nq])
+            })
+            .collect();
+        let f = s1.and(clauses);
+        let mut s2 = Store::new();
+        s2.import(&s1, f);
+        let names: Vec<&str> = (0..s2.ap_count() as u32).map(|i| s2.ap_name(i)).collect();
+        let expected: Vec<String> = (0..n)
+            .flat_map(|i| [format!("p{i}"), format!("q{i}")])
+            .collect();
+        assert_eq!(names, expected);
     }
 }
