@@ -879,25 +879,46 @@ fn patterns_that_leave_the_project_are_refused() {
 
 /// The memory budget is the whole process's (`--max-memory`, in MiB): a
 /// decision that finds it passed stops with exit 3 naming it, in text and
-/// JSON; `--max-memory 0` is no budget.
+/// JSON. The explicit engine on the tree-shaped patrol(8) passes any budget
+/// (it reached 1.75 GB against its state ceiling); the default portfolio
+/// decides the same project inside 40 MiB, as it does a one-leaf tree.
+/// (Until the engines' variable orders improved, a 1,000-leaf
+/// ReactiveFallback served here: its vacuity question no longer needs
+/// 40 MiB.)
 #[test]
 fn a_memory_budget_stops_a_decision_with_exit_3_naming_it() {
-    let (_dir, file) = wide_fallback("memory", 1000);
-    let file = file.as_str();
-    let args = ["verify", file, "--spec", "G true", "--timeout", "60"];
-    let (code, text) = btltl(&[&args[..], &["--max-memory", "40"]].concat());
+    let dir = std::env::temp_dir().join(format!("btltl-hostile-{}-memory", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    btltl::synth::families::write(&dir, &btltl::synth::families::patrol_tree(8)).unwrap();
+    let dir = dir.to_str().unwrap();
+    let args = [
+        "check",
+        dir,
+        "--no-cache",
+        "--engine",
+        "explicit",
+        "--max-memory",
+        "40",
+    ];
+    let (code, text) = btltl(&args);
     assert_eq!(code, Some(3), "{text}");
     assert!(text.contains("memory budget of 40 MiB reached"), "{text}");
-    let json = [&args[..], &["--max-memory", "40", "--format", "json"]].concat();
-    let (code, text) = btltl(&json);
+    let (code, text) = btltl(&[&args[..], &["--format", "json"]].concat());
     assert_eq!(code, Some(3), "{text}");
     let v: serde_json::Value = serde_json::from_str(&text).expect("one JSON document");
-    let ob = &v["obligations"][0];
-    assert_eq!(ob["status"], "timeout", "{text}");
+    let spec = v["obligations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["id"] == "spec:patrols")
+        .expect("the spec's obligation");
+    assert_eq!(spec["status"], "timeout", "{text}");
     assert!(
-        ob["message"].as_str().unwrap().contains("--max-memory"),
+        spec["message"].as_str().unwrap().contains("--max-memory"),
         "{text}"
     );
+    let (code, text) = btltl(&["check", dir, "--no-cache", "--max-memory", "40"]);
+    assert_eq!(code, Some(0), "{text}");
     // A small tree stays far inside the same budget.
     let small = project("memory-small", &[]);
     let small = small.join("trees/main.xml");
