@@ -102,7 +102,9 @@
 //!
 //! Static, from the formula ([`Order::GroupsLast`]): one group per
 //! proposition, in the store's proposition order (the order of first
-//! occurrence for parsed text): the proposition's letter variable, then the
+//! occurrence for parsed text; for a decision of `check`, the order
+//! `Store::import` gives its private store: the order the formula's parts
+//! were made in, see `Store::import_order`): the proposition's letter variable, then the
 //! state variables of subformulas whose last proposition (in that order) it
 //! is, children before parents. Each state variable's current and next copies
 //! are adjacent, so renaming between them preserves the order.
