@@ -10,7 +10,7 @@
 
 use btltl::decide::{Limits, satisfiable};
 use btltl::ltl::{Store, families, parse};
-use btltl::synth::families::{Files, patrol_tree, sticky_tree, write};
+use btltl::synth::families::{Files, patrol_tree, patrol_tree_with_specs, sticky_tree, write};
 use criterion::Criterion;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -80,6 +80,59 @@ fn shown(d: Option<Duration>) -> String {
     })
 }
 
+/// `check --no-cache --jobs N` of `dir`, median of 3 wall times.
+fn check_jobs(dir: &Path, jobs: &str) -> Duration {
+    let mut times: Vec<Duration> = (0..3)
+        .map(|_| {
+            let t = Instant::now();
+            let out = Command::new(BIN)
+                .args(["check", "--no-cache", "--quiet", "--jobs", jobs])
+                .arg(dir)
+                .output()
+                .expect("run btltl");
+            assert_eq!(out.status.code(), Some(0), "every spec holds");
+            t.elapsed()
+        })
+        .collect();
+    times.sort();
+    times[1]
+}
+
+/// The engines' issue's `--jobs` floor: 40 specs on the tree-shaped
+/// patrol(16), `--jobs 2` against `--jobs 1` on an idle machine (at least
+/// 1.7x) and while two CPU-bound processes this bench starts itself run
+/// (never slower).
+fn jobs_on_a_busy_machine(root: &Path) {
+    let dir = project(root, "patrol16-40-specs", &patrol_tree_with_specs(16, 39));
+    let idle = [check_jobs(&dir, "1"), check_jobs(&dir, "2")];
+    let busy: Vec<std::process::Child> = (0..2)
+        .map(|_| {
+            Command::new("sh")
+                .args(["-c", "while :; do :; done"])
+                .spawn()
+                .expect("start a busy process")
+        })
+        .collect();
+    let loaded = [check_jobs(&dir, "1"), check_jobs(&dir, "2")];
+    for mut b in busy {
+        let _ = b.kill();
+        let _ = b.wait();
+    }
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    println!();
+    println!("| 40 specs on patrol(16), `check --no-cache` | --jobs 1 | --jobs 2 | speed-up |");
+    println!("|---|---|---|---|");
+    for (what, [one, two]) in [("idle", idle), ("two busy processes", loaded)] {
+        println!(
+            "| {what} | {:.0} ms | {:.0} ms | {:.2}x |",
+            ms(one),
+            ms(two),
+            one.as_secs_f64() / two.as_secs_f64()
+        );
+    }
+    println!();
+}
+
 fn main() {
     let root = std::env::temp_dir().join(format!("btltl-bench-families-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&root);
@@ -115,6 +168,8 @@ fn main() {
             );
         }
     }
+
+    jobs_on_a_busy_machine(&root);
 
     let mut c = Criterion::default().sample_size(10).configure_from_args();
     let mut g = c.benchmark_group("families through check");

@@ -36,6 +36,23 @@ pub fn patrol_tree(n: usize) -> Files {
     vec![("tree.xml", xml), ("btltl.toml", toml)]
 }
 
+/// [`patrol_tree`] with `extra` more specs on it, each a different
+/// weakening of `G F patrolling` (so that no two are the same question):
+/// a repository of many obligations of one shape, for measuring `--jobs`.
+pub fn patrol_tree_with_specs(n: usize, extra: usize) -> Files {
+    let mut files = patrol_tree(n);
+    let manifest = &mut files[1].1;
+    for k in 0..extra {
+        manifest.push_str(&format!(
+            "\n[[specs]]\nname = \"patrols-or-{k}\"\ntree = \"Main\"\nenvironment = \"settle\"\n\
+             formula = \"G F (patrolling | a{} & F a{})\"\n",
+            k % n.max(1),
+            (k / n.max(1)) % n.max(1)
+        ));
+    }
+    files
+}
+
 /// `sticky(n)` as a tree: a ReactiveFallback of `n` tasks
 /// (`ReactiveSequence(Inverter(IsDone_i), Task_i)`, the task running until its
 /// flag is set), in an environment where a set flag stays set; spec: every
