@@ -143,7 +143,12 @@ fn main() {
             let dir = project(&root, &format!("{name}8"), &files);
             assert!(check(&dir).is_some(), "{name}(8) gave no verdict");
         }
-        println!("families bench: patrol(8), sticky(8) hold; run `cargo bench --bench families`");
+        // (`flat` asserts the flat forms unsatisfiable.)
+        flat(&families::patrol(8));
+        flat(&families::sticky(8));
+        println!(
+            "families bench: patrol(8), sticky(8) hold as trees and their flat forms are unsatisfiable; run `cargo bench --bench families`"
+        );
         let _ = std::fs::remove_dir_all(&root);
         return;
     }

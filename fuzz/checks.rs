@@ -170,6 +170,24 @@ pub fn assert_inside(text: &str, line: usize, column: usize, message: &str) {
     );
 }
 
+/// Whether `c` must never reach a terminal raw. Not only Cc: format
+/// characters, line and paragraph separators, the bidirectional controls
+/// and tag characters move or hide text too (a list of our own, not
+/// `report`'s).
+fn hidden(c: char) -> bool {
+    c.is_control()
+        || matches!(
+            c,
+            '\u{ad}'
+                | '\u{61c}'
+                | '\u{200b}'..='\u{200f}'
+                | '\u{2028}'..='\u{202e}'
+                | '\u{2066}'..='\u{2069}'
+                | '\u{feff}'
+                | '\u{e0000}'..='\u{e007f}'
+        )
+}
+
 /// Text output on arbitrary names (`report`): the input, split at `|`, gives
 /// proposition names and a node path with its display name. Nothing panics,
 /// however long or strange a name; `clean` leaves no non-printing character
@@ -181,22 +199,6 @@ pub fn text_output(data: &[u8]) {
     use btltl::report::{clean, clean_lines, lasso_json, lasso_table, with_display_paths};
     let text = String::from_utf8_lossy(data);
     let cleaned = clean(&text);
-    // Not only Cc: format characters, line and paragraph separators, the
-    // bidirectional controls and tag characters move or hide text too (a
-    // list of our own, not `report`'s).
-    let hidden = |c: char| {
-        c.is_control()
-            || matches!(
-                c,
-                '\u{ad}'
-                    | '\u{61c}'
-                    | '\u{200b}'..='\u{200f}'
-                    | '\u{2028}'..='\u{202e}'
-                    | '\u{2066}'..='\u{2069}'
-                    | '\u{feff}'
-                    | '\u{e0000}'..='\u{e007f}'
-            )
-    };
     assert!(
         !cleaned.chars().any(hidden),
         "{text:?} cleaned as {cleaned:?}"
@@ -268,8 +270,9 @@ pub fn text_output(data: &[u8]) {
 /// the environment, for the spec itself and (when XML can carry it) for a
 /// node's `name=`. The tree is lowered, planned, decided and reported in text
 /// (quiet and verbose), JSON and SARIF: nothing panics, the text shows no
-/// non-printing character but newlines, and the JSON gives the spec's name
-/// and every counterexample proposition exactly.
+/// non-printing character but newlines (the same list as [`text_output`]'s),
+/// no name starts a line of its own, and the JSON gives the spec's name
+/// exactly.
 pub fn check_report(data: &[u8]) {
     use btltl::behavior::{Behavior, condition};
     use btltl::decide::Limits;
@@ -339,7 +342,7 @@ pub fn check_report(data: &[u8]) {
     for (quiet, verbose) in [(false, true), (true, false), (false, false)] {
         let out = check::text(&store, &results, quiet, verbose);
         assert!(
-            !out.chars().any(|c| c != '\n' && c.is_control()),
+            !out.chars().any(|c| c != '\n' && hidden(c)),
             "{names:?} printed as {out:?}"
         );
         // No name starts a line of its own: the one obligation's status line

@@ -198,7 +198,7 @@ fn a_cache_from_another_user_is_ignored_with_a_warning() {
     let (j, err) = p.check("alice", true);
     assert_eq!(statuses(&j), statuses(&fresh));
     assert_eq!(cached(&j), 0);
-    assert!(err.contains("not made by this user"), "{err}");
+    assert!(err.contains("not made under this run's secret"), "{err}");
     // Alice's run re-decided and re-signed everything: now it is hers.
     let (j, _) = p.check("alice", true);
     assert_eq!(cached(&j), total(&j));
@@ -279,7 +279,7 @@ fn a_garbage_or_truncated_file_is_rebuilt() {
 #[test]
 fn a_team_key_shares_verdicts_between_machines() {
     let p = Project::new("team-key");
-    let key = "0123456789abcdef-team";
+    let key = "0123456789abcdef0123456789abcdef-team";
     let (fresh, _) = p.check("alice", false);
     let (written, err) = p.check_with("alice", true, &[("BTLTL_CACHE_KEY", key)]);
     assert_eq!(cached(&written), 0, "{err}");
@@ -302,6 +302,21 @@ fn a_team_key_shares_verdicts_between_machines() {
         let open = std::fs::Permissions::from_mode(0o666);
         std::fs::set_permissions(&open_file, open).unwrap();
     }
+    #[cfg(unix)]
+    let link = {
+        let link = p.root.join("link.key");
+        std::os::unix::fs::symlink(&key_file, &link).unwrap();
+        link
+    };
+    #[cfg(unix)]
+    let link_file = link.to_str().unwrap();
+    // A key file in the folder btltl runs from (a checkout) is refused: the
+    // test binary runs from the crate's root.
+    let inside = std::env::current_dir()
+        .unwrap()
+        .join(format!("target/btltl-team-key-{}.key", std::process::id()));
+    std::fs::write(&inside, key).unwrap();
+    let inside_file = inside.to_str().unwrap();
     let key_file = key_file.to_str().unwrap();
     let open_file = open_file.to_str().unwrap();
     // (env, answered from the cache, a warning that must be printed)
@@ -317,9 +332,9 @@ fn a_team_key_shares_verdicts_between_machines() {
         ),
         (vec![], false, None),
         (
-            vec![("BTLTL_CACHE_KEY", "short")],
+            vec![("BTLTL_CACHE_KEY", "0123456789abcdef")],
             false,
-            Some("the team cache key has 5 bytes; at least 16 are needed"),
+            Some("the team cache key has 16 bytes; at least 32 are needed"),
         ),
         (
             vec![("BTLTL_CACHE_KEY", key), ("BTLTL_CACHE_KEY_FILE", key_file)],
@@ -337,6 +352,22 @@ fn a_team_key_shares_verdicts_between_machines() {
             false,
             Some("BTLTL_CACHE_KEY_FILE /nonexistent/team.key"),
         ),
+        (
+            vec![("BTLTL_CACHE_KEY_FILE", "team.key")],
+            false,
+            Some("not an absolute path"),
+        ),
+        #[cfg(unix)]
+        (
+            vec![("BTLTL_CACHE_KEY_FILE", link_file)],
+            false,
+            Some("a symbolic link"),
+        ),
+        (
+            vec![("BTLTL_CACHE_KEY_FILE", inside_file)],
+            false,
+            Some("inside the current folder"),
+        ),
     ];
     for (env, shared, warning) in runs {
         restore();
@@ -349,6 +380,7 @@ fn a_team_key_shares_verdicts_between_machines() {
             assert!(err.contains("this user's own secret instead"), "{err}");
         }
     }
+    let _ = std::fs::remove_file(&inside);
 }
 
 #[test]
@@ -363,6 +395,8 @@ fn bad_input_writes_nothing() {
         .arg("--cache")
         .arg(p.cache())
         .env("BTLTL_SECRET_DIR", p.secret("alice"))
+        .env_remove("BTLTL_CACHE_KEY")
+        .env_remove("BTLTL_CACHE_KEY_FILE")
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
@@ -465,6 +499,8 @@ fn random_corruption_never_crashes_nor_changes_a_verdict() {
                 .arg(p.cache())
                 .arg(&p.root)
                 .env("BTLTL_SECRET_DIR", p.secret("carol"))
+                .env_remove("BTLTL_CACHE_KEY")
+                .env_remove("BTLTL_CACHE_KEY_FILE")
                 .output()
                 .expect("run btltl");
             let err = String::from_utf8_lossy(&out.stderr);
@@ -484,7 +520,10 @@ fn random_corruption_never_crashes_nor_changes_a_verdict() {
 /// stderr); `None` for the code when it had to be killed.
 fn check_default(root: &Path, envs: &[(&str, &std::ffi::OsStr)]) -> (Option<i32>, String) {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_btltl"));
-    cmd.args(["check", "--quiet"]).arg(root);
+    cmd.args(["check", "--quiet"])
+        .arg(root)
+        .env_remove("BTLTL_CACHE_KEY")
+        .env_remove("BTLTL_CACHE_KEY_FILE");
     for (k, v) in envs {
         cmd.env(k, v);
     }

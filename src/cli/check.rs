@@ -292,10 +292,12 @@ pub fn run_behavior(
     };
     let b = lowered.behavior();
     // Printed simplified: lowering leaves `p | !p` and the like behind.
+    crate::memory::take_trip();
     let simple = [b.success, b.failure, b.guarantee, b.state].map(|x| store.simplify(x));
-    // (The simplifier stops at the memory budget and returns what it was
-    // given: equivalent formulas, printed as lowered.)
-    if let Some(bytes) = crate::memory::over_budget() {
+    // (The simplifier stops at the memory budget, notes it on this thread,
+    // and returns what it was given: equivalent formulas, printed as
+    // lowered.)
+    if let Some(bytes) = crate::memory::take_trip() {
         errln!(
             "warning: memory budget of {} MiB reached while simplifying the behavior \
              (--max-memory): it is printed as lowered, not simplified",

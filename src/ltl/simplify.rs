@@ -226,14 +226,20 @@ impl Simplifier {
             if self.memo.contains_key(&g) {
                 continue;
             }
-            // (Past the memory budget too: the caller's budget check names it.)
-            if visited % 64 == 0
-                && (self
-                    .deadline
-                    .is_some_and(|d| std::time::Instant::now() >= d)
-                    || crate::memory::over_budget().is_some())
-            {
-                return f;
+            // (Past the memory budget too: the caller's budget check names it,
+            // and the thread's trip says that simplification stopped.)
+            if visited % 64 == 0 {
+                let over = crate::memory::over_budget();
+                if let Some(bytes) = over {
+                    crate::memory::note_trip(bytes);
+                }
+                if over.is_some()
+                    || self
+                        .deadline
+                        .is_some_and(|d| std::time::Instant::now() >= d)
+                {
+                    return f;
+                }
             }
             let node = s.node(g).clone();
             let limit = s.depth(g);

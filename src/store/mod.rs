@@ -601,7 +601,7 @@ impl Cache {
             .collect();
         if rejected > 0 {
             warnings.push(format!(
-                "{}: {rejected} cache entr{} ({}) {} not made by this user on this machine, or damaged: ignored and decided again",
+                "{}: {rejected} cache entr{} ({}) {} not made under this run's secret (this user's, or the team key), or damaged: ignored and decided again",
                 self.dir.display(),
                 if rejected == 1 { "y" } else { "ies" },
                 table.name(),

@@ -68,8 +68,10 @@ fn read_secret(path: &std::path::Path) -> std::io::Result<Result<Secret, String>
 }
 
 /// The fewest bytes a team key may have: it is all that stands between a
-/// forged "holds" and a CI run that trusts it.
-pub const MIN_TEAM_KEY_BYTES: usize = 16;
+/// forged "holds" and a CI run that trusts it, and blake3 is fast enough to
+/// guess a short one offline from one leaked entry (`openssl rand -hex 32`
+/// gives 64).
+pub const MIN_TEAM_KEY_BYTES: usize = 32;
 
 /// The most bytes a team key file is read for.
 const MAX_TEAM_KEY_BYTES: u64 = 4096;
@@ -89,8 +91,11 @@ pub fn team_key() -> Result<Option<Secret>, String> {
         (Some(v), None) => v.into_encoded_bytes(),
         (None, Some(path)) => read_key_file(&PathBuf::from(path))?,
     };
-    // (Trailing newlines from `echo` or a secrets file are not key.)
-    let trimmed = bytes.trim_ascii_end();
+    // (One line end, as `echo` or a secrets file leaves it, is not key.)
+    let trimmed = bytes
+        .strip_suffix(b"\r\n")
+        .or_else(|| bytes.strip_suffix(b"\n"))
+        .unwrap_or(&bytes);
     if trimmed.len() < MIN_TEAM_KEY_BYTES {
         return Err(format!(
             "the team cache key has {} bytes; at least {MIN_TEAM_KEY_BYTES} are needed",
@@ -105,23 +110,58 @@ pub fn team_key() -> Result<Option<Secret>, String> {
     ))))
 }
 
-/// A team key file: a regular file (a FIFO would block), that other users
-/// may not write, read up to [`MAX_TEAM_KEY_BYTES`].
+/// A team key file: an absolute path, not a symbolic link, outside the
+/// current folder (a repository checkout: a pull request could commit a
+/// file there, on a run where the CI step that writes the real one was
+/// skipped), a regular file owned by this user that others may not write,
+/// read up to [`MAX_TEAM_KEY_BYTES`]. The checks are made on the opened file
+/// (opened without following a link and without blocking on a FIFO), so a
+/// file swapped in between cannot pass them.
 fn read_key_file(path: &std::path::Path) -> Result<Vec<u8>, String> {
     use std::io::Read;
     let shown = path.display();
-    let meta = std::fs::metadata(path).map_err(|e| format!("BTLTL_CACHE_KEY_FILE {shown}: {e}"))?;
+    let refuse = |why: &str| Err(format!("BTLTL_CACHE_KEY_FILE {shown}: {why}"));
+    if !path.is_absolute() {
+        return refuse("not an absolute path");
+    }
+    let meta = std::fs::symlink_metadata(path)
+        .map_err(|e| format!("BTLTL_CACHE_KEY_FILE {shown}: {e}"))?;
+    if meta.file_type().is_symlink() {
+        return refuse("a symbolic link");
+    }
+    let here = std::env::current_dir().and_then(|h| h.canonicalize());
+    if let (Ok(file), Ok(here)) = (path.canonicalize(), here)
+        && file.starts_with(here)
+    {
+        return refuse("inside the current folder (a checkout); keep the key outside it");
+    }
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    std::os::unix::fs::OpenOptionsExt::custom_flags(
+        &mut options,
+        libc::O_NOFOLLOW | libc::O_NONBLOCK,
+    );
+    let file = options
+        .open(path)
+        .map_err(|e| format!("BTLTL_CACHE_KEY_FILE {shown}: {e}"))?;
+    let meta = file
+        .metadata()
+        .map_err(|e| format!("BTLTL_CACHE_KEY_FILE {shown}: {e}"))?;
     if !meta.is_file() {
-        return Err(format!("BTLTL_CACHE_KEY_FILE {shown}: not a regular file"));
+        return refuse("not a regular file");
     }
     #[cfg(unix)]
     {
-        use std::os::unix::fs::PermissionsExt;
+        use std::os::unix::fs::{MetadataExt, PermissionsExt};
         if meta.permissions().mode() & 0o022 != 0 {
-            return Err(format!(
-                "BTLTL_CACHE_KEY_FILE {shown}: other users may write it, so it cannot vouch \
-                 for anything (chmod 600 it)"
-            ));
+            return refuse(
+                "other users may write it, so it cannot vouch for anything (chmod 600 it)",
+            );
+        }
+        // SAFETY: geteuid has no preconditions and cannot fail.
+        if meta.uid() != unsafe { libc::geteuid() } {
+            return refuse("owned by another user");
         }
     }
     if meta.len() > MAX_TEAM_KEY_BYTES {
@@ -131,8 +171,8 @@ fn read_key_file(path: &std::path::Path) -> Result<Vec<u8>, String> {
         ));
     }
     let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .and_then(|f| f.take(MAX_TEAM_KEY_BYTES).read_to_end(&mut bytes))
+    file.take(MAX_TEAM_KEY_BYTES)
+        .read_to_end(&mut bytes)
         .map_err(|e| format!("BTLTL_CACHE_KEY_FILE {shown}: {e}"))?;
     Ok(bytes)
 }
