@@ -357,14 +357,15 @@ impl Manager {
         self.join_all(false, parts)
     }
 
-    /// `parts` joined deepest top variable first. Formulas list a junction's
+    /// The conjunction (`and`) or disjunction of `parts`, joined deepest top
+    /// variable first. Formulas list a junction's
     /// operands in an order unrelated to the variable order (the formula
     /// store sorts them by content hash), and joining a literal below a
     /// chain rebuilds the chain: a 1,000-leaf ReactiveFallback's junctions
     /// of hundreds of literals took seconds. Joined bottom-up, each operand
     /// mostly lands above what is built. Stops early at the absorbing
     /// constant.
-    fn join_all(&mut self, and: bool, mut parts: Vec<Bdd>) -> BddResult {
+    pub fn join_all(&mut self, and: bool, mut parts: Vec<Bdd>) -> BddResult {
         let (op, unit, absorbing) = if and {
             (Op::And, Bdd::TRUE, Bdd::FALSE)
         } else {

@@ -698,17 +698,13 @@ impl<'a> Model<'a> {
     }
 
     /// The conjunction (`and`) or disjunction of the `sat` of `xs`
-    /// ([`Manager::and_all`]: joined deepest variable first).
+    /// ([`Manager::join_all`]: joined deepest variable first).
     fn junction(&mut self, xs: &[F], and: bool) -> Result<Bdd, DecideError> {
         let mut parts = Vec::with_capacity(xs.len());
         for &x in xs {
             parts.push(self.sat(x)?);
         }
-        Ok(if and {
-            self.mgr.and_all(parts)?
-        } else {
-            self.mgr.or_all(parts)?
-        })
+        Ok(self.mgr.join_all(and, parts)?)
     }
 
     fn letter_var(&self, ap: u32) -> Result<Var, DecideError> {

@@ -181,36 +181,8 @@ impl<'a> Tableau<'a> {
                 Node::Ap(p) => m.nvar(self.ap_var[p])?,
                 _ => return Err(DecideError::Internal("tableau input is not in NNF".into())),
             },
-            Node::And(xs) => {
-                let mut parts = Vec::with_capacity(xs.len());
-                for x in xs.iter() {
-                    let t = self.tr(*x)?;
-                    if t.is_false() {
-                        break;
-                    }
-                    parts.push(t);
-                }
-                if parts.len() < xs.len() {
-                    Bdd::FALSE
-                } else {
-                    self.mgr.and_all(parts)?
-                }
-            }
-            Node::Or(xs) => {
-                let mut parts = Vec::with_capacity(xs.len());
-                for x in xs.iter() {
-                    let t = self.tr(*x)?;
-                    if t.is_true() {
-                        break;
-                    }
-                    parts.push(t);
-                }
-                if parts.len() < xs.len() {
-                    Bdd::TRUE
-                } else {
-                    self.mgr.or_all(parts)?
-                }
-            }
+            Node::And(xs) => self.tr_junction(&xs, true)?,
+            Node::Or(xs) => self.tr_junction(&xs, false)?,
             Node::Next(a) => {
                 let parts = self.split_conjuncts(&[a]);
                 let mut acc = Bdd::TRUE;
@@ -303,6 +275,22 @@ impl<'a> Tableau<'a> {
         self.mark_sets.push(marks.clone());
         self.mark_index.insert(marks, id);
         id
+    }
+
+    /// The conjunction (`and`) or disjunction of the `tr` of `xs`, joined
+    /// deepest variable first; the operands after one that alone decides
+    /// the junction are not translated.
+    fn tr_junction(&mut self, xs: &[F], and: bool) -> Result<Bdd, DecideError> {
+        let absorbing = if and { Bdd::FALSE } else { Bdd::TRUE };
+        let mut parts = Vec::with_capacity(xs.len());
+        for &x in xs {
+            let t = self.tr(x)?;
+            if t == absorbing {
+                return Ok(absorbing);
+            }
+            parts.push(t);
+        }
+        Ok(self.mgr.join_all(and, parts)?)
     }
 
     /// The transition relation of a state: the conjunction of its obligations.

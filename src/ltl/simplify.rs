@@ -229,14 +229,13 @@ impl Simplifier {
             // (Past the memory budget too: the caller's budget check names it,
             // and the thread's trip says that simplification stopped.)
             if visited % 64 == 0 {
-                let over = crate::memory::over_budget();
-                if let Some(bytes) = over {
+                if let Some(bytes) = crate::memory::over_budget() {
                     crate::memory::note_trip(bytes);
+                    return f;
                 }
-                if over.is_some()
-                    || self
-                        .deadline
-                        .is_some_and(|d| std::time::Instant::now() >= d)
+                if self
+                    .deadline
+                    .is_some_and(|d| std::time::Instant::now() >= d)
                 {
                     return f;
                 }

@@ -313,17 +313,16 @@ impl Cache {
         // checked by the caller; a `--cache DIR` that is a symlink is the
         // user's choice.)
         refuse_links(&dir.join(DB_FILE))?;
-        let secret = match secret::team_key() {
-            Ok(Some(team)) => team,
-            Ok(None) => Secret::load_or_create()
+        let team = secret::team_key().unwrap_or_else(|e| {
+            warnings.push(format!(
+                "{e}: the cache is kept under this user's own secret instead"
+            ));
+            None
+        });
+        let secret = match team {
+            Some(team) => team,
+            None => Secret::load_or_create()
                 .map_err(|e| format!("no cache secret ({e}); running without a cache"))?,
-            Err(e) => {
-                warnings.push(format!(
-                    "{e}: the cache is kept under this user's own secret instead"
-                ));
-                Secret::load_or_create()
-                    .map_err(|e| format!("no cache secret ({e}); running without a cache"))?
-            }
         };
         Ok(Cache {
             secret,

@@ -71,7 +71,7 @@ fn read_secret(path: &std::path::Path) -> std::io::Result<Result<Secret, String>
 /// forged "holds" and a CI run that trusts it, and blake3 is fast enough to
 /// guess a short one offline from one leaked entry (`openssl rand -hex 32`
 /// gives 64).
-pub const MIN_TEAM_KEY_BYTES: usize = 32;
+const MIN_TEAM_KEY_BYTES: usize = 32;
 
 /// The most bytes a team key file is read for.
 const MAX_TEAM_KEY_BYTES: u64 = 4096;
@@ -119,21 +119,25 @@ pub fn team_key() -> Result<Option<Secret>, String> {
 /// file swapped in between cannot pass them.
 fn read_key_file(path: &std::path::Path) -> Result<Vec<u8>, String> {
     use std::io::Read;
-    let shown = path.display();
-    let refuse = |why: &str| Err(format!("BTLTL_CACHE_KEY_FILE {shown}: {why}"));
+    let why =
+        |why: &dyn std::fmt::Display| format!("BTLTL_CACHE_KEY_FILE {}: {why}", path.display());
     if !path.is_absolute() {
-        return refuse("not an absolute path");
+        return Err(why(&"not an absolute path"));
     }
-    let meta = std::fs::symlink_metadata(path)
-        .map_err(|e| format!("BTLTL_CACHE_KEY_FILE {shown}: {e}"))?;
-    if meta.file_type().is_symlink() {
-        return refuse("a symbolic link");
+    if std::fs::symlink_metadata(path)
+        .map_err(|e| why(&e))?
+        .file_type()
+        .is_symlink()
+    {
+        return Err(why(&"a symbolic link"));
     }
     let here = std::env::current_dir().and_then(|h| h.canonicalize());
     if let (Ok(file), Ok(here)) = (path.canonicalize(), here)
         && file.starts_with(here)
     {
-        return refuse("inside the current folder (a checkout); keep the key outside it");
+        return Err(why(
+            &"inside the current folder (a checkout); keep the key outside it",
+        ));
     }
     let mut options = std::fs::OpenOptions::new();
     options.read(true);
@@ -142,38 +146,34 @@ fn read_key_file(path: &std::path::Path) -> Result<Vec<u8>, String> {
         &mut options,
         libc::O_NOFOLLOW | libc::O_NONBLOCK,
     );
-    let file = options
-        .open(path)
-        .map_err(|e| format!("BTLTL_CACHE_KEY_FILE {shown}: {e}"))?;
-    let meta = file
-        .metadata()
-        .map_err(|e| format!("BTLTL_CACHE_KEY_FILE {shown}: {e}"))?;
+    let file = options.open(path).map_err(|e| why(&e))?;
+    let meta = file.metadata().map_err(|e| why(&e))?;
     if !meta.is_file() {
-        return refuse("not a regular file");
+        return Err(why(&"not a regular file"));
     }
     #[cfg(unix)]
     {
         use std::os::unix::fs::{MetadataExt, PermissionsExt};
         if meta.permissions().mode() & 0o022 != 0 {
-            return refuse(
-                "other users may write it, so it cannot vouch for anything (chmod 600 it)",
-            );
+            return Err(why(
+                &"other users may write it, so it cannot vouch for anything (chmod 600 it)",
+            ));
         }
         // SAFETY: geteuid has no preconditions and cannot fail.
         if meta.uid() != unsafe { libc::geteuid() } {
-            return refuse("owned by another user");
+            return Err(why(&"owned by another user"));
         }
     }
     if meta.len() > MAX_TEAM_KEY_BYTES {
-        return Err(format!(
-            "BTLTL_CACHE_KEY_FILE {shown}: {} bytes; a key file has at most {MAX_TEAM_KEY_BYTES}",
+        return Err(why(&format!(
+            "{} bytes; a key file has at most {MAX_TEAM_KEY_BYTES}",
             meta.len()
-        ));
+        )));
     }
     let mut bytes = Vec::new();
     file.take(MAX_TEAM_KEY_BYTES)
         .read_to_end(&mut bytes)
-        .map_err(|e| format!("BTLTL_CACHE_KEY_FILE {shown}: {e}"))?;
+        .map_err(|e| why(&e))?;
     Ok(bytes)
 }
 

@@ -17,16 +17,12 @@ pub fn patrol_tree(n: usize) -> Files {
     let xml = tree(&format!(
         "<ReactiveFallback>{handlers}<Patrol/></ReactiveFallback>"
     ));
-    let mut toml = String::from("[project]\ntrees = [\"tree.xml\"]\n\n");
+    let mut toml = String::from(PROJECT);
     for i in 0..n {
-        toml += &format!(
-            "[contracts.IsAlarm{i}]\nsuccess = \"a{i}\"\nfailure = \"!a{i}\"\n\n\
-             [contracts.Respond{i}]\nsuccess = \"false\"\nfailure = \"false\"\n\
-             guarantee = \"F !a{i}\"\n\n"
-        );
+        toml += &condition(&format!("IsAlarm{i}"), &format!("a{i}"));
+        toml += &action(&format!("Respond{i}"), &format!("F !a{i}"));
     }
-    toml += "[contracts.Patrol]\nsuccess = \"false\"\nfailure = \"false\"\n\
-             guarantee = \"patrolling\"\n\n";
+    toml += &action("Patrol", "patrolling");
     let settle: Vec<String> = (0..n).map(|i| format!("(F G a{i} | F G !a{i})")).collect();
     toml += &format!(
         "[environments.settle]\nguarantee = \"{}\"\n\n[[specs]]\nname = \"patrols\"\n\
@@ -41,13 +37,16 @@ pub fn patrol_tree(n: usize) -> Files {
 /// a repository of many obligations of one shape, for measuring `--jobs`.
 pub fn patrol_tree_with_specs(n: usize, extra: usize) -> Files {
     let mut files = patrol_tree(n);
-    let manifest = &mut files[1].1;
+    let (_, manifest) = files
+        .iter_mut()
+        .find(|(path, _)| *path == "btltl.toml")
+        .expect("a manifest");
+    let n = n.max(1);
     for k in 0..extra {
+        let (i, j) = (k % n, (k / n) % n);
         manifest.push_str(&format!(
             "\n[[specs]]\nname = \"patrols-or-{k}\"\ntree = \"Main\"\nenvironment = \"settle\"\n\
-             formula = \"G F (patrolling | a{} & F a{})\"\n",
-            k % n.max(1),
-            (k / n.max(1)) % n.max(1)
+             formula = \"G F (patrolling | a{i} & F a{j})\"\n"
         ));
     }
     files
@@ -66,13 +65,10 @@ pub fn sticky_tree(n: usize) -> Files {
         })
         .collect();
     let xml = tree(&format!("<ReactiveFallback>{tasks}</ReactiveFallback>"));
-    let mut toml = String::from("[project]\ntrees = [\"tree.xml\"]\n\n");
+    let mut toml = String::from(PROJECT);
     for i in 0..n {
-        toml += &format!(
-            "[contracts.IsDone{i}]\nsuccess = \"d{i}\"\nfailure = \"!d{i}\"\n\n\
-             [contracts.Task{i}]\nsuccess = \"false\"\nfailure = \"false\"\n\
-             guarantee = \"F d{i}\"\n\n"
-        );
+        toml += &condition(&format!("IsDone{i}"), &format!("d{i}"));
+        toml += &action(&format!("Task{i}"), &format!("F d{i}"));
     }
     let keep: Vec<String> = (0..n).map(|i| format!("(d{i} -> X d{i})")).collect();
     let all: Vec<String> = (0..n).map(|i| format!("d{i}")).collect();
@@ -83,6 +79,22 @@ pub fn sticky_tree(n: usize) -> Files {
         all.join(" & ")
     );
     vec![("tree.xml", xml), ("btltl.toml", toml)]
+}
+
+/// The manifest's first lines: one tree file.
+const PROJECT: &str = "[project]\ntrees = [\"tree.xml\"]\n\n";
+
+/// The contract of a condition leaf that succeeds exactly when `p` holds.
+fn condition(leaf: &str, p: &str) -> String {
+    format!("[contracts.{leaf}]\nsuccess = \"{p}\"\nfailure = \"!{p}\"\n\n")
+}
+
+/// The contract of an action leaf that never completes and guarantees
+/// `guarantee` while it runs.
+fn action(leaf: &str, guarantee: &str) -> String {
+    format!(
+        "[contracts.{leaf}]\nsuccess = \"false\"\nfailure = \"false\"\nguarantee = \"{guarantee}\"\n\n"
+    )
 }
 
 fn tree(body: &str) -> String {
