@@ -1082,13 +1082,34 @@ fn btltl_within(args: &[&str], secs: u64) -> (Option<i32>, String) {
     (code, reader.join().unwrap_or_default())
 }
 
-/// `--timeout` bounds lowering too: a one-line ReactiveFallback of 40,000
-/// leaves (lowering is quadratic in the children of one node: each child's
-/// tick condition names its left siblings) gives no verdict, exit 3, in
-/// `verify` and `check`, with nothing cached for it. (It ran past two
-/// minutes: reading its positions was quadratic too.)
+/// `--timeout` bounds lowering too: a one-line ReactiveFallback of 99,000
+/// leaves (about 2.5 s to lower on a 2-core machine) gives no verdict, exit
+/// 3, under a timeout of 0.2 s; one of 40,000 leaves, in `verify` and
+/// `check`, with nothing cached for it. (The 40,000 leaves ran past two
+/// minutes when reading their positions, and then each child's tick
+/// condition, was quadratic; with a timeout of 1 s, they stopped at 3.6 s,
+/// the obligation's two decisions each taking the whole timeout.)
 #[test]
 fn timeout_bounds_lowering() {
+    let (huge_dir, huge) = wide_fallback("lowering-timeout-huge", 99_000);
+    let (code, text) = btltl_within(
+        &[
+            "verify",
+            &huge,
+            "--spec",
+            "G true",
+            "--timeout",
+            "0.2",
+            "--quiet",
+        ],
+        60,
+    );
+    assert_eq!(code, Some(3), "{text}");
+    assert!(
+        text.contains("lowering the tree took longer than the timeout (0.2 s)"),
+        "{text}"
+    );
+    let _ = std::fs::remove_dir_all(huge_dir);
     let (dir, file) = wide_fallback("lowering-timeout", 40_000);
     let (code, text) = btltl_within(
         &[
@@ -1103,10 +1124,7 @@ fn timeout_bounds_lowering() {
         60,
     );
     assert_eq!(code, Some(3), "{text}");
-    assert!(
-        text.contains("lowering the tree took longer than the timeout (1.0 s)"),
-        "{text}"
-    );
+    assert!(text.contains("no verdict"), "{text}");
     // A wide Parallel (its exact lowering counts over every child: 200
     // children took 50 s and 2.8 GB past a 1 s timeout in review) ends
     // within the limits too.

@@ -28,54 +28,73 @@ pub fn pre(store: &mut Store, comp: &Composition, target: PartId) -> F {
     let route = comp.route(target);
     let mut conjuncts = Vec::new();
     for pair in route.windows(2) {
-        let (parent, child) = (pair[0], pair[1]);
-        let part = comp.part(parent);
-        let index = part
-            .children
-            .iter()
-            .position(|&c| c == child)
-            .expect("a part is among its parent's children");
-        let left = &part.children[..index];
-        let PartKind::Op(op) = part.kind else {
-            unreachable!("a leaf has no children")
-        };
-        match op {
-            Operator::Sequence => {
-                conjuncts.extend(left.iter().map(|&c| comp.part(c).behavior.success));
-            }
-            Operator::Fallback => {
-                conjuncts.extend(left.iter().map(|&c| comp.part(c).behavior.failure));
-            }
-            Operator::Choose { guard } => {
-                conjuncts.push(if index == 0 { guard } else { store.not(guard) });
-            }
-            Operator::Recall { guard, recall } => {
-                if recall.skips_child() {
-                    conjuncts.push(store.not(guard));
-                }
-            }
-            Operator::IfThenElse => {
-                let c = comp.part(part.children[0]).behavior;
-                match index {
-                    1 => conjuncts.push(c.success),
-                    2 => conjuncts.push(c.failure),
-                    _ => {}
-                }
-            }
-            Operator::Negation
-            | Operator::ParallelSequence
-            | Operator::ParallelFallback
-            | Operator::ParallelMOfN { .. }
-            | Operator::ParallelAll { .. }
-            | Operator::ParallelThresholds { .. }
-            | Operator::Wake { .. }
-            | Operator::ForceSuccess
-            | Operator::ForceFailure
-            | Operator::KeepRunningUntilFailure
-            | Operator::Identity => {}
-        }
+        window(store, comp, pair[0], pair[1], &mut conjuncts);
     }
     store.and(conjuncts)
+}
+
+/// What `parent` requires before it ticks its child `child`: the one step of
+/// [`pre`] that `parent` contributes (the precondition of `child` relative to
+/// `parent`).
+pub fn pre_within(store: &mut Store, comp: &Composition, parent: PartId, child: PartId) -> F {
+    let mut conjuncts = Vec::new();
+    window(store, comp, parent, child, &mut conjuncts);
+    store.and(conjuncts)
+}
+
+/// Push onto `conjuncts` what `parent` requires before it ticks `child`.
+fn window(
+    store: &mut Store,
+    comp: &Composition,
+    parent: PartId,
+    child: PartId,
+    conjuncts: &mut Vec<F>,
+) {
+    let part = comp.part(parent);
+    let index = part
+        .children
+        .iter()
+        .position(|&c| c == child)
+        .expect("a part is among its parent's children");
+    let left = &part.children[..index];
+    let PartKind::Op(op) = part.kind else {
+        unreachable!("a leaf has no children")
+    };
+    match op {
+        Operator::Sequence => {
+            conjuncts.extend(left.iter().map(|&c| comp.part(c).behavior.success));
+        }
+        Operator::Fallback => {
+            conjuncts.extend(left.iter().map(|&c| comp.part(c).behavior.failure));
+        }
+        Operator::Choose { guard } => {
+            conjuncts.push(if index == 0 { guard } else { store.not(guard) });
+        }
+        Operator::Recall { guard, recall } => {
+            if recall.skips_child() {
+                conjuncts.push(store.not(guard));
+            }
+        }
+        Operator::IfThenElse => {
+            let c = comp.part(part.children[0]).behavior;
+            match index {
+                1 => conjuncts.push(c.success),
+                2 => conjuncts.push(c.failure),
+                _ => {}
+            }
+        }
+        Operator::Negation
+        | Operator::ParallelSequence
+        | Operator::ParallelFallback
+        | Operator::ParallelMOfN { .. }
+        | Operator::ParallelAll { .. }
+        | Operator::ParallelThresholds { .. }
+        | Operator::Wake { .. }
+        | Operator::ForceSuccess
+        | Operator::ForceFailure
+        | Operator::KeepRunningUntilFailure
+        | Operator::Identity => {}
+    }
 }
 
 #[cfg(test)]

@@ -21,6 +21,10 @@ pub enum EngineChoice {
 pub struct Limits {
     pub engine: EngineChoice,
     pub timeout: Option<Duration>,
+    /// A moment no decision under these limits runs past, whatever its
+    /// timeout: an obligation's several decisions share one timeout
+    /// ([`Limits::from_now`]).
+    pub deadline: Option<Instant>,
     /// Most automaton states an explicit engine may create.
     pub max_states: usize,
     /// Most BDD nodes any one engine may allocate.
@@ -34,9 +38,23 @@ impl Default for Limits {
         Limits {
             engine: EngineChoice::Portfolio,
             timeout: None,
+            deadline: None,
             max_states: 5_000_000,
             max_bdd_nodes: 10_000_000,
         }
+    }
+}
+
+impl Limits {
+    /// These limits with the timeout counted from now: every decision made
+    /// under the result ends by `now + timeout` (or the earlier deadline).
+    pub fn from_now(&self) -> Limits {
+        let mut limits = self.clone();
+        if let Some(t) = self.timeout {
+            let end = Instant::now() + t;
+            limits.deadline = Some(self.deadline.map_or(end, |d| d.min(end)));
+        }
+        limits
     }
 }
 
@@ -52,7 +70,13 @@ pub struct Budget {
 impl Budget {
     pub fn start(limits: &Limits) -> Self {
         Budget {
-            deadline: limits.timeout.map(|t| Instant::now() + t),
+            deadline: {
+                let end = limits.timeout.map(|t| Instant::now() + t);
+                match (end, limits.deadline) {
+                    (Some(a), Some(b)) => Some(a.min(b)),
+                    (a, b) => a.or(b),
+                }
+            },
             max_states: limits.max_states,
             max_bdd_nodes: limits.max_bdd_nodes,
             cancel: Arc::new(AtomicBool::new(false)),
@@ -80,5 +104,35 @@ impl Budget {
         } else {
             Ok(())
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn limits_from_now_share_one_timeout_between_decisions() {
+        let limits = Limits {
+            timeout: Some(Duration::from_millis(50)),
+            ..Limits::default()
+        };
+        let shared = limits.from_now();
+        std::thread::sleep(Duration::from_millis(60));
+        // A decision started now gets the whole timeout of its own ...
+        assert_eq!(Budget::start(&limits).check_time(), Ok(()));
+        // ... but not under the obligation's limits, whose time has passed.
+        assert_eq!(
+            Budget::start(&shared).check_time(),
+            Err(DecideError::Timeout)
+        );
+        // The earlier of two deadlines holds.
+        let later = Limits {
+            timeout: Some(Duration::from_secs(60)),
+            ..shared.clone()
+        };
+        assert_eq!(later.from_now().deadline, shared.deadline);
+        // No timeout, no deadline.
+        assert_eq!(Limits::default().from_now().deadline, None);
     }
 }

@@ -234,13 +234,16 @@ pub struct Lowered {
     /// What the lowering read from the project.
     pub reads: Reads,
     /// Per part (same index): `G(P@tick <-> Q@tick & c)`, the definition of
-    /// its tick proposition by its parent `Q` (`G(P@tick)` for the root).
+    /// its tick proposition by its parent `Q` (`G(P@tick)` for the root);
+    /// `None` where it is built on demand ([`Lowered::tick_def`]).
     /// Conjoined into the parent's state where the part is stateful; the
     /// others are there for status atoms.
-    pub tick_defs: Vec<F>,
+    tick_defs: Vec<Option<F>>,
     /// Per part: the condition, over the instant's letter and state, under
-    /// which its parent, when ticked, ticks it (`true` for the root).
-    pub tick_local: Vec<F>,
+    /// which its parent, when ticked, ticks it (`true` for the root);
+    /// `None` where it is the part's precondition within its parent in the
+    /// composition, built on demand ([`Lowered::tick_local`]).
+    tick_local: Vec<Option<F>>,
     /// Per part: the condition under which its parent, having ticked it,
     /// does not halt it later in the instant (`true` but under a
     /// `PipelineSequence`); see [`kept_name`].
@@ -310,6 +313,35 @@ pub struct ExactNode {
     pub part: PartId,
     /// `(m, next_m)` per state proposition: `X m <-> next_m`.
     pub transitions: Vec<(F, F)>,
+}
+
+/// The tick condition of a child whose definitions were deferred
+/// ([`Lowerer::defer_child`]): its precondition within its parent.
+fn default_local(store: &mut Store, comp: &Composition, c: PartId) -> F {
+    let parent = comp.part(c).parent.expect("a deferred tick has a parent");
+    behavior::pre::pre_within(store, comp, parent, c)
+}
+
+/// The tick definition of a child whose definitions were deferred.
+fn default_def(store: &mut Store, comp: &Composition, nodes: &[LoweredNode], c: PartId) -> F {
+    let local = default_local(store, comp, c);
+    tick_definition(store, comp, nodes, c, local)
+}
+
+/// `G(c@tick <-> P@tick & local)`, with `P` the parent of `c` in `comp`.
+fn tick_definition(
+    store: &mut Store,
+    comp: &Composition,
+    nodes: &[LoweredNode],
+    c: PartId,
+    local: F,
+) -> F {
+    let parent = comp.part(c).parent.expect("a deferred tick has a parent");
+    let own = store.ap(&tick_name(&nodes[parent].path));
+    let of_child = store.ap(&tick_name(&nodes[c].path));
+    let when = store.and2(own, local);
+    let iff = store.equiv(of_child, when);
+    store.globally(iff)
 }
 
 /// The name of the tick proposition of the part at `path`: true at the
@@ -395,6 +427,19 @@ impl Lowered {
     pub fn behavior_of(&self, path: &str) -> Option<Behavior> {
         self.node(path)
             .map(|n| self.composition.part(n.part).behavior)
+    }
+
+    /// Part `p`'s tick condition within its parent: over the instant's
+    /// letter and state, when its parent, ticked, ticks it (`true` for the
+    /// root).
+    pub fn tick_local(&self, store: &mut Store, p: PartId) -> F {
+        self.tick_local[p].unwrap_or_else(|| default_local(store, &self.composition, p))
+    }
+
+    /// Part `p`'s tick definition, `G(P@tick <-> Q@tick & c)` with `c` its
+    /// [`Lowered::tick_local`] (`G(P@tick)` for the root).
+    pub fn tick_def(&self, store: &mut Store, p: PartId) -> F {
+        self.tick_defs[p].unwrap_or_else(|| default_def(store, &self.composition, &self.nodes, p))
     }
 
     /// The precondition (Definition 5.6, corrected) of the node at `path`.
@@ -514,7 +559,7 @@ fn lower_with(
     // The root is ticked at every instant.
     let root_tick = l.store.ap(&tick_name(&l.nodes[top].path));
     let always = l.store.globally(root_tick);
-    l.tick_defs[top] = always;
+    l.tick_defs[top] = Some(always);
     if l.composition.part(top).behavior.is_stateful() {
         l.composition.constrain(l.store, top, always);
         // Nothing halts the root.
@@ -582,8 +627,8 @@ struct Lowerer<'a> {
     /// Children that their parent may halt after their tick returned
     /// RUNNING, with the condition under which it does not.
     custom_kept: BTreeMap<PartId, F>,
-    tick_defs: Vec<F>,
-    tick_local: Vec<F>,
+    tick_defs: Vec<Option<F>>,
+    tick_local: Vec<Option<F>>,
     kept_local: Vec<F>,
     tick_exact: Vec<bool>,
     tick_parent: Vec<Option<PartId>>,
@@ -718,17 +763,22 @@ impl Lowerer<'_> {
             if i % 64 == 63 && self.out_of_time() {
                 break;
             }
-            let local = crate::behavior::pre::pre(self.store, &self.composition, c);
             let kept_local = self.custom_kept.remove(&c).unwrap_or(crate::ltl::TRUE);
-            let [tick, kept] = self.define_child(&path, part, c, local, kept_local);
-            self.tick_exact[c] = !self.loose_node && !self.multi_pass;
-            if self.composition.part(c).behavior.is_stateful() {
-                self.composition.constrain(self.store, part, tick);
-                self.composition.constrain(self.store, part, kept);
+            let stateful = self.composition.part(c).behavior.is_stateful();
+            if stateful || kept_local != crate::ltl::TRUE {
+                let local = crate::behavior::pre::pre(self.store, &self.composition, c);
+                let [tick, kept] = self.define_child(&path, part, c, local, kept_local);
+                if stateful {
+                    self.composition.constrain(self.store, part, tick);
+                    self.composition.constrain(self.store, part, kept);
+                }
+            } else {
+                self.defer_child(&path, part, c);
             }
+            self.tick_exact[c] = !self.loose_node && !self.multi_pass;
         }
-        self.tick_defs.push(crate::ltl::TRUE);
-        self.tick_local.push(crate::ltl::TRUE);
+        self.tick_defs.push(Some(crate::ltl::TRUE));
+        self.tick_local.push(Some(crate::ltl::TRUE));
         self.kept_local.push(crate::ltl::TRUE);
         self.tick_exact.push(true);
         self.tick_parent.push(None);
@@ -762,7 +812,7 @@ impl Lowerer<'_> {
         local: F,
         kept_local: F,
     ) -> [F; 2] {
-        self.tick_local[c] = local;
+        self.tick_local[c] = Some(local);
         self.tick_parent[c] = Some(owner);
         self.kept_local[c] = kept_local;
         let child = self.nodes[c].path.clone();
@@ -777,8 +827,58 @@ impl Lowerer<'_> {
             let iff = self.store.equiv(of_child, when);
             self.store.globally(iff)
         });
-        self.tick_defs[c] = defs[0];
+        self.tick_defs[c] = Some(defs[0]);
         defs
+    }
+
+    /// Child `c` of the part `owner` at `path`, ticked when the part is and
+    /// its precondition within the part holds, and never halted by it: its
+    /// definitions are left to be built on demand ([`Lowerer::tick_local_of`],
+    /// [`Lowerer::tick_def_of`]). The child is stateless, so no state reads
+    /// them; building them here would make a node of n children cost n²
+    /// (each condition names the left siblings).
+    fn defer_child(&mut self, path: &str, owner: PartId, c: PartId) {
+        // (The precondition within `owner` is the whole precondition only
+        // while `owner` has no parent, as when `record` calls `pre`.)
+        debug_assert!(self.composition.part(owner).parent.is_none());
+        debug_assert_eq!(self.composition.part(c).parent, Some(owner));
+        self.tick_local[c] = None;
+        self.tick_defs[c] = None;
+        self.tick_parent[c] = Some(owner);
+        self.kept_local[c] = crate::ltl::TRUE;
+        // The propositions are made now, in the order `define_child` makes
+        // them: decisions number their variables by when a proposition was
+        // made (`Store::import_order`).
+        let child = self.nodes[c].path.clone();
+        for name in [
+            tick_name(path),
+            tick_name(&child),
+            kept_name(path),
+            kept_name(&child),
+        ] {
+            self.store.ap(&name);
+        }
+    }
+
+    /// [`Lowered::tick_local`] during the lowering, kept once built.
+    fn tick_local_of(&mut self, p: PartId) -> F {
+        if let Some(f) = self.tick_local[p] {
+            return f;
+        }
+        let f = default_local(self.store, &self.composition, p);
+        self.tick_local[p] = Some(f);
+        f
+    }
+
+    /// [`Lowered::tick_def`] during the lowering, kept once built.
+    fn tick_def_of(&mut self, p: PartId) -> F {
+        if let Some(f) = self.tick_defs[p] {
+            return f;
+        }
+        let local = self.tick_local_of(p);
+        let f = tick_definition(self.store, &self.composition, &self.nodes, p, local);
+        self.tick_defs[p] = Some(f);
+        f
     }
 
     fn leaf(

@@ -252,7 +252,8 @@ impl Lowerer<'_> {
             }
             let parent = self.tick_parent[p].expect("a part below the child has a parent");
             let (up_tick, up_kept) = (tick[&parent], kept[&parent]);
-            let own_tick = self.store.and2(up_tick, self.tick_local[p]);
+            let local = self.tick_local_of(p);
+            let own_tick = self.store.and2(up_tick, local);
             let own_kept = self.store.and2(up_kept, self.kept_local[p]);
             tick.insert(p, own_tick);
             kept.insert(p, own_kept);
@@ -310,14 +311,17 @@ impl Lowerer<'_> {
     pub(super) fn substitute_subtree(&mut self, t: &Subtree, sub: &mut Substitution) {
         for &p in &t.parts {
             if p != t.root && self.first_local[p].is_none() {
-                self.first_local[p] = Some(self.tick_local[p]);
+                self.first_local[p] = Some(self.tick_local_of(p));
             }
             if let Some(v) = self.views[p] {
                 self.views[p] = Some(self.apply_behavior(sub, v));
             }
-            self.tick_local[p] = sub.apply(self.store, self.tick_local[p]);
+            // (The definition is built, where it was deferred, from the
+            // condition before it is rewritten.)
+            let (local, def) = (self.tick_local_of(p), self.tick_def_of(p));
+            self.tick_local[p] = Some(sub.apply(self.store, local));
             self.kept_local[p] = sub.apply(self.store, self.kept_local[p]);
-            self.tick_defs[p] = sub.apply(self.store, self.tick_defs[p]);
+            self.tick_defs[p] = Some(sub.apply(self.store, def));
             if p != t.root {
                 self.tick_last[p] = self.tick_exact[p];
                 self.tick_exact[p] = false;

@@ -286,7 +286,7 @@ impl Lowered {
             // (Below a child ticked twice, the definition is of the tick in
             // the last pass, which `reticked_case` reads.)
             if self.tick_exact[p] || self.tick_last[p] {
-                conjuncts.push(self.tick_defs[p]);
+                conjuncts.push(self.tick_def(store, p));
             } else {
                 let parent = self
                     .composition

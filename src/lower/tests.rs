@@ -1065,3 +1065,79 @@ fn status_atoms_read_the_last_tick_below_a_child_ticked_twice() {
     assert!(holds(&mut s, "X \"T:failure\""));
     assert!(!holds(&mut s, "X \"B:running\""));
 }
+
+/// A reactive node of `n` leaves without contracts.
+fn wide(kind: &str, n: usize) -> Forest {
+    let leaves: String = (0..n).map(|i| format!("<L{i}/>")).collect();
+    let text = format!(
+        r#"<root BTCPP_format="4"><BehaviorTree ID="Main"><{kind}>{leaves}</{kind}></BehaviorTree></root>"#
+    );
+    forest(&[("wide.xml", &text)])
+}
+
+#[test]
+fn a_wide_reactive_node_lowers_in_near_linear_space() {
+    // Each child's tick condition names all of its left siblings: built for
+    // every child, n children make conditions of 1, 2, ..., n operands.
+    // They are built on demand instead (`Lowerer::defer_child`), and the
+    // balanced fold keeps the behavior at n log n.
+    for kind in ["ReactiveFallback", "ReactiveSequence"] {
+        let operands = |n: usize| {
+            let mut s = Store::new();
+            lower(
+                &mut s,
+                &wide(kind, n),
+                &BTreeMap::new(),
+                "Main",
+                &Options::default(),
+            )
+            .unwrap();
+            s.operand_count() as f64
+        };
+        let (small, large) = (operands(1000), operands(4000));
+        // n log n grows 4.8 times from 1,000 to 4,000; n² 16 times.
+        assert!(large / small < 6.0, "{kind}: {small} -> {large} operands");
+    }
+}
+
+#[test]
+fn deferred_tick_definitions_are_the_ones_built_eagerly() {
+    // Every child's tick condition and definition, built on demand, is
+    // the precondition within its parent, as for a stateful child.
+    let f = forest(&[(
+        "a.xml",
+        r#"<root BTCPP_format="4"><BehaviorTree ID="Main">
+  <ReactiveFallback>
+    <ReactiveSequence><A/><Inverter><B/></Inverter><C/></ReactiveSequence>
+    <IfThenElse><A/><B/><C/></IfThenElse>
+    <Sequence><A/><B/><RetryUntilSuccessful num_attempts="2"><C/></RetryUntilSuccessful></Sequence>
+    <C/>
+  </ReactiveFallback>
+</BehaviorTree></root>"#,
+    )]);
+    let mut s = Store::new();
+    let l = lower(&mut s, &f, &BTreeMap::new(), "Main", &Options::default()).unwrap();
+    let mut deferred = 0;
+    for p in 0..l.composition.len() {
+        let Some(parent) = l.composition.part(p).parent else {
+            continue;
+        };
+        if l.tick_local[p].is_some() {
+            continue;
+        }
+        deferred += 1;
+        let local = l.tick_local(&mut s, p);
+        // (The store flattens conjunctions: the precondition from the root
+        // is the parent's with this one step added.)
+        let above = crate::behavior::pre::pre(&mut s, &l.composition, parent);
+        let whole = crate::behavior::pre::pre(&mut s, &l.composition, p);
+        assert_eq!(s.and2(above, local), whole, "{}", l.nodes[p].path);
+        let own = s.ap(&tick_name(&l.nodes[parent].path));
+        let child = s.ap(&tick_name(&l.nodes[p].path));
+        let when = s.and2(own, local);
+        let iff = s.equiv(child, when);
+        let def = s.globally(iff);
+        assert_eq!(l.tick_def(&mut s, p), def, "{}", l.nodes[p].path);
+    }
+    assert!(deferred >= 8, "{deferred} deferred children");
+}

@@ -157,6 +157,13 @@ impl Store {
         self.nodes.is_empty()
     }
 
+    /// The operands of all stored formulas, counted per formula: what the
+    /// store holds, up to a constant factor (a junction of n operands counts
+    /// n, where [`Store::len`] counts it once).
+    pub fn operand_count(&self) -> usize {
+        self.nodes.iter().map(|n| self.children_of(n).len()).sum()
+    }
+
     pub fn node(&self, f: F) -> &Node {
         &self.nodes[f.index()]
     }

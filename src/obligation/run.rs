@@ -6,6 +6,7 @@
 //! lowered tree to say, step by step, which leaf the tick reaches.
 
 use super::{Expect, Kind, Obligation, Severity};
+use crate::decide::limits::Budget;
 use crate::decide::{DecideError, Limits, Verdict, satisfiable};
 use crate::ltl::{ContentHash, F, Lasso, Store};
 use crate::report::exit;
@@ -157,6 +158,9 @@ fn decide_isolated(
     f: F,
     limits: &Limits,
 ) -> std::result::Result<Verdict, DecideError> {
+    // (An earlier decision of the obligation may have used its time: the
+    // import alone takes a second on a tree of 40,000 leaves.)
+    Budget::start(limits).check_time()?;
     let mut local = Store::new();
     let g = local.import(store, f);
     let outcome = satisfiable(&mut local, g, limits)?;
@@ -322,6 +326,9 @@ fn no_verdict(e: &DecideError, context: &str) -> Outcome {
 /// Decide one obligation: its checks in order, then (for specs) vacuity.
 /// Questions already answered in `answers` are not decided again.
 pub fn decide(store: &Store, ob: &Obligation, limits: &Limits, answers: &Answers) -> Outcome {
+    // One timeout for all of the obligation's decisions, their import and
+    // reductions included.
+    let limits = &limits.from_now();
     if let Some(e) = &ob.planning_error {
         return Outcome::IllFormed(e.clone());
     }

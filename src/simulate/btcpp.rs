@@ -2166,7 +2166,10 @@ fn with_ticks(store: &mut Store, l: &Lowered, letter: &[u32]) -> (Vec<u32>, Vec<
     // Parents come after their children.
     for i in (0..parts.len()).rev() {
         let parent = l.tick_parent[i].is_none_or(|p| ticks[p]);
-        ticks[i] = parent && evaluate(store, l.tick_local[i], &at(&out));
+        ticks[i] = parent && {
+            let local = l.tick_local(store, i);
+            evaluate(store, local, &at(&out))
+        };
         if ticks[i] {
             out.push(testing::ap_index(
                 store,
