@@ -468,24 +468,19 @@ pub fn lower(
     options: &Options,
 ) -> Result<Lowered, LowerError> {
     let general = |e: String| InputErrors::from(InputError::general(e));
+    // (The name the caller asked for is its own input; what it resolves to
+    // is recorded when the lowering reads that tree.)
     let name = forest.resolve(tree_id).map_err(general)?;
     let tree_id = name.as_str();
-    let tree = forest
-        .tree(tree_id)
-        .ok_or_else(|| general(format!("tree \"{tree_id}\" could not be read")))?;
     // Under `tickOnce()`, a node that emits the wake-up signal makes the
     // root be ticked again within the instant, re-ticking nodes that already
     // completed in it; the exact transitions assume one tick per instant, so
     // such a tree is lowered with the per-instant abstractions throughout,
     // and no tick proposition below its root is its physical tick.
     let deadline = options.timeout.map(|t| std::time::Instant::now() + t);
-    let first = lower_with(
-        store, forest, contracts, tree, tree_id, options, true, deadline,
-    )?;
+    let first = lower_with(store, forest, contracts, tree_id, options, true, deadline)?;
     if options.tick == Tick::Once && first.1 {
-        let again = lower_with(
-            store, forest, contracts, tree, tree_id, options, false, deadline,
-        );
+        let again = lower_with(store, forest, contracts, tree_id, options, false, deadline);
         return Ok(again?.0);
     }
     Ok(first.0)
@@ -498,16 +493,20 @@ fn lower_with(
     store: &mut Store,
     forest: &Forest,
     contracts: &BTreeMap<String, Behavior>,
-    tree: &Tree,
     tree_id: &str,
     options: &Options,
     exact_allowed: bool,
     deadline: Option<std::time::Instant>,
 ) -> Result<(Lowered, bool), LowerError> {
+    let mut view = view::View::new(forest, contracts);
+    let tree = view.root(tree_id).ok_or_else(|| {
+        InputErrors::from(InputError::general(format!(
+            "tree \"{tree_id}\" could not be read"
+        )))
+    })?;
     let mut l = Lowerer {
         store,
-        forest,
-        contracts,
+        view,
         options,
         composition: Composition::new(),
         nodes: Vec::new(),
@@ -515,7 +514,6 @@ fn lower_with(
         abstractions: Vec::new(),
         deferred_errors: InputErrors::default(),
         stack: vec![tree_id.to_string()],
-        reads: Reads::default(),
         exact_allowed,
         loose_ticks: 0,
         saw_wake: false,
@@ -539,7 +537,6 @@ fn lower_with(
         timed_out: false,
         over_memory: None,
     };
-    l.reads.trees.insert(tree_id.to_string());
     let root = tree.root();
     let path = tree.node(root).path.clone();
     let lowered = l.node(tree, root, path, 1);
@@ -585,7 +582,7 @@ fn lower_with(
             defaulted: l.defaulted,
             abstractions: l.abstractions,
             by_path,
-            reads: l.reads,
+            reads: l.view.into_reads(),
             tick_defs: l.tick_defs,
             tick_local: l.tick_local,
             kept_local: l.kept_local,
@@ -604,8 +601,9 @@ fn lower_with(
 
 struct Lowerer<'a> {
     store: &'a mut Store,
-    forest: &'a Forest,
-    contracts: &'a BTreeMap<String, Behavior>,
+    /// The only way to the forest and the contracts: what is read through
+    /// it is recorded ([`view`]).
+    view: view::View<'a>,
     options: &'a Options,
     composition: Composition,
     nodes: Vec<LoweredNode>,
@@ -614,7 +612,6 @@ struct Lowerer<'a> {
     deferred_errors: InputErrors,
     /// The trees being inlined, outermost first.
     stack: Vec<String>,
-    reads: Reads,
     /// Whether stateful nodes may be lowered exactly at all (see
     /// [`lower`]: not under `tickOnce()` with a wake-up emitter).
     exact_allowed: bool,
@@ -684,8 +681,7 @@ impl Lowerer<'_> {
 
     /// A contract lookup, recorded.
     fn contract(&mut self, key: &str) -> Option<Behavior> {
-        self.reads.contracts.insert(key.to_string());
-        self.contracts.get(key).copied()
+        self.view.contract(key)
     }
 
     /// The contract of leaf `n` with ID `id`, and its key: the instance
@@ -699,15 +695,8 @@ impl Lowerer<'_> {
     ) -> Result<Option<(String, Behavior)>, String> {
         use crate::tree::selector::{Selector, instance_prefix};
         let prefix = instance_prefix(id);
-        // (Recorded as looked up: a cached lowering depends on every
-        // instance contract of the ID, present or not.)
-        self.reads.contracts.insert(prefix.clone());
-        let mut best: Vec<(usize, &String, Behavior)> = Vec::new();
-        for (key, b) in self
-            .contracts
-            .range(prefix.clone()..)
-            .take_while(|(k, _)| k.starts_with(&prefix))
-        {
+        let mut best: Vec<(usize, &str, Behavior)> = Vec::new();
+        for (key, b) in self.view.contracts_from(&prefix) {
             let Ok(s) = Selector::parse(key) else {
                 continue;
             };
@@ -717,19 +706,18 @@ impl Lowerer<'_> {
             let count = s.attributes.len();
             match best.first().map(|&(c, _, _)| c) {
                 Some(c) if c > count => {}
-                Some(c) if c == count => best.push((count, key, *b)),
-                _ => best = vec![(count, key, *b)],
+                Some(c) if c == count => best.push((count, key, b)),
+                _ => best = vec![(count, key, b)],
             }
         }
         match &best[..] {
             [] => Ok(self.contract(id).map(|b| (id.to_string(), b))),
             [(_, key, b)] => {
-                let key = (*key).clone();
-                self.reads.contracts.insert(key.clone());
-                Ok(Some((key, *b)))
+                self.view.note_contract(key);
+                Ok(Some((key.to_string(), *b)))
             }
             _ => {
-                let keys: Vec<&str> = best.iter().map(|(_, k, _)| k.as_str()).collect();
+                let keys: Vec<&str> = best.iter().map(|(_, k, _)| *k).collect();
                 Err(format!(
                     "leaf \"{id}\" matches the contracts {} equally: make one more specific",
                     keys.join(", ")
@@ -740,8 +728,7 @@ impl Lowerer<'_> {
 
     /// Whether some file defines a tree with this ID, recorded.
     fn has_tree(&mut self, id: &str) -> bool {
-        self.reads.trees.insert(id.to_string());
-        self.forest.defines(id)
+        self.view.has_tree(id)
     }
 
     fn record(&mut self, tree: &Tree, node: NodeId, path: String, origin: Origin, part: PartId) {
@@ -1297,12 +1284,7 @@ impl Lowerer<'_> {
         }
         let condition = role == LeafRole::Condition
             || builtin.is_some_and(Leaf::synchronous)
-            || (role == LeafRole::Unknown && {
-                self.reads.models.insert(id.to_string());
-                self.forest
-                    .model(id)
-                    .is_some_and(|m| m.category == crate::tree::Category::Condition)
-            });
+            || (role == LeafRole::Unknown && self.view.modelled_as_condition(id));
         let s_name = format!("{path}@s");
         let s = self.store.ap(&s_name);
         let (b, propositions) = if condition {
@@ -1347,20 +1329,11 @@ impl Lowerer<'_> {
             return Ok((self.leaf(tree, node, path, b, origin), false));
         }
         let pos = tree.node(node).pos.clone();
-        self.reads.trees.insert(target.to_string());
         let from = self.stack.last().cloned().unwrap_or_default();
-        let found = self
-            .forest
-            .subtree_target(&from, target)
-            .and_then(|name| Some((self.forest.tree(&name)?, name)));
+        let found = self.view.subtree(&from, target);
         let Some((inner, resolved)) = found else {
-            let message = if self.forest.defines(target) {
-                let files: Vec<&str> = self
-                    .forest
-                    .defining(target)
-                    .into_iter()
-                    .map(|(name, _)| name)
-                    .collect();
+            let message = if self.has_tree(target) {
+                let files = self.view.files_defining_for_error(target);
                 format!(
                     "SubTree \"{target}\" at {path}: several files define that ID ({}) and \
                      neither this file nor one it includes does",
@@ -1370,7 +1343,7 @@ impl Lowerer<'_> {
                 format!(
                     "SubTree \"{target}\" at {path}: no BehaviorTree with that ID and no \
                      contract for it (known trees: {})",
-                    self.forest.some_names(8)
+                    self.view.some_tree_names_for_error(8)
                 )
             };
             return Err(InputError::at(pos, message).into());
@@ -1525,6 +1498,7 @@ mod retry;
 mod round_robin;
 pub(crate) mod state;
 pub mod status;
+mod view;
 
 #[cfg(test)]
 mod tests;

@@ -1141,3 +1141,67 @@ fn deferred_tick_definitions_are_the_ones_built_eagerly() {
     }
     assert!(deferred >= 8, "{deferred} deferred children");
 }
+
+#[test]
+fn what_the_lowering_reads_is_recorded_and_nothing_else_changes_it() {
+    // Every read goes through `view::View`, which records it: the lowered
+    // tree's and inlined SubTrees' IDs, every contract key consulted (the
+    // instance range `ID[` included) and the models asked about.
+    let f = forest(&[
+        (
+            "a.xml",
+            r#"<root BTCPP_format="4"><BehaviorTree ID="Main">
+  <ReactiveSequence><Move goal="a"/><SubTree ID="Inner"/><Seen/><Iface/></ReactiveSequence>
+</BehaviorTree>
+<BehaviorTree ID="Inner"><ReactiveFallback><Check/><Move goal="b"/></ReactiveFallback></BehaviorTree>
+<BehaviorTree ID="Iface"><AlwaysSuccess/></BehaviorTree>
+<BehaviorTree ID="Unused"><Move/></BehaviorTree></root>"#,
+        ),
+        (
+            // (A model in the tree's own file is read with the file.)
+            "models.xml",
+            r#"<root BTCPP_format="4"><TreeNodesModel><Condition ID="Seen"/></TreeNodesModel></root>"#,
+        ),
+    ]);
+    let mut s = Store::new();
+    let mut cs = contracts(
+        &mut s,
+        &[
+            ("Move[goal=a]", "at_a", "false", "F at_a"),
+            ("Move", "moved", "false", "true"),
+            ("Check", "ok", "!ok", "true"),
+            ("Iface", "true", "false", "true"),
+            ("Other", "x", "false", "true"),
+        ],
+    );
+    let l = lower(&mut s, &f, &cs, "Main", &Options::default()).unwrap();
+    let set = |xs: &[&str]| xs.iter().map(|x| x.to_string()).collect::<BTreeSet<_>>();
+    assert_eq!(
+        l.reads.contracts,
+        set(&[
+            "Check",
+            "Check[",
+            "Iface",
+            "Inner",
+            "Move",
+            "Move[",
+            "Move[goal=a]",
+            "Seen",
+            "Seen["
+        ])
+    );
+    assert_eq!(
+        l.reads.trees,
+        set(&["Check", "Iface", "Inner", "Main", "Move", "Seen"])
+    );
+    assert_eq!(l.reads.models, set(&["Seen"]));
+    // A contract outside the reads changes nothing; one inside does.
+    let before = l.composition.behavior();
+    let other = p(&mut s, "y");
+    cs.get_mut("Other").unwrap().success = other;
+    let again = lower(&mut s, &f, &cs, "Main", &Options::default()).unwrap();
+    assert_eq!(again.composition.behavior(), before);
+    cs.get_mut("Check").unwrap().success = other;
+    let changed = lower(&mut s, &f, &cs, "Main", &Options::default()).unwrap();
+    assert_ne!(changed.composition.behavior(), before);
+}
