@@ -315,6 +315,8 @@ fn a_team_key_shares_verdicts_between_machines() {
     let inside = std::env::current_dir()
         .unwrap()
         .join(format!("target/btltl-team-key-{}.key", std::process::id()));
+    // (`target/` is missing when CARGO_TARGET_DIR points elsewhere.)
+    std::fs::create_dir_all(inside.parent().unwrap()).unwrap();
     std::fs::write(&inside, key).unwrap();
     let inside_file = inside.to_str().unwrap();
     let key_file = key_file.to_str().unwrap();

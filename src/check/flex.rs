@@ -24,6 +24,7 @@ use crate::lower::Lowered;
 use crate::ltl::portable::{Exporter, Portable};
 use crate::ltl::{F, Store};
 use crate::obligation::{Check, Expect, Kind, Obligation, Severity, SpecQuestion};
+use crate::store::key::{Domain, KeyBuilder};
 use serde::{Deserialize, Serialize};
 
 /// One part of a proved tree, as the proof record keeps it.
@@ -49,61 +50,59 @@ pub struct ProofRecord {
 
 /// The name of a behavior: the content hashes of its three formulas.
 pub fn behavior_hash(store: &Store, b: &Behavior) -> [u8; 32] {
-    let mut h = blake3::Hasher::new();
-    h.update(b"btltl behavior\0");
+    let mut h = KeyBuilder::new(Domain::Behavior);
     for f in [b.success, b.failure, b.guarantee, b.state] {
-        h.update(&store.hash(f).0);
+        h.formula(store, f);
     }
-    *h.finalize().as_bytes()
+    h.finish()
 }
 
 /// The name of what a part does with its children (store-independent: any
 /// formula in it is named by content hash).
 fn operator_hash(store: &Store, kind: &PartKind) -> [u8; 32] {
-    let mut h = blake3::Hasher::new();
-    h.update(b"btltl operator\0");
-    let formula = |h: &mut blake3::Hasher, f: F| {
-        h.update(&store.hash(f).0);
+    let mut h = KeyBuilder::new(Domain::Operator);
+    let formula = |h: &mut KeyBuilder, f: F| {
+        h.formula(store, f);
     };
     match kind {
         PartKind::Leaf => {
-            h.update(b"leaf");
+            h.bytes(b"leaf");
         }
         PartKind::Op(op) => {
-            h.update(op.name().as_bytes());
+            h.bytes(op.name().as_bytes());
             match *op {
                 Operator::ParallelMOfN { m } => {
-                    h.update(&(m as u64).to_le_bytes());
+                    h.u64(m as u64);
                 }
                 Operator::ParallelAll { max_failures } => {
-                    h.update(&(max_failures as u64).to_le_bytes());
+                    h.u64(max_failures as u64);
                 }
                 Operator::ParallelThresholds { m, failures } => {
-                    h.update(&(m as u64).to_le_bytes());
-                    h.update(&(failures as u64).to_le_bytes());
+                    h.u64(m as u64);
+                    h.u64(failures as u64);
                 }
                 Operator::Wake {
                     was_running,
                     on_success,
                 } => {
                     formula(&mut h, was_running);
-                    h.update(&[u8::from(on_success)]);
+                    h.bytes(&[u8::from(on_success)]);
                 }
                 Operator::Choose { guard } => formula(&mut h, guard),
                 Operator::Recall { guard, recall } => {
                     formula(&mut h, guard);
                     match recall {
-                        Recall::Success => h.update(b"success"),
-                        Recall::Failure => h.update(b"failure"),
-                        Recall::Running => h.update(b"running"),
-                        Recall::RunningAsSuccess => h.update(b"running-as-success"),
+                        Recall::Success => h.bytes(b"success"),
+                        Recall::Failure => h.bytes(b"failure"),
+                        Recall::Running => h.bytes(b"running"),
+                        Recall::RunningAsSuccess => h.bytes(b"running-as-success"),
                         Recall::Outcome { success } => {
-                            h.update(b"outcome");
+                            h.bytes(b"outcome");
                             formula(&mut h, success);
                             &mut h
                         }
                         Recall::Any { success, failure } => {
-                            h.update(b"any");
+                            h.bytes(b"any");
                             formula(&mut h, success);
                             formula(&mut h, failure);
                             &mut h
@@ -124,7 +123,7 @@ fn operator_hash(store: &Store, kind: &PartKind) -> [u8; 32] {
             }
         }
     }
-    *h.finalize().as_bytes()
+    h.finish()
 }
 
 /// Operators through which a strong refinement of a child is a strong
@@ -370,14 +369,9 @@ pub fn carry_obligation(
 
 /// The key of a spec's question without its tree: name, formula, environment.
 pub fn proof_key(store: &Store, spec: &Obligation, q: &SpecQuestion) -> [u8; 32] {
-    let mut h = blake3::Hasher::new();
-    h.update(b"btltl proof record\0");
-    h.update(&crate::store::SEMANTICS_VERSION.to_le_bytes());
-    h.update(crate::store::key::BUILD_ID.as_bytes());
-    h.update(b"\0");
-    h.update(spec.id.as_bytes());
-    h.update(b"\0");
-    h.update(&store.hash(q.phi).0);
-    h.update(&store.hash(q.env_runs).0);
-    *h.finalize().as_bytes()
+    let mut h = KeyBuilder::new(Domain::ProofRecord);
+    h.text(&spec.id)
+        .formula(store, q.phi)
+        .formula(store, q.env_runs);
+    h.finish()
 }

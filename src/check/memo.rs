@@ -19,6 +19,7 @@ use crate::lower::Reads;
 use crate::ltl::Store;
 use crate::obligation::{Check, Expect, Kind, Obligation, Severity, Unit};
 use crate::read::manifest::{Project, RefinementKind};
+use crate::store::key::{Domain, KeyBuilder};
 use crate::tree::Category;
 use serde::{Deserialize, Serialize};
 
@@ -46,150 +47,133 @@ pub struct PlanRecord {
     pub obligations: Vec<LiteObligation>,
 }
 
-fn behavior_bytes(h: &mut blake3::Hasher, store: &Store, b: &Behavior) {
+fn behavior_bytes(h: &mut KeyBuilder, store: &Store, b: &Behavior) {
     for f in [b.success, b.failure, b.guarantee] {
-        h.update(&store.hash(f).0);
+        h.formula(store, f);
     }
-}
-
-fn text(h: &mut blake3::Hasher, s: &str) {
-    h.update(&(s.len() as u64).to_le_bytes());
-    h.update(s.as_bytes());
 }
 
 /// The key of a unit's plan record: everything its planning used besides
 /// what [`fingerprint`] covers (the spec, or the interface contract itself).
 pub fn record_key(store: &Store, project: &Project, unit: &Unit, strict: bool) -> [u8; 32] {
     let m = &project.manifest;
-    let mut h = blake3::Hasher::new();
-    h.update(b"btltl plan record\0");
-    h.update(&crate::store::SEMANTICS_VERSION.to_le_bytes());
-    text(&mut h, crate::store::key::BUILD_ID);
-    h.update(&[strict as u8]);
-    h.update(&[project.manifest.tick as u8]);
-    let environment = |h: &mut blake3::Hasher, name: Option<&str>| match name {
+    let mut h = KeyBuilder::new(Domain::PlanRecord);
+    h.bytes(&[strict as u8]);
+    h.bytes(&[project.manifest.tick as u8]);
+    let environment = |h: &mut KeyBuilder, name: Option<&str>| match name {
         Some(e) => {
-            text(h, e);
+            h.text(e);
             match m.contracts.environments.get(e) {
                 Some(env) => behavior_bytes(h, store, &env.behavior),
                 None => {
-                    h.update(b"no such environment");
+                    h.bytes(b"no such environment");
                 }
             }
         }
         None => {
-            h.update(b"no environment");
+            h.bytes(b"no environment");
         }
     };
     match unit {
         Unit::Spec(index) => {
             let spec = &m.specs[*index];
-            text(&mut h, &spec.name);
-            text(&mut h, &spec.tree.value);
-            h.update(&store.hash(spec.formula.formula).0);
+            h.text(&spec.name);
+            h.text(&spec.tree.value);
+            h.formula(store, spec.formula.formula);
             environment(&mut h, spec.environment.as_ref().map(|e| e.value.as_str()));
         }
         Unit::Interface(key) => {
-            h.update(b"interface\0");
-            text(&mut h, key);
+            h.bytes(b"interface\0");
+            h.text(key);
             match m.contracts.contracts.get(key) {
                 Some(c) => {
                     behavior_bytes(&mut h, store, &c.behavior);
-                    h.update(&[match c.refinement.as_ref().map(|k| k.value) {
+                    h.bytes(&[match c.refinement.as_ref().map(|k| k.value) {
                         None | Some(RefinementKind::Strong) => 1,
                         Some(RefinementKind::Weak) => 2,
                     }]);
                     environment(&mut h, c.environment.as_ref().map(|e| e.value.as_str()));
                 }
                 None => {
-                    h.update(b"no such contract");
+                    h.bytes(b"no such contract");
                 }
             }
         }
     }
-    *h.finalize().as_bytes()
+    h.finish()
 }
 
 /// The fingerprint of what `reads` looked up, in the project as it is now.
 pub fn fingerprint(store: &Store, project: &Project, reads: &Reads) -> [u8; 32] {
     let m = &project.manifest;
     let forest = &project.forest;
-    let mut h = blake3::Hasher::new();
-    h.update(b"btltl plan reads\0");
+    let mut h = KeyBuilder::new(Domain::PlanReads);
     // Every file defining the ID: which of them a name resolves to depends
     // on all of them.
-    let tree_doc = |h: &mut blake3::Hasher, id: &str| {
+    let tree_doc = |h: &mut KeyBuilder, id: &str| {
         let defining = forest.defining(id);
         if defining.is_empty() {
-            h.update(b"-");
+            h.bytes(b"-");
         }
         for (name, d) in defining {
-            h.update(b"T");
-            text(h, name);
-            h.update(&d.content);
+            h.bytes(b"T");
+            h.text(name);
+            h.bytes(&d.content);
         }
     };
-    h.update(&(reads.contracts.len() as u64).to_le_bytes());
+    h.u64(reads.contracts.len() as u64);
     for key in &reads.contracts {
-        text(&mut h, key);
+        h.text(key);
         // `ID[`: the instance contracts of the ID, whichever there are.
         if key.ends_with('[') {
             for (k, c) in m.contracts.contracts.range(key.clone()..) {
                 if !k.starts_with(key.as_str()) {
                     break;
                 }
-                text(&mut h, k);
+                h.text(k);
                 behavior_bytes(&mut h, store, &c.behavior);
             }
             continue;
         }
         match m.contracts.contracts.get(key) {
             Some(c) => {
-                h.update(b"C");
+                h.bytes(b"C");
                 behavior_bytes(&mut h, store, &c.behavior);
                 // An interface's kind decides its notes and `pre:` obligations.
-                h.update(&[match c.refinement.as_ref().map(|k| k.value) {
+                h.bytes(&[match c.refinement.as_ref().map(|k| k.value) {
                     None => 0,
                     Some(RefinementKind::Strong) => 1,
                     Some(RefinementKind::Weak) => 2,
                 }]);
-                text(
-                    &mut h,
-                    c.environment.as_ref().map_or("", |e| e.value.as_str()),
-                );
+                h.text(c.environment.as_ref().map_or("", |e| e.value.as_str()));
             }
             None => {
-                h.update(b"-");
+                h.bytes(b"-");
             }
         }
         // Whether the key also names a tree makes it an interface.
         tree_doc(&mut h, key);
     }
-    h.update(&(reads.trees.len() as u64).to_le_bytes());
+    h.u64(reads.trees.len() as u64);
     for id in &reads.trees {
-        text(&mut h, id);
+        h.text(id);
         tree_doc(&mut h, id);
     }
-    h.update(&(reads.models.len() as u64).to_le_bytes());
+    h.u64(reads.models.len() as u64);
     for id in &reads.models {
-        text(&mut h, id);
+        h.text(id);
         match forest.model(id) {
-            Some(model) => text(
-                &mut h,
-                match model.category {
-                    Category::Action => "Action",
-                    Category::Condition => "Condition",
-                    Category::Control => "Control",
-                    Category::Decorator => "Decorator",
-                    Category::SubTree => "SubTree",
-                },
-            ),
-            None => {
-                h.update(b"-");
-            }
-        }
+            Some(model) => h.text(match model.category {
+                Category::Action => "Action",
+                Category::Condition => "Condition",
+                Category::Control => "Control",
+                Category::Decorator => "Decorator",
+                Category::SubTree => "SubTree",
+            }),
+            None => h.bytes(b"-"),
+        };
     }
-    *h.finalize().as_bytes()
+    h.finish()
 }
 
 /// The record of a planned spec: its obligations (the spec and its `pre:`

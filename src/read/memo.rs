@@ -17,6 +17,7 @@ use super::manifest::ContractSet;
 use crate::ltl::portable::{Exporter, Portable};
 use crate::ltl::{F, Store};
 use crate::source::SourcePos;
+use crate::store::key::{Domain, KeyBuilder};
 use crate::tree::Outline;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -87,30 +88,20 @@ impl<'a> Memo<'a> {
     }
 }
 
-fn text(h: &mut blake3::Hasher, s: &str) {
-    h.update(&(s.len() as u64).to_le_bytes());
-    h.update(s.as_bytes());
-}
-
 /// The key of a contract file's parse: its name as shown, its text, and the
 /// build.
 pub fn contracts_key(file: &str, contents: &str) -> [u8; 32] {
-    let mut h = blake3::Hasher::new();
-    h.update(b"btltl parsed contracts\0");
-    text(&mut h, crate::BUILD_ID);
-    text(&mut h, file);
-    text(&mut h, contents);
-    *h.finalize().as_bytes()
+    let mut h = KeyBuilder::new(Domain::ParsedContracts);
+    h.text(file).text(contents);
+    h.finish()
 }
 
 /// The key of a tree file's outline: its content hash (of its name and text,
 /// [`crate::tree::Document::content`]) and the build.
 pub fn outline_key(content: &[u8; 32]) -> [u8; 32] {
-    let mut h = blake3::Hasher::new();
-    h.update(b"btltl outline\0");
-    text(&mut h, crate::BUILD_ID);
-    h.update(content);
-    *h.finalize().as_bytes()
+    let mut h = KeyBuilder::new(Domain::Outline);
+    h.bytes(content);
+    h.finish()
 }
 
 /// Every position of an outline (all in its own file).

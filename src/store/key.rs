@@ -19,6 +19,87 @@ pub const SEMANTICS_VERSION: u32 = 1;
 
 pub use crate::BUILD_ID;
 
+/// What a key names: each kind of cached value has a domain of its own, so
+/// keys of two kinds never collide, whatever their fields.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Domain {
+    /// An obligation's verdict ([`obligation_key`]).
+    Obligation,
+    /// A unit's plan record (`check::memo::record_key`).
+    PlanRecord,
+    /// What a plan's lowering read, in the project as it is now
+    /// (`check::memo::fingerprint`).
+    PlanReads,
+    /// A spec's proof record (`check::flex::proof_key`).
+    ProofRecord,
+    /// A behavior, by its formulas (`check::flex::behavior_hash`).
+    Behavior,
+    /// What a composition part does with its children.
+    Operator,
+    /// A contract file's parse (`read::memo::contracts_key`).
+    ParsedContracts,
+    /// A tree file's outline (`read::memo::outline_key`).
+    Outline,
+}
+
+impl Domain {
+    fn name(self) -> &'static str {
+        match self {
+            Domain::Obligation => "obligation",
+            Domain::PlanRecord => "plan record",
+            Domain::PlanReads => "plan reads",
+            Domain::ProofRecord => "proof record",
+            Domain::Behavior => "behavior",
+            Domain::Operator => "operator",
+            Domain::ParsedContracts => "parsed contracts",
+            Domain::Outline => "outline",
+        }
+    }
+}
+
+/// The one way a cache key is made: the domain, the semantics version and
+/// the build first, then the fields, each prefixed with its length, so that
+/// two different lists of fields never feed the hash the same bytes.
+pub struct KeyBuilder(blake3::Hasher);
+
+impl KeyBuilder {
+    pub fn new(domain: Domain) -> Self {
+        let mut k = KeyBuilder(blake3::Hasher::new());
+        k.text("btltl key")
+            .text(domain.name())
+            .u64(u64::from(SEMANTICS_VERSION))
+            .text(BUILD_ID);
+        k
+    }
+
+    /// A field of bytes.
+    pub fn bytes(&mut self, b: &[u8]) -> &mut Self {
+        self.0.update(&(b.len() as u64).to_le_bytes());
+        self.0.update(b);
+        self
+    }
+
+    /// A field of text.
+    pub fn text(&mut self, s: &str) -> &mut Self {
+        self.bytes(s.as_bytes())
+    }
+
+    /// A number.
+    pub fn u64(&mut self, n: u64) -> &mut Self {
+        self.bytes(&n.to_le_bytes())
+    }
+
+    /// A formula, by its content hash (independent of the store).
+    pub fn formula(&mut self, store: &Store, f: crate::ltl::F) -> &mut Self {
+        self.bytes(&store.hash(f).0)
+    }
+
+    /// The key.
+    pub fn finish(&self) -> [u8; 32] {
+        *self.0.finalize().as_bytes()
+    }
+}
+
 /// A 32-byte blake3 digest naming one question.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Key(pub [u8; 32]);
@@ -35,15 +116,10 @@ pub fn obligation_key(store: &Store, ob: &Obligation) -> Option<Key> {
     if ob.planning_error.is_some() || ob.planning_timeout.is_some() {
         return None;
     }
-    let mut h = blake3::Hasher::new();
-    h.update(b"btltl obligation\0");
-    h.update(&SEMANTICS_VERSION.to_le_bytes());
-    h.update(BUILD_ID.as_bytes());
-    h.update(b"\0");
-    h.update(&(ob.checks.len() as u64).to_le_bytes());
+    let mut h = KeyBuilder::new(Domain::Obligation);
+    h.u64(ob.checks.len() as u64);
     for check in &ob.checks {
-        h.update(&store.hash(check.formula).0);
-        h.update(&[
+        h.formula(store, check.formula).bytes(&[
             match check.expect {
                 Expect::Unsat => 0,
                 Expect::Sat => 1,
@@ -55,15 +131,10 @@ pub fn obligation_key(store: &Store, ob: &Obligation) -> Option<Key> {
         ]);
     }
     match ob.runs {
-        Some(runs) => {
-            h.update(&[1]);
-            h.update(&store.hash(runs).0);
-        }
-        None => {
-            h.update(&[0]);
-        }
-    }
-    Some(Key(*h.finalize().as_bytes()))
+        Some(runs) => h.bytes(&[1]).formula(store, runs),
+        None => h.bytes(&[0]),
+    };
+    Some(Key(h.finish()))
 }
 
 #[cfg(test)]
@@ -82,6 +153,28 @@ mod tests {
             severity: Severity::Fails,
         });
         ob
+    }
+
+    #[test]
+    fn one_key_builder_frames_every_field_and_separates_domains() {
+        let key = |domain: Domain, fields: &[&str]| {
+            let mut k = KeyBuilder::new(domain);
+            for f in fields {
+                k.text(f);
+            }
+            k.finish()
+        };
+        let ab_c = key(Domain::PlanRecord, &["ab", "c"]);
+        assert_eq!(ab_c, key(Domain::PlanRecord, &["ab", "c"]));
+        assert_ne!(ab_c, key(Domain::PlanRecord, &["a", "bc"]));
+        assert_ne!(ab_c, key(Domain::PlanRecord, &["abc"]));
+        assert_ne!(ab_c, key(Domain::PlanRecord, &["ab", "c", ""]));
+        assert_ne!(ab_c, key(Domain::ProofRecord, &["ab", "c"]));
+        // (A name that holds the old separator cannot pose as two fields.)
+        assert_ne!(
+            key(Domain::ProofRecord, &["a\0b"]),
+            key(Domain::ProofRecord, &["a", "b"])
+        );
     }
 
     #[test]
