@@ -361,6 +361,28 @@ fn plan_records(
     vec![(Table::Plans, entries)]
 }
 
+/// Where one obligation's answer comes from in a run: one value per
+/// obligation, filled in as the run goes (cache, carries, decisions).
+#[derive(Clone, Debug)]
+enum Answer {
+    /// Not answered yet.
+    Pending,
+    /// The verdict stored under its key.
+    Cached(Outcome),
+    /// Its old proof, carried to the changed tree by the refinement check
+    /// named `by` (Theorem 5.7), which took `millis`.
+    Carried {
+        by: String,
+        outcome: Outcome,
+        millis: f64,
+    },
+    /// Decided in this run.
+    Decided { outcome: Outcome, millis: f64 },
+    /// The same question (equal key) as an earlier obligation of the run,
+    /// decided once, there.
+    SameAs(usize),
+}
+
 /// Answer each obligation from the cache where it can, carry specs across
 /// edits by refinement where the theorem allows, decide the rest in parallel,
 /// record the new verdicts, and explain everything in plan order.
@@ -374,23 +396,22 @@ fn decide_all(
     records: Vec<Batch>,
 ) -> Vec<ObligationResult> {
     let n = obligations.len();
-    let mut known: Vec<Option<Outcome>> = vec![None; n];
+    let mut answers: Vec<Answer> = vec![Answer::Pending; n];
     if let Some(cache) = cache {
-        lookup_verdicts(store, obligations, keys, cache, &mut known, warnings);
+        lookup_verdicts(store, obligations, keys, cache, &mut answers, warnings);
     }
-    // Specs whose question changed: try to carry their old proof.
-    let mut carried: Vec<Option<(String, f64)>> = vec![None; n];
     // One decision per question in this run: a carry's vacuity check is the
     // new tree's, and so is every spec's on that tree and environment.
-    let answers = Answers::new();
+    let shared = Answers::new();
+    // Specs whose question changed: try to carry their old proof.
     if let Some(cache) = cache {
-        let carries = plan_carries(store, obligations, &known, cache, warnings);
+        let carries = plan_carries(store, obligations, &answers, cache, warnings);
         let store_ref: &Store = store;
         let outcomes: Vec<(usize, String, Outcome, f64)> = carries
             .par_iter()
             .map(|(i, carry)| {
                 let start = Instant::now();
-                let outcome = decide(store_ref, carry, &options.limits, &answers);
+                let outcome = decide(store_ref, carry, &options.limits, &shared);
                 (
                     *i,
                     carry.id.clone(),
@@ -399,12 +420,15 @@ fn decide_all(
                 )
             })
             .collect();
-        for (i, id, outcome, millis) in outcomes {
+        for (i, by, outcome, millis) in outcomes {
             // Vacuity was decided on the new tree's runs: an empty set of runs
             // is reported as such, not as a proof.
             if matches!(outcome, Outcome::Holds | Outcome::Vacuous) {
-                known[i] = Some(outcome);
-                carried[i] = Some((id, millis));
+                answers[i] = Answer::Carried {
+                    by,
+                    outcome,
+                    millis,
+                };
             }
         }
     }
@@ -415,20 +439,22 @@ fn decide_all(
     // Equal keys are the same question: decide each once (the first in plan
     // order), and give its outcome to the others.
     let mut first_with: BTreeMap<Key, usize> = BTreeMap::new();
-    let mut same_as: Vec<(usize, usize)> = Vec::new();
     let mut todo: Vec<usize> = Vec::new();
-    for i in (0..n).filter(|&i| known[i].is_none()) {
+    for i in 0..n {
+        if !matches!(answers[i], Answer::Pending) {
+            continue;
+        }
         match keys[i].map(|k| *first_with.entry(k).or_insert(i)) {
-            Some(first) if first != i => same_as.push((i, first)),
+            Some(first) if first != i => answers[i] = Answer::SameAs(first),
             _ => todo.push(i),
         }
     }
     let done = AtomicUsize::new(0);
-    let mut decided: Vec<(usize, Outcome, f64)> = todo
+    let decided: Vec<(usize, Outcome, f64)> = todo
         .par_iter()
         .map(|&i| {
             let start = Instant::now();
-            let outcome = decide(store, &obligations[i], &options.limits, &answers);
+            let outcome = decide(store, &obligations[i], &options.limits, &shared);
             let millis = start.elapsed().as_secs_f64() * 1e3;
             if let Some(report) = &options.progress {
                 report(done.fetch_add(1, Ordering::Relaxed) + 1, todo.len());
@@ -436,50 +462,47 @@ fn decide_all(
             (i, outcome, millis)
         })
         .collect();
-    let by_index: BTreeMap<usize, (Outcome, f64)> = decided
-        .iter()
-        .map(|(i, o, m)| (*i, (o.clone(), *m)))
-        .collect();
-    for (i, first) in same_as {
-        let (outcome, millis) = by_index[&first].clone();
-        decided.push((i, outcome, millis));
-    }
-    let mut results: Vec<Option<ObligationResult>> = vec![None; n];
-    let mut fresh = Vec::new();
-    for (i, outcome) in known.iter().enumerate() {
-        let Some(outcome) = outcome else { continue };
-        let mut r = match &carried[i] {
-            Some((id, millis)) => {
-                let mut r = explain(store, &obligations[i], outcome, *millis);
-                r.source = Source::Refinement(id.clone());
-                r.notes.push(format!(
-                    "carried by {id}: the changed subtree strongly refines the version this spec was proved on (Theorem 5.7), so the spec was not decided again"
-                ));
-                if let (Some(k), Some(v)) = (keys[i], Stored::from_outcome(store, outcome)) {
-                    fresh.push((k, v));
-                }
-                r
-            }
-            None => {
-                let mut r = explain(store, &obligations[i], outcome, 0.0);
-                r.source = Source::Cache;
-                r
-            }
-        };
-        r.key = keys[i].map(|k| k.to_hex());
-        results[i] = Some(r);
-    }
     for (i, outcome, millis) in decided {
-        let mut r = explain(store, &obligations[i], &outcome, millis);
-        r.key = keys[i].map(|k| k.to_hex());
-        results[i] = Some(r);
-        if let (Some(k), Some(v)) = (keys[i], Stored::from_outcome(store, &outcome)) {
-            fresh.push((k, v));
-        }
+        answers[i] = Answer::Decided { outcome, millis };
     }
-    let results: Vec<ObligationResult> = results
-        .into_iter()
-        .map(|r| r.expect("every obligation is answered or decided"))
+    let mut fresh = Vec::new();
+    let results: Vec<ObligationResult> = (0..n)
+        .map(|i| {
+            let ob = &obligations[i];
+            let mut r = match &answers[i] {
+                Answer::Pending => unreachable!("every obligation is answered or decided"),
+                Answer::Cached(outcome) => {
+                    let mut r = explain(store, ob, outcome, 0.0);
+                    r.source = Source::Cache;
+                    r
+                }
+                Answer::Carried {
+                    by,
+                    outcome,
+                    millis,
+                } => {
+                    let mut r = explain(store, ob, outcome, *millis);
+                    r.source = Source::Refinement(by.clone());
+                    r.notes.push(format!(
+                        "carried by {by}: the changed subtree strongly refines the version this spec was proved on (Theorem 5.7), so the spec was not decided again"
+                    ));
+                    r
+                }
+                Answer::Decided { outcome, millis } => explain(store, ob, outcome, *millis),
+                Answer::SameAs(first) => match &answers[*first] {
+                    Answer::Decided { outcome, millis } => explain(store, ob, outcome, *millis),
+                    other => unreachable!("a question is decided where it first occurs: {other:?}"),
+                },
+            };
+            // (A question asked twice is written once, by its first.)
+            if let Answer::Carried { outcome, .. } | Answer::Decided { outcome, .. } = &answers[i]
+                && let (Some(k), Some(v)) = (keys[i], Stored::from_outcome(store, outcome))
+            {
+                fresh.push((k, v));
+            }
+            r.key = keys[i].map(|k| k.to_hex());
+            r
+        })
         .collect();
     // Bad input anywhere: write nothing (the input must be fixed first).
     let bad_input = results.iter().any(|r| r.exit == exit::BAD_INPUT);
@@ -497,12 +520,11 @@ fn decide_all(
         if cache.damaged() {
             // The file lost what it held: put back every verdict of this run,
             // those it was able to serve included.
-            for (i, outcome) in known.iter().enumerate() {
-                if let (Some(o), Some(k)) = (outcome, keys[i])
-                    && carried[i].is_none()
+            for (answer, key) in answers.iter().zip(keys) {
+                if let (Answer::Cached(o), Some(k)) = (answer, key)
                     && let Some(v) = Stored::from_outcome(store, o)
                 {
-                    fresh.push((k, v));
+                    fresh.push((*k, v));
                 }
             }
         }
@@ -522,7 +544,7 @@ fn lookup_verdicts(
     obligations: &[Obligation],
     keys: &[Option<Key>],
     cache: &Cache,
-    known: &mut [Option<Outcome>],
+    answers: &mut [Answer],
     warnings: &mut Vec<String>,
 ) {
     let present: Vec<(usize, Key)> = keys
@@ -537,7 +559,7 @@ fn lookup_verdicts(
         let Some(value) = value else { continue };
         match value.to_outcome(store) {
             Some(outcome) if plausible(store, &obligations[i], &outcome) => {
-                known[i] = Some(outcome)
+                answers[i] = Answer::Cached(outcome)
             }
             _ => implausible += 1,
         }
@@ -555,14 +577,14 @@ fn lookup_verdicts(
 fn plan_carries(
     store: &mut Store,
     obligations: &[Obligation],
-    known: &[Option<Outcome>],
+    answers: &[Answer],
     cache: &Cache,
     warnings: &mut Vec<String>,
 ) -> Vec<(usize, Obligation)> {
     let candidates: Vec<(usize, [u8; 32])> = obligations
         .iter()
         .enumerate()
-        .filter(|(i, ob)| known[*i].is_none() && ob.tree.is_some())
+        .filter(|(i, ob)| matches!(answers[*i], Answer::Pending) && ob.tree.is_some())
         .filter_map(|(i, ob)| ob.spec.map(|q| (i, flex::proof_key(store, ob, &q))))
         .collect();
     if candidates.is_empty() {
