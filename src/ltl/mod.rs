@@ -10,6 +10,7 @@ pub mod parse;
 pub mod portable;
 pub mod print;
 pub mod random;
+pub mod relativize;
 pub mod simplify;
 pub mod substitute;
 
