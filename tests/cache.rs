@@ -620,3 +620,33 @@ fn a_hostile_cache_folder_is_not_followed() {
     assert!(err.contains("no absolute HOME"), "{err}");
     assert!(!Path::new("relative-home").exists() && !p.root.join("relative-home").exists());
 }
+
+/// A warm run whose verdicts all come from the cache writes nothing, even
+/// with a failing spec, which is planned again on every run to explain its
+/// counterexample: its plan record, equal byte for byte to the stored one,
+/// is not written again (before, every such run opened the file for
+/// writing: seven syncs on the 500-tree repository).
+#[test]
+fn a_warm_run_with_a_failing_spec_writes_nothing() {
+    let p = Project::new("warm-failing");
+    let (first, _) = p.check("me", true);
+    assert!(
+        first["obligations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|o| o["status"] == "fails"),
+        "the fixture has a failing spec"
+    );
+    let (second, _) = p.check("me", true);
+    assert_eq!(cached(&second), total(&second), "{second}");
+    let file = p.cache().join("verdicts.redb");
+    let before = std::fs::metadata(&file).unwrap();
+    // (A write would move the modification time: nanoseconds here.)
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    let (third, _) = p.check("me", true);
+    assert_eq!(statuses(&third), statuses(&first));
+    let after = std::fs::metadata(&file).unwrap();
+    assert_eq!(before.len(), after.len());
+    assert_eq!(before.modified().unwrap(), after.modified().unwrap());
+}

@@ -164,11 +164,11 @@ fn check_with(
     // Units (specs, interface checks) whose planning is remembered and whose
     // verdicts are all passes in the store: answered without lowering their
     // trees.
-    let remembered = match &cache {
+    let (remembered, stored_records) = match &cache {
         Some(c) if use_records => {
             remembered_units(&store, &project, options.strict, c, &mut warnings)
         }
-        _ => BTreeMap::new(),
+        _ => (BTreeMap::new(), BTreeMap::new()),
     };
     let plan = plan_project_skipping(
         &project,
@@ -189,6 +189,13 @@ fn check_with(
         .map(|ob| obligation_key(&store, ob))
         .collect();
     let mut records = plan_records(&store, &project, &plan, &keys, options.strict);
+    // A unit planned again whose record is already stored byte for byte (a
+    // spec that fails is planned on every run, to explain its
+    // counterexample) needs no write: without this, every run of a project
+    // with a failing spec opened the file for writing (seven syncs).
+    for (_, entries) in &mut records {
+        entries.retain(|(key, bytes)| stored_records.get(key) != Some(bytes));
+    }
     records.push(parsed);
     let planned = decide_all(
         &mut store,
@@ -274,21 +281,32 @@ fn units(project: &Project) -> Vec<Unit> {
         .collect()
 }
 
+/// What a unit's plan record key holds in the store.
+type StoredRecords = BTreeMap<[u8; 32], Vec<u8>>;
+
 /// The remembered units whose every obligation has a passing verdict in the
-/// store, with those outcomes.
+/// store, with those outcomes; and every plan record found, by key.
 fn remembered_units(
     store: &Store,
     project: &Project,
     strict: bool,
     cache: &Cache,
     warnings: &mut Vec<String>,
-) -> BTreeMap<Unit, Vec<(memo::LiteObligation, Outcome)>> {
+) -> (
+    BTreeMap<Unit, Vec<(memo::LiteObligation, Outcome)>>,
+    StoredRecords,
+) {
     let units = units(project);
     let keys: Vec<[u8; 32]> = units
         .iter()
         .map(|u| memo::record_key(store, project, u, strict))
         .collect();
     let records = cache.get_raw(Table::Plans, &keys, warnings);
+    let stored: StoredRecords = keys
+        .iter()
+        .zip(&records)
+        .filter_map(|(k, r)| Some((*k, r.clone()?)))
+        .collect();
     // Decoding and fingerprinting hundreds of records: pure, so in parallel.
     let found: Vec<(Unit, memo::PlanRecord)> = units
         .into_par_iter()
@@ -319,7 +337,7 @@ fn remembered_units(
             out.insert(i, answered);
         }
     }
-    out
+    (out, stored)
 }
 
 /// Plan records of the units planned in this run (all of whose obligations
