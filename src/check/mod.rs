@@ -101,7 +101,10 @@ pub fn cache_dir(manifest: &Path, choice: &CacheChoice) -> Option<PathBuf> {
 /// The default cache folder (`.btltl/cache`) may come with the repository:
 /// neither it nor `.btltl` may be a symlink. (A `--cache DIR` is the user's
 /// choice.)
-fn default_folder_is_plain(dir: &Path, choice: &CacheChoice) -> Result<(), String> {
+fn default_folder_is_plain(
+    dir: &Path,
+    choice: &CacheChoice,
+) -> Result<(), crate::store::CacheError> {
     match (choice, dir.parent()) {
         (CacheChoice::Default, Some(btltl)) => {
             crate::store::refuse_links(btltl)?;

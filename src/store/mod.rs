@@ -14,10 +14,12 @@
 //! formula it refutes before it is believed.
 
 pub mod entry;
+mod error;
 pub mod key;
 pub mod secret;
 
 pub use entry::Stored;
+pub use error::CacheError;
 pub use key::{Key, SEMANTICS_VERSION, obligation_key};
 
 use redb::{ConcurrencyMode, Database, ReadableDatabase, ReadableTable, TableDefinition};
@@ -167,30 +169,22 @@ impl<T> Drop for Quiet<T> {
 }
 
 impl Reader {
-    fn begin_read(&self) -> Result<redb::ReadTransaction, String> {
+    fn begin_read(&self) -> Result<redb::ReadTransaction, redb::TransactionError> {
         match self {
             Reader::ReadOnly(db) => db.begin_read(),
             Reader::Writable(db) => db.begin_read(),
         }
-        .map_err(|e| e.to_string())
     }
 }
 
-/// Why a guarded redb call failed.
-#[derive(Debug)]
-enum Failure {
-    /// An error redb reported.
-    Error(String),
-    /// redb panicked: it does on a file altered behind its back (a B-tree
-    /// page that points nowhere). Nothing in such a file can be trusted.
-    Corrupt(String),
-}
+/// What a redb call inside [`guarded`] reported, in the words of the
+/// specific error type it returned (`?` converts any of them). Kept as that
+/// text, not as a `redb::Error`: the conversion could word it otherwise.
+struct RedbMessage(String);
 
-impl std::fmt::Display for Failure {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Failure::Error(e) | Failure::Corrupt(e) => f.write_str(e),
-        }
+impl<E: std::error::Error> From<E> for RedbMessage {
+    fn from(e: E) -> Self {
+        RedbMessage(e.to_string())
     }
 }
 
@@ -214,19 +208,21 @@ fn quiet_guarded_panics() {
     });
 }
 
-/// A redb call that neither errors nor panics; a panic (redb may panic on a
-/// file altered behind its back) is turned into [`Failure::Corrupt`],
-/// without a panic message.
-fn guarded<T>(what: &str, f: impl FnOnce() -> Result<T, String>) -> Result<T, Failure> {
+/// A redb call that neither errors nor panics: an error it reports is
+/// [`CacheError::Redb`], and a panic (redb may panic on a file altered
+/// behind its back, a B-tree page that points nowhere) is turned into
+/// [`CacheError::Corrupt`], without a panic message.
+fn guarded<T>(
+    doing: &'static str,
+    f: impl FnOnce() -> Result<T, RedbMessage>,
+) -> Result<T, CacheError> {
     quiet_guarded_panics();
     let outer = GUARDED.with(|g| g.replace(true));
     let r = catch_unwind(AssertUnwindSafe(f));
     GUARDED.with(|g| g.set(outer));
     match r {
-        Ok(r) => r.map_err(|e| Failure::Error(format!("{what}: {e}"))),
-        Err(_) => Err(Failure::Corrupt(format!(
-            "{what}: the cache file is corrupt"
-        ))),
+        Ok(r) => r.map_err(|RedbMessage(message)| CacheError::Redb { doing, message }),
+        Err(_) => Err(CacheError::Corrupt { doing }),
     }
 }
 
@@ -264,21 +260,15 @@ fn mark_cache_dir(dir: &Path) {
 
 /// `Err` when `path` is a symlink, or exists and is neither a folder nor a
 /// regular file (a FIFO would block a read for ever).
-pub fn refuse_links(path: &Path) -> Result<(), String> {
+pub fn refuse_links(path: &Path) -> Result<(), CacheError> {
     let Ok(meta) = std::fs::symlink_metadata(path) else {
         return Ok(());
     };
     let kind = meta.file_type();
     if kind.is_symlink() {
-        Err(format!(
-            "{} is a symbolic link, which a cache does not follow; running without the cache",
-            path.display()
-        ))
+        Err(CacheError::SymbolicLink(path.to_path_buf()))
     } else if !kind.is_dir() && !kind.is_file() {
-        Err(format!(
-            "{} is not a regular file or folder; running without the cache",
-            path.display()
-        ))
+        Err(CacheError::NotFileOrFolder(path.to_path_buf()))
     } else {
         Ok(())
     }
@@ -307,7 +297,7 @@ impl Cache {
     /// processes wait as little as possible. `Err` when no cache can be used
     /// (no secret to bind entries with). A team key that is set but cannot
     /// be used is a warning, and the user's own secret is used.
-    pub fn open(dir: &Path, warnings: &mut Vec<String>) -> Result<Cache, String> {
+    pub fn open(dir: &Path, warnings: &mut Vec<String>) -> Result<Cache, CacheError> {
         // The database may come with the repository: a symlink would make
         // the cache write wherever it points. (The default folder itself is
         // checked by the caller; a `--cache DIR` that is a symlink is the
@@ -321,8 +311,7 @@ impl Cache {
         });
         let secret = match team {
             Some(team) => team,
-            None => Secret::load_or_create()
-                .map_err(|e| format!("no cache secret ({e}); running without a cache"))?,
+            None => Secret::load_or_create().map_err(|e| CacheError::NoSecret(Box::new(e)))?,
         };
         Ok(Cache {
             secret,
@@ -337,7 +326,7 @@ impl Cache {
 
     /// [`Cache::open`] as if by another build (for tests of eviction).
     #[cfg(test)]
-    fn open_as(dir: &Path, build: &str) -> Result<Cache, String> {
+    fn open_as(dir: &Path, build: &str) -> Result<Cache, CacheError> {
         let mut c = Cache::open(dir, &mut Vec::new())?;
         c.build = build.to_string();
         Ok(c)
@@ -350,8 +339,11 @@ impl Cache {
     /// Open for writing, creating the folder and the file; a file redb cannot
     /// open (garbage, truncated, another format) holds nothing we could
     /// trust, so it is replaced.
-    fn open_writable(&self, warnings: &mut Vec<String>) -> Result<Quiet<Database>, String> {
-        std::fs::create_dir_all(&self.dir).map_err(|e| format!("{}: {e}", self.dir.display()))?;
+    fn open_writable(&self, warnings: &mut Vec<String>) -> Result<Quiet<Database>, CacheError> {
+        std::fs::create_dir_all(&self.dir).map_err(|source| CacheError::Io {
+            path: self.dir.clone(),
+            source,
+        })?;
         mark_cache_dir(&self.dir);
         let path = self.db_path();
         refuse_links(&path)?;
@@ -366,30 +358,27 @@ impl Cache {
                 std::io::ErrorKind::PermissionDenied | std::io::ErrorKind::ReadOnlyFilesystem
             )
         {
-            return Err(format!("{}: {e} (a read-only cache)", path.display()));
+            return Err(CacheError::ReadOnly { path, source: e });
         }
         let open = || {
             guarded("opening the cache", || {
-                builder()
-                    .create(&path)
-                    .map(Quiet::new)
-                    .map_err(|e| e.to_string())
+                Ok(Quiet::new(builder().create(&path)?))
             })
         };
         match open() {
             Ok(db) => Ok(db),
             Err(e) if path.exists() => {
-                self.set_aside(&e.to_string(), warnings)?;
-                open().map_err(|e| e.to_string())
+                self.set_aside(e, warnings)?;
+                open()
             }
-            Err(e) => Err(e.to_string()),
+            Err(e) => Err(e),
         }
     }
 
     /// Move a file that cannot be trusted out of the way (to
     /// `verdicts.redb.damaged`, replacing an older one: it is kept for a
     /// bug report, never read), so that the next open builds a fresh one.
-    fn set_aside(&self, why: &str, warnings: &mut Vec<String>) -> Result<(), String> {
+    fn set_aside(&self, why: CacheError, warnings: &mut Vec<String>) -> Result<(), CacheError> {
         let path = self.db_path();
         let aside = self.dir.join(format!("{DB_FILE}.damaged"));
         self.mark_damaged();
@@ -402,11 +391,12 @@ impl Cache {
                 ));
                 Ok(())
             }
-            Err(e) => {
-                let e = format!(
-                    "{}: {why}, and it cannot be moved aside ({e})",
-                    path.display()
-                );
+            Err(source) => {
+                let e = CacheError::CannotSetAside {
+                    path,
+                    why: Box::new(why),
+                    source,
+                };
                 warnings.push(format!("{e}; running without the cache"));
                 Err(e)
             }
@@ -419,18 +409,18 @@ impl Cache {
         keys: &[[u8; 32]],
         warnings: &mut Vec<String>,
         repair: Repair,
-    ) -> Result<Read, String> {
+    ) -> Result<Read, CacheError> {
         let path = self.db_path();
         if !path.exists() {
             return Ok(Read::Empty);
         }
         // Read-only first: it neither writes nor syncs. A file that was not
         // closed cleanly (a killed run) needs the repair a writable open does.
-        let lookup = |tx: redb::ReadTransaction| -> Result<Read, String> {
+        let lookup = |tx: redb::ReadTransaction| -> Result<Read, RedbMessage> {
             let open = |d| match tx.open_table(d) {
                 Ok(t) => Ok(Some(t)),
                 Err(redb::TableError::TableDoesNotExist(_)) => Ok(None),
-                Err(e) => Err(e.to_string()),
+                Err(e) => Err(RedbMessage::from(e)),
             };
             // (The previous generation is opened only for a key the current
             // one lacks: a warm run finds everything in the current one.)
@@ -441,7 +431,7 @@ impl Cache {
                 Some(t) => t
                     .get(k.as_slice())
                     .map(|v| v.map(|v| v.value().to_vec()))
-                    .map_err(|e| e.to_string()),
+                    .map_err(RedbMessage::from),
                 None => Ok(None),
             };
             let mut promoted = Vec::new();
@@ -469,10 +459,7 @@ impl Cache {
         let mut reader = self.reader.lock().unwrap_or_else(|e| e.into_inner());
         if reader.is_none() {
             let read_only = guarded("reading the cache", || {
-                builder()
-                    .open_read_only(&path)
-                    .map(Quiet::new)
-                    .map_err(|e| e.to_string())
+                Ok(Quiet::new(builder().open_read_only(&path)?))
             });
             *reader = Some(match (read_only, repair) {
                 (Ok(db), _) => Reader::ReadOnly(db),
@@ -490,11 +477,15 @@ impl Cache {
                 // redb panic: the run's writes go to a fresh one.
                 *reader = None;
                 // (Not on a read that may not write: a run with bad input
-                // leaves the file as it found it.)
-                if matches!(e, Failure::Corrupt(_)) && repair == Repair::Allowed {
-                    let _ = self.set_aside(&e.to_string(), warnings);
+                // leaves the file as it found it. `set_aside` keeps the
+                // reason it is given and this read reports it too, so it
+                // gets a second `Corrupt`, made from the same `doing`.)
+                if let CacheError::Corrupt { doing } = e
+                    && repair == Repair::Allowed
+                {
+                    let _ = self.set_aside(CacheError::Corrupt { doing }, warnings);
                 }
-                Err(e.to_string())
+                Err(e)
             }
         }
     }
@@ -707,16 +698,15 @@ impl Cache {
         };
         match self.write(&mut db, batches) {
             Ok(()) => {}
-            Err(Failure::Corrupt(e)) => {
+            Err(e @ CacheError::Corrupt { .. }) => {
                 // A file that made redb panic: set it aside and write to a
                 // fresh one.
                 drop(db);
-                if self.set_aside(&e, warnings).is_err() {
+                if self.set_aside(e, warnings).is_err() {
                     return;
                 }
                 let again = self
                     .open_writable(warnings)
-                    .map_err(Failure::Error)
                     .and_then(|mut db| self.write(&mut db, batches));
                 if let Err(e) = again {
                     warnings.push(format!("{}: {e}; verdicts not kept", self.dir.display()));
@@ -729,61 +719,48 @@ impl Cache {
     /// `batches`, and the entries promoted from a previous generation, in
     /// one write transaction; then the file compacted if a generation was
     /// dropped or it is mostly free space.
-    fn write(&self, db: &mut Database, batches: &[Batch]) -> Result<(), Failure> {
+    fn write(&self, db: &mut Database, batches: &[Batch]) -> Result<(), CacheError> {
         let promoted =
             std::mem::take(&mut *self.promoted.lock().unwrap_or_else(|e| e.into_inner()));
         let path = self.db_path();
         let compact = guarded("writing the cache", || {
-            let tx = db.begin_write().map_err(|e| e.to_string())?;
-            self.evict_other_builds(&tx).map_err(|e| e.to_string())?;
-            let rotated = self.rotate(&tx).map_err(|e| e.to_string())?;
+            let tx = db.begin_write()?;
+            self.evict_other_builds(&tx)?;
+            let rotated = self.rotate(&tx)?;
             // Bytes actually written, per table (most content-addressed
             // entries are there already).
             let mut written = [0u64; Table::ALL.len()];
             let mut copied = [0u64; Table::ALL.len()];
             for (which, key, bytes) in &promoted {
-                let mut table = tx
-                    .open_table(which.definition())
-                    .map_err(|e| e.to_string())?;
-                if table
-                    .get(key.as_slice())
-                    .map_err(|e| e.to_string())?
-                    .is_none()
-                {
-                    table
-                        .insert(key.as_slice(), bytes.as_slice())
-                        .map_err(|e| e.to_string())?;
+                let mut table = tx.open_table(which.definition())?;
+                if table.get(key.as_slice())?.is_none() {
+                    table.insert(key.as_slice(), bytes.as_slice())?;
                     written[which.index()] += 32 + bytes.len() as u64;
                     copied[which.index()] += 32 + bytes.len() as u64;
                 }
             }
             for (which, entries) in batches {
-                let mut table = tx
-                    .open_table(which.definition())
-                    .map_err(|e| e.to_string())?;
+                let mut table = tx.open_table(which.definition())?;
                 for (k, payload) in entries {
                     let mut bytes = self.secret.mac(which.name(), k, payload).to_vec();
                     bytes.extend_from_slice(payload);
                     // Content-addressed entries are mostly there already:
                     // an insert would still copy the B-tree path it touches.
                     let same = table
-                        .get(k.as_slice())
-                        .map_err(|e| e.to_string())?
+                        .get(k.as_slice())?
                         .is_some_and(|v| v.value() == bytes.as_slice());
                     if !same {
-                        table
-                            .insert(k.as_slice(), bytes.as_slice())
-                            .map_err(|e| e.to_string())?;
+                        table.insert(k.as_slice(), bytes.as_slice())?;
                         written[which.index()] += 32 + bytes.len() as u64;
                     }
                 }
             }
-            let live = account(&tx, &written, &copied).map_err(|e| e.to_string())?;
+            let live = account(&tx, &written, &copied)?;
             let compacted = {
-                let meta = tx.open_table(META).map_err(|e| e.to_string())?;
-                meta_u64(&meta, COMPACTED_KEY).map_err(|e| e.to_string())?
+                let meta = tx.open_table(META)?;
+                meta_u64(&meta, COMPACTED_KEY)?
             };
-            tx.commit().map_err(|e| e.to_string())?;
+            tx.commit()?;
             let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
             // (Mostly free space, and grown since the last compaction: a
             // compacted file can stay above the ratio, as pages keep their
@@ -796,18 +773,16 @@ impl Cache {
             // (Best effort: another process's open transaction makes redb
             // refuse, and the next write tries again.)
             let _ = guarded("compacting the cache", || {
-                db.compact(redb::CompactionMode::Balanced)
-                    .map_err(|e| e.to_string())?;
+                db.compact(redb::CompactionMode::Balanced)?;
                 let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
-                let tx = db.begin_write().map_err(|e| e.to_string())?;
-                tx.open_table(META)
-                    .and_then(|mut meta| {
-                        meta.insert(COMPACTED_KEY, size.to_le_bytes().as_slice())
-                            .map(|_| ())
-                            .map_err(Into::into)
-                    })
-                    .map_err(|e| e.to_string())?;
-                tx.commit().map_err(|e| e.to_string())
+                let tx = db.begin_write()?;
+                tx.open_table(META).and_then(|mut meta| {
+                    meta.insert(COMPACTED_KEY, size.to_le_bytes().as_slice())
+                        .map(|_| ())
+                        .map_err(Into::into)
+                })?;
+                tx.commit()?;
+                Ok(())
             });
         }
         Ok(())

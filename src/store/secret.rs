@@ -10,6 +10,7 @@
 //! `.btltl/` reuse each other's verdicts. Entries written under another
 //! secret do not verify and are ignored.
 
+use super::CacheError;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -38,55 +39,53 @@ pub fn secret_dir() -> Option<PathBuf> {
 
 /// Read the secret at `path`: a regular file of exactly 32 bytes that only
 /// its owner may write (read with a bound: a symlink to `/dev/zero` is
-/// refused, not read for ever). `Err` from the OS when there is no file.
-fn read_secret(path: &std::path::Path) -> std::io::Result<Result<Secret, String>> {
+/// refused, not read for ever). `Err` from the OS when there is no file (the
+/// caller then creates one), the inner `Err` when the file cannot be used.
+fn read_secret(path: &std::path::Path) -> std::io::Result<Result<Secret, CacheError>> {
     use std::io::Read;
     // Looked at before it is opened: opening a FIFO blocks.
     if !std::fs::metadata(path)?.is_file() {
-        return Ok(Err(format!("{}: not a regular file", path.display())));
+        return Ok(Err(CacheError::SecretNotRegularFile(path.to_path_buf())));
     }
     let file = std::fs::File::open(path)?;
     let meta = file.metadata()?;
     if !meta.is_file() {
-        return Ok(Err(format!("{}: not a regular file", path.display())));
+        return Ok(Err(CacheError::SecretNotRegularFile(path.to_path_buf())));
     }
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
         if meta.permissions().mode() & 0o022 != 0 {
-            return Ok(Err(format!(
-                "{}: other users may write it, so it cannot vouch for anything (chmod 600 it)",
-                path.display()
-            )));
+            return Ok(Err(CacheError::SecretWritableByOthers(path.to_path_buf())));
         }
     }
     let mut bytes = Vec::with_capacity(33);
     file.take(33).read_to_end(&mut bytes)?;
     Ok(<[u8; 32]>::try_from(bytes.as_slice())
         .map(Secret)
-        .map_err(|_| format!("{}: not a 32-byte secret", path.display())))
+        .map_err(|_| CacheError::SecretWrongSize(path.to_path_buf())))
 }
 
 /// The fewest bytes a team key may have: it is all that stands between a
 /// forged "holds" and a CI run that trusts it, and blake3 is fast enough to
 /// guess a short one offline from one leaked entry (`openssl rand -hex 32`
 /// gives 64).
-const MIN_TEAM_KEY_BYTES: usize = 32;
+pub(super) const MIN_TEAM_KEY_BYTES: usize = 32;
 
 /// The most bytes a team key file is read for.
-const MAX_TEAM_KEY_BYTES: u64 = 4096;
+pub(super) const MAX_TEAM_KEY_BYTES: u64 = 4096;
 
 /// The team key, if one is configured: `Ok(None)` when neither variable is
 /// set (or both are empty), `Err` naming the problem when one is set but
 /// cannot be used (then the caller says so and goes on with the user's own
 /// secret: a misconfigured CI loses its cache hits, never its soundness).
-pub fn team_key() -> Result<Option<Secret>, String> {
+pub fn team_key() -> Result<Option<Secret>, CacheError> {
     let inline = std::env::var_os("BTLTL_CACHE_KEY").filter(|v| !v.is_empty());
     let file = std::env::var_os("BTLTL_CACHE_KEY_FILE").filter(|v| !v.is_empty());
     let bytes = match (inline, file) {
         (None, None) => return Ok(None),
         (Some(_), Some(_)) => {
-            return Err("both BTLTL_CACHE_KEY and BTLTL_CACHE_KEY_FILE are set; set one".into());
+            return Err(CacheError::BothTeamKeys);
         }
         (Some(v), None) => v.into_encoded_bytes(),
         (None, Some(path)) => read_key_file(&PathBuf::from(path))?,
@@ -97,10 +96,9 @@ pub fn team_key() -> Result<Option<Secret>, String> {
         .or_else(|| bytes.strip_suffix(b"\n"))
         .unwrap_or(&bytes);
     if trimmed.len() < MIN_TEAM_KEY_BYTES {
-        return Err(format!(
-            "the team cache key has {} bytes; at least {MIN_TEAM_KEY_BYTES} are needed",
-            trimmed.len()
-        ));
+        return Err(CacheError::TeamKeyTooShort {
+            bytes: trimmed.len(),
+        });
     }
     // Domain-separated, so the same bytes used as a key elsewhere give
     // another MAC key here.
@@ -117,27 +115,28 @@ pub fn team_key() -> Result<Option<Secret>, String> {
 /// read up to [`MAX_TEAM_KEY_BYTES`]. The checks are made on the opened file
 /// (opened without following a link and without blocking on a FIFO), so a
 /// file swapped in between cannot pass them.
-fn read_key_file(path: &std::path::Path) -> Result<Vec<u8>, String> {
+fn read_key_file(path: &std::path::Path) -> Result<Vec<u8>, CacheError> {
     use std::io::Read;
-    let why =
-        |why: &dyn std::fmt::Display| format!("BTLTL_CACHE_KEY_FILE {}: {why}", path.display());
+    let path_buf = || path.to_path_buf();
+    let io = |source| CacheError::KeyFileIo {
+        path: path_buf(),
+        source,
+    };
     if !path.is_absolute() {
-        return Err(why(&"not an absolute path"));
+        return Err(CacheError::KeyFileNotAbsolute(path_buf()));
     }
     if std::fs::symlink_metadata(path)
-        .map_err(|e| why(&e))?
+        .map_err(io)?
         .file_type()
         .is_symlink()
     {
-        return Err(why(&"a symbolic link"));
+        return Err(CacheError::KeyFileSymlink(path_buf()));
     }
     let here = std::env::current_dir().and_then(|h| h.canonicalize());
     if let (Ok(file), Ok(here)) = (path.canonicalize(), here)
         && file.starts_with(here)
     {
-        return Err(why(
-            &"inside the current folder (a checkout); keep the key outside it",
-        ));
+        return Err(CacheError::KeyFileInCheckout(path_buf()));
     }
     let mut options = std::fs::OpenOptions::new();
     options.read(true);
@@ -146,53 +145,54 @@ fn read_key_file(path: &std::path::Path) -> Result<Vec<u8>, String> {
         &mut options,
         libc::O_NOFOLLOW | libc::O_NONBLOCK,
     );
-    let file = options.open(path).map_err(|e| why(&e))?;
-    let meta = file.metadata().map_err(|e| why(&e))?;
+    let file = options.open(path).map_err(io)?;
+    let meta = file.metadata().map_err(io)?;
     if !meta.is_file() {
-        return Err(why(&"not a regular file"));
+        return Err(CacheError::KeyFileNotRegularFile(path_buf()));
     }
     #[cfg(unix)]
     {
         use std::os::unix::fs::{MetadataExt, PermissionsExt};
         if meta.permissions().mode() & 0o022 != 0 {
-            return Err(why(
-                &"other users may write it, so it cannot vouch for anything (chmod 600 it)",
-            ));
+            return Err(CacheError::KeyFileWritableByOthers(path_buf()));
         }
         // SAFETY: geteuid has no preconditions and cannot fail.
         if meta.uid() != unsafe { libc::geteuid() } {
-            return Err(why(&"owned by another user"));
+            return Err(CacheError::KeyFileNotOwned(path_buf()));
         }
     }
     if meta.len() > MAX_TEAM_KEY_BYTES {
-        return Err(why(&format!(
-            "{} bytes; a key file has at most {MAX_TEAM_KEY_BYTES}",
-            meta.len()
-        )));
+        return Err(CacheError::KeyFileTooLarge {
+            path: path_buf(),
+            bytes: meta.len(),
+        });
     }
     let mut bytes = Vec::new();
     file.take(MAX_TEAM_KEY_BYTES)
         .read_to_end(&mut bytes)
-        .map_err(|e| why(&e))?;
+        .map_err(io)?;
     Ok(bytes)
 }
 
 impl Secret {
     /// This user's secret, created on first use (32 bytes from the OS's
     /// random source, readable by the user only).
-    pub fn load_or_create() -> Result<Secret, String> {
-        let dir = secret_dir()
-            .ok_or("no absolute HOME or XDG_CONFIG_HOME to keep the cache secret in")?;
+    pub fn load_or_create() -> Result<Secret, CacheError> {
+        // (Every I/O error names the path it happened on.)
+        let io = |path: &std::path::Path| {
+            let path = path.to_path_buf();
+            move |source| CacheError::Io { path, source }
+        };
+        let dir = secret_dir().ok_or(CacheError::NoSecretDir)?;
         let path = dir.join("cache-secret");
         if let Ok(secret) = read_secret(&path) {
             return secret;
         }
-        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        std::fs::create_dir_all(&dir).map_err(io(&dir))?;
         let mut key = [0u8; 32];
-        let mut random =
-            std::fs::File::open("/dev/urandom").map_err(|e| format!("/dev/urandom: {e}"))?;
-        std::io::Read::read_exact(&mut random, &mut key)
-            .map_err(|e| format!("/dev/urandom: {e}"))?;
+        let urandom = std::path::Path::new("/dev/urandom");
+        let mut random = std::fs::File::open(urandom).map_err(io(urandom))?;
+        std::io::Read::read_exact(&mut random, &mut key).map_err(io(urandom))?;
         // Written to a temporary name and renamed, so that two first runs at
         // once end with one secret, never a torn one.
         let tmp = dir.join(format!("cache-secret.{}", std::process::id()));
@@ -200,18 +200,16 @@ impl Secret {
         options.write(true).create_new(true);
         #[cfg(unix)]
         std::os::unix::fs::OpenOptionsExt::mode(&mut options, 0o600);
-        let mut file = options
-            .open(&tmp)
-            .map_err(|e| format!("{}: {e}", tmp.display()))?;
+        let mut file = options.open(&tmp).map_err(io(&tmp))?;
         file.write_all(&key)
             .and_then(|_| file.sync_all())
-            .map_err(|e| format!("{}: {e}", tmp.display()))?;
+            .map_err(io(&tmp))?;
         // If another process won the race, keep its secret.
         if std::fs::hard_link(&tmp, &path).is_err() && !path.exists() {
-            std::fs::rename(&tmp, &path).map_err(|e| format!("{}: {e}", path.display()))?;
+            std::fs::rename(&tmp, &path).map_err(io(&path))?;
         }
         let _ = std::fs::remove_file(&tmp);
-        read_secret(&path).map_err(|e| format!("{}: {e}", path.display()))?
+        read_secret(&path).map_err(io(&path))?
     }
 
     #[cfg(test)]
