@@ -623,8 +623,8 @@ fn a_hostile_cache_folder_is_not_followed() {
 
 /// A warm run whose verdicts all come from the cache writes nothing, even
 /// with a failing spec, which is planned again on every run to explain its
-/// counterexample: its plan record, equal byte for byte to the stored one,
-/// is not written again (before, every such run opened the file for
+/// counterexample: its plan record, current by its fingerprint, is not
+/// written again (before, every such run opened the file for
 /// writing: seven syncs on the 500-tree repository).
 #[test]
 fn a_warm_run_with_a_failing_spec_writes_nothing() {

@@ -21,8 +21,8 @@
 use crate::behavior::Behavior;
 use crate::behavior::composition::{Operator, PartKind, Recall};
 use crate::lower::Lowered;
+use crate::ltl::Store;
 use crate::ltl::portable::{Exporter, Portable};
-use crate::ltl::{F, Store};
 use crate::obligation::{Check, Expect, Kind, Obligation, Severity, SpecQuestion};
 use crate::store::key::{Domain, KeyBuilder};
 use serde::{Deserialize, Serialize};
@@ -61,9 +61,6 @@ pub fn behavior_hash(store: &Store, b: &Behavior) -> [u8; 32] {
 /// formula in it is named by content hash).
 fn operator_hash(store: &Store, kind: &PartKind) -> [u8; 32] {
     let mut h = KeyBuilder::new(Domain::Operator);
-    let formula = |h: &mut KeyBuilder, f: F| {
-        h.formula(store, f);
-    };
     match kind {
         PartKind::Leaf => {
             h.bytes(b"leaf");
@@ -85,28 +82,23 @@ fn operator_hash(store: &Store, kind: &PartKind) -> [u8; 32] {
                     was_running,
                     on_success,
                 } => {
-                    formula(&mut h, was_running);
-                    h.bytes(&[u8::from(on_success)]);
+                    h.formula(store, was_running).bytes(&[u8::from(on_success)]);
                 }
-                Operator::Choose { guard } => formula(&mut h, guard),
+                Operator::Choose { guard } => {
+                    h.formula(store, guard);
+                }
                 Operator::Recall { guard, recall } => {
-                    formula(&mut h, guard);
+                    h.formula(store, guard);
                     match recall {
                         Recall::Success => h.bytes(b"success"),
                         Recall::Failure => h.bytes(b"failure"),
                         Recall::Running => h.bytes(b"running"),
                         Recall::RunningAsSuccess => h.bytes(b"running-as-success"),
-                        Recall::Outcome { success } => {
-                            h.bytes(b"outcome");
-                            formula(&mut h, success);
-                            &mut h
-                        }
-                        Recall::Any { success, failure } => {
-                            h.bytes(b"any");
-                            formula(&mut h, success);
-                            formula(&mut h, failure);
-                            &mut h
-                        }
+                        Recall::Outcome { success } => h.bytes(b"outcome").formula(store, success),
+                        Recall::Any { success, failure } => h
+                            .bytes(b"any")
+                            .formula(store, success)
+                            .formula(store, failure),
                     };
                 }
                 // (Nothing beyond the name.)

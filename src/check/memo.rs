@@ -83,7 +83,7 @@ pub fn record_key(store: &Store, project: &Project, unit: &Unit, strict: bool) -
             environment(&mut h, spec.environment.as_ref().map(|e| e.value.as_str()));
         }
         Unit::Interface(key) => {
-            h.bytes(b"interface\0");
+            h.text("interface");
             h.text(key);
             match m.contracts.contracts.get(key) {
                 Some(c) => {

@@ -21,7 +21,7 @@ use crate::report::{self, exit};
 use crate::source::InputErrors;
 use crate::store::{Batch, Cache, Key, Stored, Table, obligation_key};
 use rayon::prelude::*;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -167,11 +167,11 @@ fn check_with(
     // Units (specs, interface checks) whose planning is remembered and whose
     // verdicts are all passes in the store: answered without lowering their
     // trees.
-    let (remembered, stored_records) = match &cache {
+    let (remembered, current) = match &cache {
         Some(c) if use_records => {
             remembered_units(&store, &project, options.strict, c, &mut warnings)
         }
-        _ => (BTreeMap::new(), BTreeMap::new()),
+        _ => (BTreeMap::new(), BTreeSet::new()),
     };
     let plan = plan_project_skipping(
         &project,
@@ -191,14 +191,7 @@ fn check_with(
         .iter()
         .map(|ob| obligation_key(&store, ob))
         .collect();
-    let mut records = plan_records(&store, &project, &plan, &keys, options.strict);
-    // A unit planned again whose record is already stored byte for byte (a
-    // spec that fails is planned on every run, to explain its
-    // counterexample) needs no write: without this, every run of a project
-    // with a failing spec opened the file for writing (seven syncs).
-    for (_, entries) in &mut records {
-        entries.retain(|(key, bytes)| stored_records.get(key) != Some(bytes));
-    }
+    let mut records = plan_records(&store, &project, &plan, &keys, options.strict, &current);
     records.push(parsed);
     let planned = decide_all(
         &mut store,
@@ -284,32 +277,25 @@ fn units(project: &Project) -> Vec<Unit> {
         .collect()
 }
 
-/// What a unit's plan record key holds in the store.
-type StoredRecords = BTreeMap<[u8; 32], Vec<u8>>;
+/// Units answered from their plan records, with their obligations' outcomes.
+type Remembered = BTreeMap<Unit, Vec<(memo::LiteObligation, Outcome)>>;
 
 /// The remembered units whose every obligation has a passing verdict in the
-/// store, with those outcomes; and every plan record found, by key.
+/// store, with those outcomes; and every unit whose stored record is current
+/// (its fingerprint matches), answered or not.
 fn remembered_units(
     store: &Store,
     project: &Project,
     strict: bool,
     cache: &Cache,
     warnings: &mut Vec<String>,
-) -> (
-    BTreeMap<Unit, Vec<(memo::LiteObligation, Outcome)>>,
-    StoredRecords,
-) {
+) -> (Remembered, BTreeSet<Unit>) {
     let units = units(project);
     let keys: Vec<[u8; 32]> = units
         .iter()
         .map(|u| memo::record_key(store, project, u, strict))
         .collect();
     let records = cache.get_raw(Table::Plans, &keys, warnings);
-    let stored: StoredRecords = keys
-        .iter()
-        .zip(&records)
-        .filter_map(|(k, r)| Some((*k, r.clone()?)))
-        .collect();
     // Decoding and fingerprinting hundreds of records: pure, so in parallel.
     let found: Vec<(Unit, memo::PlanRecord)> = units
         .into_par_iter()
@@ -319,6 +305,7 @@ fn remembered_units(
             (memo::fingerprint(store, project, &r.reads) == r.fingerprint).then_some((unit, r))
         })
         .collect();
+    let current: BTreeSet<Unit> = found.iter().map(|(u, _)| u.clone()).collect();
     let verdict_keys: Vec<Key> = found
         .iter()
         .flat_map(|(_, r)| r.obligations.iter().map(|o| Key(o.key)))
@@ -340,17 +327,22 @@ fn remembered_units(
             out.insert(i, answered);
         }
     }
-    (out, stored)
+    (out, current)
 }
 
 /// Plan records of the units planned in this run (all of whose obligations
-/// are well-formed questions).
+/// are well-formed questions), but those whose stored record is `current`:
+/// planning is a function of what the record's fingerprint covers, so it
+/// made that record again. (A failing spec is planned on every run, to
+/// explain its counterexample; writing its record again made every warm run
+/// of such a project open the cache for writing: seven syncs.)
 fn plan_records(
     store: &Store,
     project: &Project,
     plan: &Plan,
     keys: &[Option<Key>],
     strict: bool,
+    current: &BTreeSet<Unit>,
 ) -> Vec<Batch> {
     let mut by_unit: BTreeMap<&Unit, Vec<usize>> = BTreeMap::new();
     for (i, u) in plan.unit_of.iter().enumerate() {
@@ -360,6 +352,9 @@ fn plan_records(
     }
     let mut entries = Vec::new();
     for (unit, members) in by_unit {
+        if current.contains(unit) {
+            continue;
+        }
         let Some(tree) = plan.obligations[members[0]].tree.as_ref() else {
             continue;
         };

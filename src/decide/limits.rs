@@ -70,13 +70,7 @@ pub struct Budget {
 impl Budget {
     pub fn start(limits: &Limits) -> Self {
         Budget {
-            deadline: {
-                let end = limits.timeout.map(|t| Instant::now() + t);
-                match (end, limits.deadline) {
-                    (Some(a), Some(b)) => Some(a.min(b)),
-                    (a, b) => a.or(b),
-                }
-            },
+            deadline: limits.from_now().deadline,
             max_states: limits.max_states,
             max_bdd_nodes: limits.max_bdd_nodes,
             cancel: Arc::new(AtomicBool::new(false)),

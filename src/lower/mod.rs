@@ -337,10 +337,17 @@ fn tick_definition(
     local: F,
 ) -> F {
     let parent = comp.part(c).parent.expect("a deferred tick has a parent");
-    let own = store.ap(&tick_name(&nodes[parent].path));
-    let of_child = store.ap(&tick_name(&nodes[c].path));
-    let when = store.and2(own, local);
-    let iff = store.equiv(of_child, when);
+    let (own, of_child) = (tick_name(&nodes[parent].path), tick_name(&nodes[c].path));
+    definition(store, &own, &of_child, local)
+}
+
+/// `G(child <-> own & when)`: the child's tick (or kept) proposition
+/// defined by its owner's.
+fn definition(store: &mut Store, own: &str, child: &str, when: F) -> F {
+    let own = store.ap(own);
+    let child = store.ap(child);
+    let when = store.and2(own, when);
+    let iff = store.equiv(child, when);
     store.globally(iff)
 }
 
@@ -807,13 +814,7 @@ impl Lowerer<'_> {
             (tick_name(path), tick_name(&child), local),
             (kept_name(path), kept_name(&child), kept_local),
         ]
-        .map(|(own, of_child, when)| {
-            let own = self.store.ap(&own);
-            let of_child = self.store.ap(&of_child);
-            let when = self.store.and2(own, when);
-            let iff = self.store.equiv(of_child, when);
-            self.store.globally(iff)
-        });
+        .map(|(own, of_child, when)| definition(self.store, &own, &of_child, when));
         self.tick_defs[c] = Some(defs[0]);
         defs
     }

@@ -1101,7 +1101,7 @@ fn a_wide_reactive_node_lowers_in_near_linear_space() {
 }
 
 #[test]
-fn deferred_tick_definitions_are_the_ones_built_eagerly() {
+fn a_deferred_tick_condition_is_the_step_its_parent_adds() {
     // Every child's tick condition and definition, built on demand, is
     // the precondition within its parent, as for a stateful child.
     let f = forest(&[(

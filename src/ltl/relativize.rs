@@ -52,24 +52,15 @@ impl Relativizer {
         self.next_end(store, at_end)
     }
 
-    /// `f` read at the last pass of an instant. Iterative: deep formulas do
-    /// not reach the stack.
+    /// `f` read at the last pass of an instant. Iterative (over
+    /// [`Store::subformulas`], children first): deep formulas do not reach
+    /// the stack.
     pub fn at_end(&mut self, store: &mut Store, f: F) -> F {
-        let mut stack = vec![(f, false)];
-        while let Some((g, expanded)) = stack.pop() {
+        for g in store.subformulas(f) {
             if self.memo.contains_key(&g) {
                 continue;
             }
             let node = store.node(g).clone();
-            if !expanded {
-                stack.push((g, true));
-                for c in store.children_of(&node) {
-                    if !self.memo.contains_key(&c) {
-                        stack.push((c, false));
-                    }
-                }
-                continue;
-            }
             let kids: Vec<F> = store
                 .children_of(&node)
                 .into_iter()
